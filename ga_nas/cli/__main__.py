@@ -1,0 +1,3 @@
+from ga_nas.cli import main
+
+main()

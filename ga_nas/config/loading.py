@@ -1,0 +1,139 @@
+"""Loading YAML configuration files into validated models, with clear errors.
+
+``load_config(path, Model)`` reads YAML with ``yaml.safe_load`` (never arbitrary objects),
+applies ``--set key=value`` overrides, validates, and turns a pydantic ``ValidationError``
+into a :class:`~ga_nas.errors.ConfigError` whose message names the file, the dotted key,
+the bad value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+from pydantic import BaseModel, ValidationError
+
+from ga_nas.errors import ConfigError
+
+M = TypeVar("M", bound=BaseModel)
+
+
+def read_yaml(path: str | Path) -> dict[str, Any]:
+    """Read a YAML mapping from ``path``; errors name the file."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{path}: no such configuration file")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:  # pragma: no cover - permissions and the like
+        raise ConfigError(f"{path}: cannot be read ({exc.strerror})") from exc
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not valid YAML: {exc}") from exc
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: the top level must be a mapping of keys, got {type(data).__name__}")
+    return data
+
+
+def parse_override(item: str) -> tuple[list[str], Any]:
+    """Parse one ``key.sub=value`` override; the value is read as YAML (``1``, ``true``, ``[a, b]``)."""
+    if "=" not in item:
+        raise ConfigError(f"--set {item!r}: expected KEY=VALUE, for example ga.population=30")
+    key, _, raw = item.partition("=")
+    key = key.strip()
+    if not key or any(not part for part in key.split(".")):
+        raise ConfigError(f"--set {item!r}: the key must be a dotted path such as ga.population")
+    try:
+        value = yaml.safe_load(raw) if raw.strip() else None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"--set {item!r}: the value is not valid YAML: {exc}") from exc
+    return key.split("."), value
+
+
+def apply_overrides(data: Mapping[str, Any], overrides: Iterable[str]) -> dict[str, Any]:
+    """Return a copy of ``data`` with each ``key.sub=value`` override applied."""
+    out = copy.deepcopy(dict(data))
+    for item in overrides:
+        parts, value = parse_override(item)
+        node: Any = out
+        for i, part in enumerate(parts[:-1]):
+            child = node.get(part) if isinstance(node, dict) else None
+            if child is None:
+                child = {}
+                node[part] = child
+            elif not isinstance(child, dict):
+                prefix = ".".join(parts[: i + 1])
+                raise ConfigError(f"--set {item!r}: {prefix} is a value, not a section")
+            node = child
+        node[parts[-1]] = value
+    return out
+
+
+def format_validation_error(
+    exc: ValidationError, source: str | None = None, data: Any = None
+) -> str:
+    """One readable line per problem: ``file: key.path: message (got value)``.
+
+    ``data`` is the validated input; with it, the discriminator tags that pydantic puts
+    into the locations of union members (``training.lm.epochs``) are dropped, so the path
+    is the one the user wrote (``training.epochs``).
+    """
+    lines = []
+    for err in exc.errors(include_url=False):
+        loc = ".".join(str(p) for p in _user_path(err["loc"], data)) or "(top level)"
+        msg = err["msg"]
+        if err["type"] == "extra_forbidden":
+            msg = "unknown key (check the spelling; see the documented schema)"
+        line = f"{loc}: {msg}"
+        if err["type"] != "extra_forbidden" and "input" in err and not isinstance(err["input"], dict):
+            line += f" (got {err['input']!r})"
+        lines.append(line)
+    prefix = f"{source}: " if source else ""
+    if len(lines) == 1:
+        return prefix + lines[0]
+    return prefix + "invalid configuration:\n  " + "\n  ".join(lines)
+
+
+def _user_path(loc: tuple[Any, ...], data: Any) -> list[Any]:
+    path: list[Any] = []
+    node = data
+    for part in loc:
+        if isinstance(part, str) and (part.startswith("function-") or part.endswith("]")):
+            continue  # validator and union-member names, not keys
+        if isinstance(node, dict):
+            if part in node:
+                path.append(part)
+                node = node[part]
+                continue
+            if node.get("kind") == part:
+                continue  # a discriminator tag, not a key the user wrote
+            path.append(part)
+            node = None
+            continue
+        if isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
+            path.append(part)
+            node = node[part]
+            continue
+        path.append(part)
+        node = None
+    return path
+
+
+def validate(model: type[M], data: Mapping[str, Any], source: str | None = None) -> M:
+    """Validate ``data`` into ``model``, raising :class:`ConfigError` on failure."""
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(format_validation_error(exc, source, data)) from None
+
+
+def load_config(path: str | Path, model: type[M], overrides: Iterable[str] = ()) -> M:
+    """Read, override and validate a YAML configuration file."""
+    data = apply_overrides(read_yaml(path), overrides)
+    return validate(model, data, str(path))

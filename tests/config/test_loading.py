@@ -1,0 +1,76 @@
+from __future__ import annotations
+
+from typing import Literal
+
+import pytest
+from pydantic import Field
+
+from ga_nas.config import StrictModel, apply_overrides, load_config
+from ga_nas.errors import ConfigError
+
+
+class _Lm(StrictModel):
+    kind: Literal["lm"] = "lm"
+    epochs: int = Field(100, ge=1)
+
+
+class _Adam(StrictModel):
+    kind: Literal["adam"]
+    lr: float = Field(1e-3, gt=0)
+
+
+class _Ga(StrictModel):
+    population: int = Field(20, ge=2)
+
+
+class _Cfg(StrictModel):
+    name: str
+    ga: _Ga = _Ga()
+    training: _Lm | _Adam = Field(default_factory=_Lm, discriminator="kind")
+
+
+def test_overrides_nested_and_yaml_values():
+    data = apply_overrides({"ga": {"population": 3}}, ["ga.population=30", "training.kind=adam", "x.y=[1, 2]"])
+    assert data == {"ga": {"population": 30}, "training": {"kind": "adam"}, "x": {"y": [1, 2]}}
+
+
+def test_override_needs_equals_sign():
+    with pytest.raises(ConfigError, match="KEY=VALUE"):
+        apply_overrides({}, ["ga.population"])
+
+
+def test_unknown_key_is_named_with_file(tmp_path):
+    path = tmp_path / "c.yaml"
+    path.write_text("name: x\nga: {populaton: 3}\n")
+    with pytest.raises(ConfigError) as info:
+        load_config(path, _Cfg)
+    assert str(path) in str(info.value)
+    assert "ga.populaton" in str(info.value)
+    assert "unknown key" in str(info.value)
+
+
+def test_bound_violation_names_key_and_value(tmp_path):
+    path = tmp_path / "c.yaml"
+    path.write_text("name: x\nga: {population: 1}\n")
+    with pytest.raises(ConfigError, match=r"ga\.population: .*greater than or equal to 2.*\(got 1\)"):
+        load_config(path, _Cfg)
+
+
+def test_union_member_error_uses_the_users_path(tmp_path):
+    path = tmp_path / "c.yaml"
+    path.write_text("name: x\ntraining: {kind: lm, epochs: 0}\n")
+    with pytest.raises(ConfigError) as info:
+        load_config(path, _Cfg)
+    assert "training.epochs" in str(info.value)
+
+
+def test_not_a_mapping(tmp_path):
+    path = tmp_path / "c.yaml"
+    path.write_text("- 1\n- 2\n")
+    with pytest.raises(ConfigError, match="mapping"):
+        load_config(path, _Cfg)
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(ConfigError, match="no such"):
+        load_config(tmp_path / "nope.yaml", _Cfg)

@@ -1,0 +1,1 @@
+"""Datasets: tyre models, sampling designs, the vehicle model, and the data reader. A leaf package."""

@@ -1,0 +1,1 @@
+"""Tyre models (vectorised numpy, ISO-W axes)."""

@@ -1,0 +1,483 @@
+"""Fault-isolating worker pools: joblib's process executor (loky) on one machine, Dask on many.
+
+Both pools run ``fn(payload, context)`` for a stream of tasks and yield one
+:class:`TaskOutcome` per task as it finishes. A task that raises, kills its worker, or runs past
+``timeout_s`` is tried again up to ``retries`` times and then reported as failed; the other tasks
+are not disturbed. The heavy shared ``context`` (the training data and the evaluator) is shipped
+to each worker once, not with every task.
+
+Why not one ``joblib.Parallel`` call per generation: when a worker dies (a segfault, an
+``os._exit``, the out-of-memory killer) loky marks the whole executor broken and fails *every*
+pending task, so the culprit cannot be told from the innocent, and ``Parallel``'s timeout aborts
+the whole batch. A GA run must retry exactly the member that failed and go on. So each loky
+worker slot is its own single-process executor: a failure is attributable to its task, a task
+past its time limit is stopped by killing just that slot's process, and the slot starts afresh.
+With Dask, at most one task per worker thread is in flight, so a task's time is counted from
+(about) when it starts; a task past its limit is cancelled and its worker restarted.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import time
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass, field
+from typing import Any
+
+#: Environment of every worker process: one thread each for BLAS/OpenMP, so that results do
+#: not depend on thread counts and two workers do not fight over the cores.
+WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+
+TaskFn = Callable[[Any, Any], Any]
+
+
+@dataclass(frozen=True)
+class TaskOutcome:
+    """What became of one task after all its attempts.
+
+    ``ok`` with ``value`` set, or not ``ok`` with ``error`` (a one-line reason); ``failures``
+    holds the reason of every failed attempt (also for a task that finally succeeded).
+    """
+
+    task_id: str
+    ok: bool
+    value: Any = None
+    error: str | None = None
+    attempts: int = 1
+    failures: tuple[str, ...] = ()
+    worker: str = ""
+    time_s: float = 0.0
+
+
+@dataclass
+class _Pending:
+    task_id: str
+    payload: Any
+    attempt: int = 1
+    failures: list[str] = field(default_factory=list)
+
+
+@dataclass
+class _Running:
+    item: _Pending
+    future: Any
+    started: float
+
+
+class _SlotPool:
+    """The scheduling loop shared by the pools: slots, deadlines, retries."""
+
+    timeout_s: float | None
+    retries: int
+
+    def __init__(self, *, timeout_s: float | None, retries: int) -> None:
+        if timeout_s is not None and timeout_s <= 0:
+            raise ValueError("timeout_s must be > 0")
+        if retries < 0:
+            raise ValueError("retries must be >= 0")
+        self.timeout_s = timeout_s
+        self.retries = retries
+
+    # backend hooks
+    def _n_slots(self) -> int:
+        raise NotImplementedError
+
+    def _submit(self, slot: int, fn: TaskFn, payload: Any) -> Any:
+        raise NotImplementedError
+
+    def _wait_any(self, futures: list[Any], timeout: float | None) -> None:
+        raise NotImplementedError
+
+    def _collect(self, slot: int, future: Any) -> tuple[bool, Any, str | None]:
+        """``(True, (value, worker), "")`` or ``(False, None, reason)`` for a finished future.
+
+        A reason of ``None`` means the task was lost through no fault of its own (its worker was
+        restarted because of another task): it runs again without using up an attempt.
+        """
+        raise NotImplementedError
+
+    def _stop(self, slot: int, future: Any) -> None:
+        """Stop a task that ran past its time limit."""
+        raise NotImplementedError
+
+    def map(self, fn: TaskFn, tasks: Iterable[tuple[str, Any]]) -> Iterator[TaskOutcome]:
+        queue: deque[_Pending] = deque(_Pending(tid, payload) for tid, payload in tasks)
+        slots: list[_Running | None] = [None] * self._n_slots()
+        while queue or any(slots):
+            for i in range(len(slots)):
+                if slots[i] is None and queue:
+                    item = queue.popleft()
+                    slots[i] = _Running(item, self._submit(i, fn, item.payload), time.monotonic())
+            busy = [i for i, run in enumerate(slots) if run is not None]
+            self._wait_any([slots[i].future for i in busy], self._wait_time([slots[i] for i in busy]))
+            now = time.monotonic()
+            for i in busy:
+                run = slots[i]
+                assert run is not None
+                if run.future.done():
+                    slots[i] = None
+                    ok, value, reason = self._collect(i, run.future)
+                    if not ok and reason is None:  # lost through no fault of its own: run it again
+                        queue.appendleft(run.item)
+                        continue
+                    if ok:
+                        result, worker = value
+                        yield TaskOutcome(
+                            run.item.task_id, True, result, attempts=run.item.attempt,
+                            failures=tuple(run.item.failures), worker=worker, time_s=now - run.started,
+                        )
+                        continue
+                elif self.timeout_s is not None and now - run.started > self.timeout_s:
+                    slots[i] = None
+                    self._stop(i, run.future)
+                    reason = f"ran past the time limit of {self.timeout_s:g} s"
+                else:
+                    continue
+                failures = [*run.item.failures, reason]
+                if run.item.attempt <= self.retries:
+                    queue.appendleft(_Pending(run.item.task_id, run.item.payload, run.item.attempt + 1, failures))
+                else:
+                    yield TaskOutcome(
+                        run.item.task_id, False, error=reason, attempts=run.item.attempt,
+                        failures=tuple(failures), time_s=now - run.started,
+                    )
+
+    def _wait_time(self, running: list[_Running]) -> float | None:
+        if self.timeout_s is None:
+            return None
+        now = time.monotonic()
+        return max(0.01, min(self.timeout_s - (now - r.started) for r in running))
+
+    def close(self) -> None:
+        raise NotImplementedError
+
+    def abort(self) -> None:
+        """Stop everything now (an interrupt): running tasks are killed, not awaited."""
+        self.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, *exc: object) -> None:
+        if exc_type is not None:
+            self.abort()
+        else:
+            self.close()
+
+
+# ---------------------------------------------------------------------------------------------
+# loky (joblib)
+# ---------------------------------------------------------------------------------------------
+_CONTEXT: Any = None
+
+
+def _install_context(context: Any) -> None:
+    global _CONTEXT
+    _CONTEXT = context
+    _one_torch_thread()
+
+
+def _one_torch_thread() -> None:
+    import sys
+
+    torch = sys.modules.get("torch")
+    if torch is not None and torch.get_num_threads() != 1:
+        torch.set_num_threads(1)
+
+
+def _loky_call(fn: TaskFn, payload: Any) -> tuple[Any, str]:
+    _one_torch_thread()
+    return fn(payload, _CONTEXT), f"loky:pid{os.getpid()}"
+
+
+class LokyPool(_SlotPool):
+    """``n_workers`` single-process loky executors (see the module docstring for why)."""
+
+    def __init__(self, n_workers: int, context: Any, *, timeout_s: float | None = None, retries: int = 0) -> None:
+        super().__init__(timeout_s=timeout_s, retries=retries)
+        if n_workers < 1:
+            raise ValueError("n_workers must be >= 1")
+        self.n_workers = n_workers
+        self.context = context
+        self._executors: list[Any] = [None] * n_workers
+
+    def _n_slots(self) -> int:
+        return self.n_workers
+
+    def _executor(self, slot: int):
+        from joblib.externals.loky import ProcessPoolExecutor
+
+        if self._executors[slot] is None:
+            self._executors[slot] = ProcessPoolExecutor(
+                max_workers=1,
+                initializer=_install_context,
+                initargs=(self.context,),
+                env=WORKER_ENV,
+                timeout=None,  # keep the worker alive between tasks
+            )
+        return self._executors[slot]
+
+    def _discard(self, slot: int) -> None:
+        executor = self._executors[slot]
+        self._executors[slot] = None
+        if executor is not None:
+            try:
+                executor.shutdown(wait=False, kill_workers=True)
+            except Exception:  # pragma: no cover - already broken
+                pass
+
+    def _submit(self, slot: int, fn: TaskFn, payload: Any) -> Any:
+        from joblib.externals.loky.process_executor import BrokenProcessPool
+
+        try:
+            return self._executor(slot).submit(_loky_call, fn, payload)
+        except BrokenProcessPool:
+            self._discard(slot)
+            return self._executor(slot).submit(_loky_call, fn, payload)
+
+    def _wait_any(self, futures: list[Any], timeout: float | None) -> None:
+        from concurrent.futures import FIRST_COMPLETED, wait
+
+        wait(futures, timeout=timeout, return_when=FIRST_COMPLETED)
+
+    def _collect(self, slot: int, future: Any) -> tuple[bool, Any, str]:
+        from joblib.externals.loky.process_executor import BrokenProcessPool
+
+        try:
+            return True, future.result(), ""
+        except BrokenProcessPool as exc:
+            self._discard(slot)
+            return False, None, f"worker process died ({_exit_detail(exc)})"
+        except BaseException as exc:  # raised inside the task
+            return False, None, _raised(exc)
+
+    def _stop(self, slot: int, future: Any) -> None:
+        self._discard(slot)  # killing the process is the only way to stop a running task
+
+    def close(self) -> None:
+        for slot, executor in enumerate(self._executors):
+            if executor is not None:
+                executor.shutdown(wait=True)
+                self._executors[slot] = None
+
+    def abort(self) -> None:
+        for slot in range(self.n_workers):
+            self._discard(slot)
+
+
+# ---------------------------------------------------------------------------------------------
+# Dask
+# ---------------------------------------------------------------------------------------------
+def _dask_call(fn: TaskFn, payload: Any, context: Any) -> tuple[Any, str]:
+    _one_torch_thread()
+    try:
+        from distributed import get_worker
+
+        name = f"dask:{get_worker().address}"
+    except Exception:  # pragma: no cover
+        name = f"dask:pid{os.getpid()}"
+    return fn(payload, context), name
+
+
+def _identity(value: Any) -> Any:
+    return value
+
+
+def _quiet_large_graph_warning():
+    import contextlib
+    import warnings
+
+    @contextlib.contextmanager
+    def manager():
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=".*[Ll]arge object.*")
+            yield
+
+    return manager()
+
+
+class DaskPool(_SlotPool):
+    """Tasks on a Dask cluster: an existing scheduler (``address``) or a ``LocalCluster``.
+
+    ``address="local"`` starts a ``LocalCluster`` of ``n_workers`` single-threaded worker
+    processes on 127.0.0.1 (closed with the pool); any other value is a scheduler address.
+    """
+
+    def __init__(
+        self,
+        context: Any,
+        *,
+        address: str = "local",
+        n_workers: int = 2,
+        timeout_s: float | None = None,
+        retries: int = 0,
+    ) -> None:
+        super().__init__(timeout_s=timeout_s, retries=retries)
+        try:
+            import dask
+            from distributed import Client, LocalCluster
+        except ImportError as exc:  # pragma: no cover - the dask extra is missing
+            from ga_nas.errors import ConfigError
+
+            raise ConfigError(
+                "runner.backend: dask needs the dask extra: pip install 'ga-nas[dask]'"
+            ) from exc
+        self._cluster = None
+        if address == "local":
+            # A worker that dies takes its task with it; our retry policy decides, instead of the
+            # scheduler silently running the task on the next worker. Saturation 1.0: a worker
+            # holds only the task it runs, so none waits behind a task that hangs.
+            with dask.config.set({
+                "distributed.scheduler.allowed-failures": 0,
+                "distributed.scheduler.worker-saturation": 1.0,
+            }):
+                self._cluster = LocalCluster(
+                    n_workers=n_workers, threads_per_worker=1, processes=True,
+                    host="127.0.0.1", dashboard_address=None, env=WORKER_ENV,
+                )
+            self._client = Client(self._cluster, set_as_default=False)
+        else:
+            try:
+                self._client = Client(address, set_as_default=False, timeout=30)
+            except OSError as exc:
+                from ga_nas.errors import ConfigError
+
+                raise ConfigError(f"runner.scheduler: cannot reach the Dask scheduler at {address!r} ({exc})") from None
+        # The context becomes the result of a task rather than scattered data: if the workers
+        # holding it die, the scheduler recomputes it from the task instead of losing it.
+        with _quiet_large_graph_warning():
+            self._context = self._client.submit(_identity, context, pure=False)
+        self._n = max(1, sum(self._client.nthreads().values()))
+        self._collateral: set[str] = set()
+        self._placed: dict[int, str] = {}
+
+    def _n_slots(self) -> int:
+        return self._n
+
+    def _submit(self, slot: int, fn: TaskFn, payload: Any) -> Any:
+        # Pin every task to a worker thread of its own: a worker that dies, or is restarted
+        # because its task hangs, then takes exactly one task with it.
+        address = self._free_worker()
+        self._placed[slot] = address
+        return self._client.submit(
+            _dask_call, fn, payload, self._context, pure=False, retries=0,
+            workers=[address], allow_other_workers=False,
+        )
+
+    def _free_worker(self, patience_s: float = 120.0) -> str:
+        deadline = time.monotonic() + patience_s
+        while True:
+            workers = self._client.scheduler_info(n_workers=-1)["workers"]
+            used: dict[str, int] = {}
+            for address in self._placed.values():
+                used[address] = used.get(address, 0) + 1
+            for address, info in sorted(workers.items()):
+                if used.get(address, 0) < info.get("nthreads", 1):
+                    return address
+            if time.monotonic() > deadline:
+                from ga_nas.errors import GaNasError
+
+                raise GaNasError(f"no Dask worker became available within {patience_s:g} s")
+            time.sleep(0.2)  # a worker is being restarted
+
+    def _wait_any(self, futures: list[Any], timeout: float | None) -> None:
+        import threading
+
+        # distributed.wait needs a default client; a done-callback does not.
+        event = threading.Event()
+        for future in futures:
+            future.add_done_callback(lambda _f: event.set())
+        if not any(f.done() for f in futures):
+            event.wait(timeout)
+
+    def _collect(self, slot: int, future: Any) -> tuple[bool, Any, str | None]:
+        from distributed import KilledWorker
+
+        self._placed.pop(slot, None)
+        collateral = future.key in self._collateral
+        self._collateral.discard(future.key)
+        try:
+            return True, future.result(), ""
+        except KilledWorker:
+            return False, None, None if collateral else "worker process died"
+        except BaseException as exc:
+            if collateral or type(exc).__name__ == "FutureCancelledError":
+                return False, None, None
+            return False, None, _raised(exc)
+
+    def _stop(self, slot: int, future: Any) -> None:
+        self._placed.pop(slot, None)
+        processing = self._client.processing()
+        workers = [w for w, keys in processing.items() if future.key in keys]
+        for worker in workers:  # tasks that share the restarted worker are not to blame
+            self._collateral.update(k for k in processing[worker] if k != future.key)
+        future.cancel()
+        if workers:
+            self._client.restart_workers(workers)
+
+    def close(self) -> None:
+        self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+
+
+# ---------------------------------------------------------------------------------------------
+# in-process (debugging; no fault isolation, no time limit)
+# ---------------------------------------------------------------------------------------------
+class _Done:
+    def __init__(self, fn: TaskFn, payload: Any, context: Any) -> None:
+        try:
+            self._result = (fn(payload, context), f"inline:pid{os.getpid()}")
+            self._exc = None
+        except Exception as exc:
+            self._result, self._exc = None, exc
+
+    def done(self) -> bool:
+        return True
+
+
+class InlinePool(_SlotPool):
+    """Runs tasks one by one in this process. Exceptions are retried; crashes and hangs are not caught."""
+
+    def __init__(self, context: Any, *, retries: int = 0) -> None:
+        super().__init__(timeout_s=None, retries=retries)
+        self.context = context
+
+    def _n_slots(self) -> int:
+        return 1
+
+    def _submit(self, slot: int, fn: TaskFn, payload: Any) -> Any:
+        import torch
+
+        threads = torch.get_num_threads()
+        torch.set_num_threads(1)  # the same arithmetic as in the worker processes
+        try:
+            return _Done(fn, payload, self.context)
+        finally:
+            torch.set_num_threads(threads)
+
+    def _wait_any(self, futures: list[Any], timeout: float | None) -> None:
+        return None
+
+    def _collect(self, slot: int, future: Any) -> tuple[bool, Any, str]:
+        if future._exc is not None:
+            return False, None, _raised(future._exc)
+        return True, future._result, ""
+
+    def _stop(self, slot: int, future: Any) -> None:  # pragma: no cover - no time limit inline
+        return None
+
+    def close(self) -> None:
+        return None
+
+
+def _raised(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+    return f"raised {type(exc).__name__}" + (f": {text}" if text else "")
+
+
+def _exit_detail(exc: BaseException) -> str:
+    match = re.search(r"exit codes of the workers are \{([^}]*)\}", str(exc))
+    return f"exit code {match.group(1)}" if match else type(exc).__name__

@@ -10,7 +10,7 @@
 
 from ga_nas.datasets.tyres.base import STIFFNESS_KEYS, TyreModel, camber_equivalent_slip
 from ga_nas.datasets.tyres.brush import BrushTyre
-from ga_nas.datasets.tyres.magic_formula import MagicFormula
+from ga_nas.datasets.tyres.magic_formula import MagicFormula, TyreRangeWarning
 from ga_nas.datasets.tyres.tir import BUILTIN_TIR, TirFile, read_tir
 
 __all__ = [
@@ -20,6 +20,7 @@ __all__ = [
     "MagicFormula",
     "TirFile",
     "TyreModel",
+    "TyreRangeWarning",
     "camber_equivalent_slip",
     "read_tir",
 ]

@@ -36,6 +36,7 @@ speed-dependent friction); outputs do not depend on the speed then.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -49,6 +50,11 @@ from ga_nas.datasets.tyres.base import STIFFNESS_KEYS, assemble_output, prepare_
 from ga_nas.datasets.tyres.base import sign_plus as sgn
 from ga_nas.datasets.tyres.tir import TirFile, read_tir
 from ga_nas.errors import DataError, TyreFileError
+
+
+class TyreRangeWarning(UserWarning):
+    """Inputs outside the ranges of the .tir file were clipped to them (limit checks)."""
+
 
 # Small numbers against division by zero, with the sign of the quantity they protect (MFeval).
 EPS_X = EPS_Y = EPS_K = 1e-6
@@ -209,6 +215,12 @@ class MagicFormula:
             return None
         return self.tir.number("INFLPRES", section="OPERATING_CONDITIONS", default=self._p["NOMPRES"])
 
+    def __repr__(self) -> str:
+        return (
+            f"MagicFormula({self.tir.source!r}, MF {self.version}, FITTYP {self.fittyp}, "
+            f"sha256 {self.sha256[:12]}..., limit_checks={self.limit_checks})"
+        )
+
     def describe(self) -> dict[str, Any]:
         """JSON-ready description for dataset sidecars."""
         return {
@@ -293,9 +305,24 @@ class MagicFormula:
         out["pressure"] = np.array(p_in, dtype=np.float64)
         return out
 
-    def _clip(self, name: str, value: np.ndarray) -> np.ndarray:
+    def _clip(self, name: str, value: np.ndarray, *, low: bool = True, high: bool = True) -> np.ndarray:
+        """``value`` clipped to the file's range of input ``name`` (with limit checks on), with a
+        :class:`TyreRangeWarning` saying how many values were changed."""
+        if not self.limit_checks:
+            return value
         lo, hi = self._limits[name]
-        return np.clip(value, lo, hi) if self.limit_checks else value
+        lo = lo if low else -math.inf
+        hi = hi if high else math.inf
+        outside = (value < lo) | (value > hi)
+        if np.any(outside):
+            warnings.warn(
+                f"{self.tir.source}: {int(np.count_nonzero(outside))} value(s) of {name!r} outside the "
+                f"file's range [{lo:g}, {hi:g}] were clipped to it (e.g. {value[outside].flat[0]:g})",
+                TyreRangeWarning,
+                stacklevel=4,
+            )
+            return np.clip(value, lo, hi)
+        return value
 
     def _solve(
         self,
@@ -312,10 +339,11 @@ class MagicFormula:
         alpha = self._clip("alpha", alpha)
         gamma = self._clip("gamma", gamma)
         kappa = self._clip("kappa", kappa)
-        Fz = np.minimum(Fz_in, self._limits["Fz"][1]) if limit else Fz_in
+        Fz = self._clip("Fz", Fz_in, low=False)
         # Dt and Dr of the aligning moment use the load limited from below as well (MFeval).
-        Fz_mz = np.maximum(Fz, self._limits["Fz"][0]) if limit else Fz
-        pressure = self._clip("pressure", pressure)
+        Fz_mz = self._clip("Fz", Fz, high=False)
+        if p["NOMPRES"] > 0:
+            pressure = self._clip("pressure", pressure)
 
         # (4.E1), (4.E2a,b); LMUV = 0 -> LMU* = LMU (4.E7); A_mu = 1 -> LMU' = LMU* (4.E8)
         Fz0p = p["FNOMIN"] * p["LFZO"]
@@ -333,8 +361,10 @@ class MagicFormula:
         Fy = Gyk * fy["Fy0"] + SVyk  # (4.E58)
 
         # Aligning moment, (4.E71)-(4.E78) with (A54)-(A56)
-        zeros = np.zeros_like(gamma)
-        fy_g0 = _fy0(p, self.version, Fz, alpha, zeros, dfz, dpi, lmuy, limit)
+        if np.any(gamma):
+            fy_g0 = _fy0(p, self.version, Fz, alpha, np.zeros_like(gamma), dfz, dpi, lmuy, limit)
+        else:
+            fy_g0 = fy
         mz = _aligning(p, Fz_mz, alpha, kappa, gamma, dfz, dpi, lmuy, fy, Kxk, limit)
         s = p["UNLOADED_RADIUS"] * (p["SSZ1"] + p["SSZ2"] * (Fy / p["FNOMIN"]) + (p["SSZ3"] + p["SSZ4"] * dfz) * gamma) * p["LS"]
         if self.version == "5.2":
@@ -556,4 +586,4 @@ def _aligning(p, Fz, alpha, kappa, gamma, dfz, dpi, lmuy, fy, Kxk, limit):
     return {"t": t, "Mzr": Mzr}
 
 
-__all__ = ["MagicFormula", "STIFFNESS_KEYS"]
+__all__ = ["STIFFNESS_KEYS", "MagicFormula", "TyreRangeWarning"]

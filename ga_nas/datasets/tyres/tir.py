@@ -80,8 +80,8 @@ class TirFile:
     """
 
     source: str
-    sections: dict[str, dict[str, float | str]]
-    tables: dict[str, tuple[tuple[str, ...], tuple[tuple[float, ...], ...]]]
+    sections: dict[str, dict[str, float | str]] = field(repr=False)
+    tables: dict[str, tuple[tuple[str, ...], tuple[tuple[float, ...], ...]]] = field(repr=False)
     sha256: str
     fittyp: int
     version: str

@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from ga_nas.datasets.columns import TYRE_COLUMNS
-from ga_nas.datasets.tyres import MagicFormula, TyreModel
+from ga_nas.datasets.tyres import MagicFormula, TyreModel, TyreRangeWarning
 from ga_nas.errors import DataError
 from tests.conftest import ORACLE_DIR, PAC2002_TIR, TVD3_TIR
 
@@ -175,9 +175,9 @@ def test_pressure(tvd3, pac2002):
     assert high["Kya"] == pytest.approx(expected, rel=1e-12)
     assert high["mu"] != base["mu"]
     # limit check: pressures beyond PRESMAX act as PRESMAX
-    np.testing.assert_array_equal(
-        tvd3.evaluate(0.05, 4000.0, pressure=400000.0)["Fy"], tvd3.evaluate(0.05, 4000.0, pressure=255000.0)["Fy"]
-    )
+    with pytest.warns(TyreRangeWarning, match=r"'pressure' outside the file's range \[186000, 255000\]"):
+        clipped = tvd3.evaluate(0.05, 4000.0, pressure=400000.0)["Fy"]
+    np.testing.assert_array_equal(clipped, tvd3.evaluate(0.05, 4000.0, pressure=255000.0)["Fy"])
     with pytest.raises(DataError, match="'pressure' cannot be used .* no inflation pressure model"):
         pac2002.evaluate(0.05, 4000.0, pressure=200000.0)
     with pytest.raises(DataError, match="'pressure' must be > 0"):
@@ -187,13 +187,23 @@ def test_pressure(tvd3, pac2002):
 def test_limit_checks_clip_inputs_to_the_file_ranges(tvd3):
     lo, hi = tvd3.limits["alpha"]
     assert (lo, hi) == (-0.96, 0.96)
-    np.testing.assert_array_equal(tvd3.evaluate(1.2, 4000.0)["Fy"], tvd3.evaluate(hi, 4000.0)["Fy"])
-    np.testing.assert_array_equal(tvd3.evaluate(0.1, 12000.0)["Mz"], tvd3.evaluate(0.1, 10000.0)["Mz"])
-    np.testing.assert_array_equal(tvd3.evaluate(0.1, 4000.0, gamma=0.3)["Fy"], tvd3.evaluate(0.1, 4000.0, gamma=0.105)["Fy"])
-    out = tvd3.evaluate(1.2, 4000.0)
-    assert out["alpha"] == 1.2  # the columns report the inputs as given
+    with pytest.warns(TyreRangeWarning, match=r"1 value\(s\) of 'alpha' outside the file's range \[-0.96, 0.96\]"):
+        out = tvd3.evaluate(np.array([0.1, 1.2]), 4000.0)
+    np.testing.assert_array_equal(out["Fy"][1], tvd3.evaluate(hi, 4000.0)["Fy"])
+    assert out["alpha"][1] == 1.2  # the columns report the inputs as given
+    with pytest.warns(TyreRangeWarning, match="'Fz'"):
+        np.testing.assert_array_equal(tvd3.evaluate(0.1, 12000.0)["Mz"], tvd3.evaluate(0.1, 10000.0)["Mz"])
+    with pytest.warns(TyreRangeWarning, match="'gamma'"):
+        np.testing.assert_array_equal(
+            tvd3.evaluate(0.1, 4000.0, gamma=0.3)["Fy"], tvd3.evaluate(0.1, 4000.0, gamma=0.105)["Fy"]
+        )
+    # the PAC2002 file's FZMIN = 190 N limits the load of the trail and residual moment only
+    pac = MagicFormula.from_tir("builtin:pac2002_185_80R14")
+    with pytest.warns(TyreRangeWarning, match=r"'Fz' outside the file's range \[190, inf\]"):
+        light = pac.evaluate_detailed(0.05, 100.0)
+    assert light["Fy"] != pac.evaluate(0.05, 190.0)["Fy"]
     free = MagicFormula.from_tir("builtin:tvd3", limit_checks=False)
-    assert free.evaluate(1.2, 4000.0)["Fy"] != out["Fy"]
+    assert free.evaluate(1.2, 4000.0)["Fy"] != out["Fy"][1]
     np.testing.assert_allclose(free.evaluate(0.1, 4000.0)["Fy"], tvd3.evaluate(0.1, 4000.0)["Fy"], rtol=1e-15)
 
 

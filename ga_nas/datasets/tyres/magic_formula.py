@@ -19,7 +19,8 @@ choices follow TNO MF-Tyre as reproduced by MFeval 4.0 in ``useMode = 111`` (see
   pressure to their ranges in the file; ``E`` factors are limited to ``<= 1``; ``muy`` is reported
   as ``|muy|``.
 
-Friction: ``friction`` multiplies the file's LMUY (default 1: the file as is). It scales the peak
+Friction: ``friction`` multiplies the file's LMUY (default 1: the file as is; with
+``scale_lmux=True`` LMUX too). It scales the peak
 ``Dy``, ``SVy`` and ``Dr`` up and ``By``, ``Bt``, ``Br`` down, leaving the cornering stiffness
 ``Kya`` unchanged. ``mu`` in the output is the actual peak coefficient ``|muy|`` (4.E23) at the
 load, camber and pressure, *with* that scaling -- not the LMUY factor, which is the ``friction``
@@ -161,10 +162,15 @@ class MagicFormula:
 
     Build it with :meth:`from_tir`. ``limit_checks`` (default ``True``) clips the inputs to the
     ranges of the file and limits the ``E`` factors, as MFeval's ``useMode 1xx``.
+    ``scale_lmux`` (default ``False``) lets ``friction`` multiply LMUX as well as LMUY, so that a
+    low-friction road also lowers the longitudinal friction (use it for combined-slip data;
+    with the default only the lateral friction changes, as in the MFeval oracle, and ``mu_u``
+    can exceed 1 under braking or driving on low ``friction``).
     """
 
     tir: TirFile
     limit_checks: bool = True
+    scale_lmux: bool = False
 
     name = "magic_formula"
 
@@ -173,13 +179,13 @@ class MagicFormula:
         object.__setattr__(self, "_limits", _read_limits(self.tir))
 
     @classmethod
-    def from_tir(cls, path: str | Path, *, limit_checks: bool = True) -> MagicFormula:
+    def from_tir(cls, path: str | Path, *, limit_checks: bool = True, scale_lmux: bool = False) -> MagicFormula:
         """The model of a .tir file: a path, or ``builtin:tvd3`` / ``builtin:pac2002_185_80R14``.
 
         Raises :class:`TyreFileError` for an unreadable file, non-SI units, an unsupported
         FITTYP, or a missing or non-numeric coefficient (naming file, coefficient and section).
         """
-        return cls(read_tir(path), limit_checks=limit_checks)
+        return cls(read_tir(path), limit_checks=limit_checks, scale_lmux=scale_lmux)
 
     # ------------------------------------------------------------------ identity
 
@@ -218,7 +224,7 @@ class MagicFormula:
     def __repr__(self) -> str:
         return (
             f"MagicFormula({self.tir.source!r}, MF {self.version}, FITTYP {self.fittyp}, "
-            f"sha256 {self.sha256[:12]}..., limit_checks={self.limit_checks})"
+            f"sha256 {self.sha256[:12]}..., limit_checks={self.limit_checks}, scale_lmux={self.scale_lmux})"
         )
 
     def describe(self) -> dict[str, Any]:
@@ -231,7 +237,8 @@ class MagicFormula:
             "version": self.version,
             "limit_checks": self.limit_checks,
             "pressure": self.default_pressure,
-            "friction": "multiplies LMUY of the file",
+            "scale_lmux": self.scale_lmux,
+            "friction": "multiplies LMUY of the file" + (" and LMUX" if self.scale_lmux else ""),
         }
 
     # ------------------------------------------------------------------ evaluation
@@ -350,7 +357,7 @@ class MagicFormula:
         dfz = (Fz - Fz0p) / Fz0p
         dpi = (pressure - p["NOMPRES"]) / p["NOMPRES"] if p["NOMPRES"] > 0 else np.zeros_like(Fz)
         lmuy = p["LMUY"] * friction
-        lmux = p["LMUX"]
+        lmux = p["LMUX"] * friction if self.scale_lmux else p["LMUX"]
 
         Fx0, Kxk = _fx0(p, Fz, kappa, gamma, dfz, dpi, lmux, limit)
         Gxa = _gxa(p, alpha, kappa, gamma, dfz, limit)

@@ -8,6 +8,8 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from ga_nas.datasets.columns import TYRE_COLUMNS
 from ga_nas.datasets.tyres import MagicFormula, TyreModel, TyreRangeWarning
@@ -251,3 +253,40 @@ def test_bad_inputs_are_refused_by_name(tvd3, kwargs, fragment):
     args = {"alpha": 0.1, "Fz": 4000.0, **kwargs}
     with pytest.raises(DataError, match=fragment):
         tvd3.evaluate(args.pop("alpha"), args.pop("Fz"), **args)
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    alpha=st.floats(-0.96, 0.96),
+    kappa=st.floats(-1.0, 1.0),
+    gamma=st.floats(-0.105, 0.105),
+    Fz=st.floats(50.0, 10_000.0),
+    friction=st.floats(0.05, 1.5),
+)
+def test_outputs_are_finite_and_bounded_over_the_file_ranges(alpha, kappa, gamma, Fz, friction):
+    out = TVD3_BOTH_FRICTIONS.evaluate(alpha, Fz, gamma=gamma, kappa=kappa, friction=friction)
+    assert all(np.isfinite(v) for v in out.values())
+    # The planar force stays near the friction ellipse: mux/muy is about 1.19 for this tyre, and
+    # the shifts SVy, SVyk, SHx add a few per cent.
+    assert abs(out["mu_u"]) < 1.3
+    assert abs(out["trail"]) < TVD3_BOTH_FRICTIONS.contact_half_length(Fz)
+    lateral_only = TVD3_LATERAL_FRICTION.evaluate(alpha, Fz, gamma=gamma, kappa=kappa, friction=friction)
+    assert all(np.isfinite(v) for v in lateral_only.values())
+    np.testing.assert_array_equal(lateral_only["mu"], out["mu"])
+
+
+TVD3_BOTH_FRICTIONS = MagicFormula.from_tir(TVD3_TIR, scale_lmux=True)
+TVD3_LATERAL_FRICTION = MagicFormula.from_tir(TVD3_TIR)
+
+
+def test_scale_lmux_lowers_the_longitudinal_friction_only_when_asked(tvd3):
+    both = MagicFormula.from_tir("builtin:tvd3", scale_lmux=True)
+    kappa = np.linspace(0.05, 0.5, 10)
+    full = tvd3.evaluate(0.0, 4000.0, kappa=kappa)
+    np.testing.assert_array_equal(tvd3.evaluate(0.0, 4000.0, kappa=kappa, friction=0.4)["Fx"], full["Fx"])
+    low = both.evaluate(0.0, 4000.0, kappa=kappa, friction=0.4)
+    assert np.abs(low["Fx"]).max() == pytest.approx(0.4 * np.abs(full["Fx"]).max(), rel=0.02)
+    # pure lateral Fy does not depend on LMUX
+    alpha = np.linspace(-0.3, 0.3, 61)
+    np.testing.assert_array_equal(both.evaluate(alpha, 4000.0, friction=0.4)["Fy"], tvd3.evaluate(alpha, 4000.0, friction=0.4)["Fy"])
+    assert both.describe()["scale_lmux"] is True

@@ -278,6 +278,7 @@ class MagicFormula:
         pressure: ArrayLike | None = None,
     ) -> dict[str, np.ndarray]:
         """:meth:`evaluate` plus intermediate quantities of the formula: ``Fx0``, ``Fy0``,
+        ``mux`` (4.E13), ``SVx`` [N] (4.E18),
         ``Kya`` [N/rad] (4.E25), ``Kyg0`` [N/rad] (4.E30), ``Kxk`` [N] (4.E15), ``SHy``, ``SVy``,
         ``Gxa``, ``Gyk``, ``SVyk``, ``Mzr`` [N m] (4.E75), ``s`` [m] (A56), ``pressure`` [Pa]."""
         values: dict[str, ArrayLike] = {
@@ -359,9 +360,10 @@ class MagicFormula:
         lmuy = p["LMUY"] * friction
         lmux = p["LMUX"] * friction if self.scale_lmux else p["LMUX"]
 
-        Fx0, Kxk = _fx0(p, Fz, kappa, gamma, dfz, dpi, lmux, limit)
+        fx = _fx0(p, Fz, kappa, gamma, dfz, dpi, lmux, limit)
+        Kxk = fx["Kxk"]
         Gxa = _gxa(p, alpha, kappa, gamma, dfz, limit)
-        Fx = Gxa * Fx0  # (4.E50)
+        Fx = Gxa * fx["Fx0"]  # (4.E50)
 
         fy = _fy0(p, self.version, Fz, alpha, gamma, dfz, dpi, lmuy, limit)
         Gyk, SVyk = _gyk(p, Fz, alpha, kappa, gamma, dfz, fy["muy"], limit)
@@ -390,7 +392,9 @@ class MagicFormula:
             "Mz": Mz,
             "mu": muy,
             "trail": mz["t"],
-            "Fx0": Fx0,
+            "Fx0": fx["Fx0"],
+            "mux": fx["mux"],
+            "SVx": fx["SVx"],
             "Fy0": fy["Fy0"],
             "Kya": fy["Kya"],
             "Kyg0": fy["Kyg0"],
@@ -490,7 +494,7 @@ def _limit_e(E: np.ndarray | float, limit: bool) -> np.ndarray | float:
 
 
 def _fx0(p, Fz, kappa, gamma, dfz, dpi, lmux, limit):
-    """Pure longitudinal force Fx0 (4.E9)-(4.E18) and slip stiffness Kxk (4.E15)."""
+    """Pure longitudinal force Fx0 (4.E9)-(4.E18), slip stiffness Kxk (4.E15), mux (4.E13), SVx."""
     Cx = p["PCX1"] * p["LCX"]  # (4.E11)
     mux = (p["PDX1"] + p["PDX2"] * dfz) * (1 + p["PPX3"] * dpi + p["PPX4"] * dpi**2) * (1 - p["PDX3"] * gamma**2) * lmux  # (4.E13)
     Dx = mux * Fz  # (4.E12)
@@ -501,7 +505,7 @@ def _fx0(p, Fz, kappa, gamma, dfz, dpi, lmux, limit):
     kappa_x = kappa + SHx  # (4.E10)
     Ex = (p["PEX1"] + p["PEX2"] * dfz + p["PEX3"] * dfz**2) * (1 - p["PEX4"] * sgn(kappa_x)) * p["LEX"]  # (4.E14)
     Ex = _limit_e(Ex, limit)
-    return _mf_sin(Bx, Cx, Dx, Ex, kappa_x) + SVx, Kxk
+    return {"Fx0": _mf_sin(Bx, Cx, Dx, Ex, kappa_x) + SVx, "Kxk": Kxk, "mux": mux, "SVx": SVx}
 
 
 def _gxa(p, alpha, kappa, gamma, dfz, limit):

@@ -264,11 +264,18 @@ def test_bad_inputs_are_refused_by_name(tvd3, kwargs, fragment):
     friction=st.floats(0.05, 1.5),
 )
 def test_outputs_are_finite_and_bounded_over_the_file_ranges(alpha, kappa, gamma, Fz, friction):
-    out = TVD3_BOTH_FRICTIONS.evaluate(alpha, Fz, gamma=gamma, kappa=kappa, friction=friction)
-    assert all(np.isfinite(v) for v in out.values())
-    # The planar force stays near the friction ellipse: mux/muy is about 1.19 for this tyre, and
-    # the shifts SVy, SVyk, SHx add a few per cent.
-    assert abs(out["mu_u"]) < 1.3
+    out = TVD3_BOTH_FRICTIONS.evaluate_detailed(alpha, Fz, gamma=gamma, kappa=kappa, friction=friction)
+    assert all(np.all(np.isfinite(v)) for v in out.values())
+    # The pure-slip curves stay within their peaks D = mu Fz around the vertical shifts (4.E9, 4.E19),
+    # and the combined forces are their weighted versions (4.E50, 4.E58).
+    assert abs(out["Fx0"] - out["SVx"]) <= out["mux"] * Fz * (1 + 1e-12)
+    assert abs(out["Fy0"] - out["SVy"]) <= out["mu"] * Fz * (1 + 1e-12)
+    assert out["Fx"] == pytest.approx(out["Gxa"] * out["Fx0"], rel=1e-14)
+    assert out["Fy"] == pytest.approx(out["Gyk"] * out["Fy0"] + out["SVyk"], rel=1e-12, abs=1e-9)
+    assert 0 < out["Gxa"] < 1.1 and 0 < out["Gyk"] < 1.1
+    # Not a strict friction circle: mux/muy is about 1.19 for this tyre and at low friction the
+    # shifts (SHy with a steep By ~ 1/LMUY) give a sizeable side force at zero slip.
+    assert abs(out["mu_u"]) < 1.6
     assert abs(out["trail"]) < TVD3_BOTH_FRICTIONS.contact_half_length(Fz)
     lateral_only = TVD3_LATERAL_FRICTION.evaluate(alpha, Fz, gamma=gamma, kappa=kappa, friction=friction)
     assert all(np.isfinite(v) for v in lateral_only.values())

@@ -1,0 +1,364 @@
+"""Reading datasets (generated or users' own), their fingerprint, and atomic file writes.
+
+Every command that consumes data (train, run, estimate, ``dataset info``) loads it through
+:func:`read_dataset`, which refuses what would otherwise fail later or silently train on
+garbage: a missing or unparsable file, an empty one, missing columns, text or NaN/inf in a
+used column, and split labels other than train/val/test.
+
+Files are CSV (``.csv``) or Parquet (``.parquet``, ``.pq``), chosen by the suffix. A JSON
+sidecar ``<stem>.json`` next to the file, written by ``ga-nas dataset make``, is read into
+``Dataset.meta`` when present.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import struct
+import tempfile
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ga_nas.datasets.columns import COLUMNS, LABEL_COLUMNS, SPLITS, unit_of
+from ga_nas.datasets.splits import check_split_column, split_sizes
+from ga_nas.errors import DataError
+
+#: The ``schema`` value of the sidecars that ``dataset make`` writes.
+SIDECAR_SCHEMA = "ga-nas.dataset/1"
+
+_FORMATS = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet"}
+
+
+@dataclass(frozen=True, eq=False)
+class Dataset:
+    """A validated dataset.
+
+    ``path``: the file read; ``frame``: its rows (all columns, index 0..n-1); ``meta``: the
+    sidecar written by ``dataset make`` (``{}`` for a file without one); ``fingerprint``:
+    :func:`fingerprint` of ``frame``.
+    """
+
+    path: Path
+    frame: pd.DataFrame
+    meta: Mapping[str, Any] = field(default_factory=dict)
+    fingerprint: str = ""
+
+    @property
+    def format(self) -> str:
+        """``"csv"`` or ``"parquet"``."""
+        return _FORMATS[self.path.suffix.lower()]
+
+    @property
+    def split_sizes(self) -> dict[str, int] | None:
+        """Rows per split label, or ``None`` if the data has no ``split`` column."""
+        if "split" not in self.frame.columns:
+            return None
+        return split_sizes(self.frame["split"])
+
+    def rows(self, split: str) -> pd.DataFrame:
+        """The rows labelled ``split`` (train, val or test); needs a ``split`` column."""
+        if split not in SPLITS:
+            raise ValueError(f"split must be one of {', '.join(SPLITS)}; got {split!r}")
+        if "split" not in self.frame.columns:
+            raise DataError(f"{self.path}: has no 'split' column to select {split!r} rows by")
+        return self.frame[self.frame["split"] == split]
+
+
+# --------------------------------------------------------------------------- fingerprint
+
+
+def column_kind(values: pd.Series) -> str:
+    """``"number"`` (any integer or float dtype), ``"bool"`` or ``"text"`` (anything else)."""
+    if pd.api.types.is_bool_dtype(values):
+        return "bool"
+    if pd.api.types.is_numeric_dtype(values):
+        return "number"
+    return "text"
+
+
+def fingerprint(frame: pd.DataFrame) -> str:
+    """SHA-256 (hex) of the data of ``frame`` in a canonical form.
+
+    Covered: the number of rows and columns, the column names in order, each column's kind
+    (:func:`column_kind`) and its values in row order. Numbers are hashed as little-endian
+    float64 with ``-0.0`` taken as ``0.0`` and one NaN, so an integer column and a float column
+    of the same values agree (integers beyond 2**53 lose their low bits). Text is hashed as
+    UTF-8, with missing values distinct from any string. Not covered: the index, dtype details
+    within a kind (int32 vs float64, object vs category), and metadata.
+
+    The same data therefore gives the same fingerprint across runs, platforms, and CSV or
+    Parquet round trips (CSV read back by :func:`read_dataset`, which parses floats exactly).
+    """
+    h = hashlib.sha256(b"ga-nas fingerprint v1\n")
+    h.update(struct.pack("<QQ", len(frame), frame.shape[1]))
+    for name in frame.columns:
+        values = frame[name]
+        kind = column_kind(values)
+        _update_text(h, str(name))
+        _update_text(h, kind)
+        if kind == "number":
+            arr = values.to_numpy(dtype=np.float64, na_value=np.nan)
+            arr = np.where(arr == 0.0, 0.0, arr)  # -0.0 -> 0.0
+            arr[np.isnan(arr)] = np.nan
+            h.update(arr.astype("<f8", copy=False).tobytes())
+        elif kind == "bool":
+            h.update(values.to_numpy(dtype=np.uint8, na_value=2).tobytes())
+        else:
+            codes, uniques = pd.factorize(values.astype(object), use_na_sentinel=True)
+            h.update(struct.pack("<Q", len(uniques)))
+            for value in uniques:
+                _update_text(h, str(value))
+            h.update(codes.astype("<i8", copy=False).tobytes())
+    return h.hexdigest()
+
+
+def _update_text(h: Any, text: str) -> None:
+    data = text.encode("utf-8")
+    h.update(struct.pack("<Q", len(data)))
+    h.update(data)
+
+
+# --------------------------------------------------------------------------- reading
+
+
+def sidecar_path(path: str | Path) -> Path:
+    """The sidecar of a dataset file: ``<stem>.json`` in the same folder."""
+    path = Path(path)
+    return path.with_name(path.stem + ".json")
+
+
+def format_of(path: str | Path) -> str:
+    """``"csv"`` or ``"parquet"`` by the suffix of ``path``; :class:`DataError` otherwise."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in _FORMATS:
+        raise DataError(
+            f"{path}: unsupported file type {suffix or '(no suffix)'!r}; datasets are .csv, .parquet or .pq files"
+        )
+    return _FORMATS[suffix]
+
+
+def _read_frame(path: Path) -> pd.DataFrame:
+    fmt = format_of(path)
+    if not path.exists():
+        raise DataError(f"{path}: no such dataset file")
+    if not path.is_file():
+        raise DataError(f"{path}: is not a file")
+    if path.stat().st_size == 0:
+        raise DataError(f"{path}: the file is empty")
+    try:
+        if fmt == "csv":
+            return pd.read_csv(
+                path,
+                float_precision="round_trip",  # exact floats: CSV round trips keep the fingerprint
+                dtype={name: str for name in LABEL_COLUMNS},
+                low_memory=False,
+            )
+        return pd.read_parquet(path)
+    except pd.errors.EmptyDataError:
+        raise DataError(f"{path}: the file holds no data") from None
+    except (pd.errors.ParserError, UnicodeDecodeError) as exc:
+        raise DataError(f"{path}: not a readable CSV file: {exc}".rstrip()) from None
+    except OSError as exc:
+        raise DataError(f"{path}: cannot be read: {exc}") from None
+    except Exception as exc:  # pyarrow raises its own types for broken Parquet files
+        if fmt == "parquet":
+            raise DataError(f"{path}: not a readable Parquet file: {exc}") from None
+        raise
+
+
+def _row_ref(path: Path, row: int) -> str:
+    """How a message points at data row ``row`` (0-based): with the CSV line number too."""
+    if format_of(path) == "csv":
+        return f"row {row} (line {row + 2} of the file)"
+    return f"row {row}"
+
+
+def _check_numeric(path: Path, frame: pd.DataFrame, name: str) -> None:
+    values = frame[name]
+    if pd.api.types.is_bool_dtype(values) or not pd.api.types.is_numeric_dtype(values):
+        parsed = pd.to_numeric(values, errors="coerce")
+        bad = parsed.isna() & values.notna()
+        if pd.api.types.is_bool_dtype(values) or not bad.any():
+            raise DataError(f"{path}: column {name!r} must be numeric; it holds {values.dtype} values")
+        rows = np.flatnonzero(bad.to_numpy())
+        raise DataError(
+            f"{path}: column {name!r} must be numeric; {len(rows)} values are not numbers, "
+            f"first at {_row_ref(path, int(rows[0]))}: {values.iloc[rows[0]]!r}"
+        )
+    arr = values.to_numpy(dtype=np.float64, na_value=np.nan)
+    finite = np.isfinite(arr)
+    if not finite.all():
+        rows = np.flatnonzero(~finite)
+        raise DataError(
+            f"{path}: column {name!r} must hold finite numbers; {len(rows)} values are NaN, inf or empty, "
+            f"first at {_row_ref(path, int(rows[0]))}: {arr[rows[0]]}"
+        )
+
+
+def _used_columns(frame: pd.DataFrame, columns: Sequence[str] | None) -> list[str]:
+    """The columns checked for numbers: those asked for, else every column that ga-nas knows
+    as numeric and every other column of a numeric dtype."""
+    if columns is not None:
+        return [c for c in columns if c not in LABEL_COLUMNS]
+    used = []
+    for name in frame.columns:
+        if name in LABEL_COLUMNS:
+            continue
+        if name in COLUMNS or column_kind(frame[name]) != "text":
+            used.append(name)
+    return used
+
+
+def _read_sidecar(path: Path) -> dict[str, Any]:
+    meta_path = sidecar_path(path)
+    if not meta_path.is_file():
+        return {}
+    try:
+        meta = json.loads(meta_path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise DataError(f"{meta_path}: the sidecar of {path.name} is not valid JSON ({exc}); fix or remove it") from None
+    if not isinstance(meta, dict) or meta.get("schema") != SIDECAR_SCHEMA:
+        return {}  # someone else's JSON file that happens to share the stem
+    return meta
+
+
+def read_dataset(path: str | Path, *, columns: Sequence[str] | None = None) -> Dataset:
+    """Read and validate a dataset file.
+
+    Parameters
+    ----------
+    path: a ``.csv``, ``.parquet`` or ``.pq`` file.
+    columns: the columns the caller will use. Each must be present; each (other than the
+        label columns ``split``, ``manoeuvre``, ``wheel``) must be numeric and finite. Without
+        ``columns``, every numeric column and every column ga-nas knows as numeric is checked.
+
+    A ``split`` column, if present, may hold only train, val and test. Errors are
+    :class:`DataError` naming the file, the column, the count of bad values and the first bad
+    row (0-based; for CSV also the line of the file).
+    """
+    path = Path(path)
+    frame = _read_frame(path)
+    if frame.shape[1] == 0 or len(frame) == 0:
+        raise DataError(f"{path}: holds no rows" + ("" if frame.shape[1] else " and no columns"))
+    frame.columns = [str(c) for c in frame.columns]
+    duplicated = sorted({c for c in frame.columns if list(frame.columns).count(c) > 1})
+    if duplicated:
+        raise DataError(f"{path}: column names must be unique; repeated: {', '.join(duplicated)}")
+    if columns is not None:
+        missing = [c for c in columns if c not in frame.columns]
+        if missing:
+            raise DataError(
+                f"{path}: missing column{'s' if len(missing) > 1 else ''} {', '.join(map(repr, missing))}; "
+                f"the file has {', '.join(frame.columns)}"
+            )
+    for name in _used_columns(frame, columns):
+        _check_numeric(path, frame, name)
+    if "split" in frame.columns:
+        frame["split"] = check_split_column(frame["split"], source=str(path))
+    frame = frame.reset_index(drop=True)
+    return Dataset(path=path, frame=frame, meta=_read_sidecar(path), fingerprint=fingerprint(frame))
+
+
+# --------------------------------------------------------------------------- summaries
+
+
+def _finite_or_none(value: Any) -> float | None:
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        return None
+    return value if np.isfinite(value) else None
+
+
+def column_summary(frame: pd.DataFrame) -> dict[str, dict[str, Any]]:
+    """Per column: ``unit`` (``""`` if unknown), ``kind``, ``dtype`` and, for numbers, ``min``
+    and ``max`` (``None`` for text or where not finite)."""
+    summary: dict[str, dict[str, Any]] = {}
+    for name in frame.columns:
+        values = frame[name]
+        kind = column_kind(values)
+        entry: dict[str, Any] = {"unit": unit_of(name), "kind": kind, "dtype": str(values.dtype)}
+        if kind == "number":
+            entry["min"] = _finite_or_none(values.min())
+            entry["max"] = _finite_or_none(values.max())
+        else:
+            entry["min"] = entry["max"] = None
+        summary[name] = entry
+    return summary
+
+
+def describe_dataset(dataset: Dataset) -> dict[str, Any]:
+    """A JSON-ready summary: path, format, rows, columns (unit, kind, dtype, min, max), split
+    sizes (``None`` without a ``split`` column), fingerprint, and what the sidecar says, with
+    ``fingerprint_matches`` telling whether the file still holds the data it was made with."""
+    meta = dict(dataset.meta)
+    sidecar = None
+    if meta:
+        made = meta.get("fingerprint")
+        sidecar = {
+            "path": str(sidecar_path(dataset.path)),
+            "name": meta.get("name"),
+            "seed": meta.get("seed"),
+            "ga_nas_version": meta.get("ga_nas_version"),
+            "spec_file": meta.get("spec_file"),
+            "fingerprint": made,
+            "fingerprint_matches": made == dataset.fingerprint,
+        }
+    return {
+        "path": str(dataset.path),
+        "format": dataset.format,
+        "rows": len(dataset.frame),
+        "columns": column_summary(dataset.frame),
+        "splits": dataset.split_sizes,
+        "fingerprint": dataset.fingerprint,
+        "sidecar": sidecar,
+    }
+
+
+# --------------------------------------------------------------------------- atomic writes
+
+
+def write_atomic(files: Mapping[Path, Callable[[Path], None]]) -> None:
+    """Write several files all-or-nothing as far as the file system allows: each writer
+    fills a temporary file next to its target; only when every one succeeded are they moved
+    into place with ``os.replace`` (atomic per file). On failure no target is touched."""
+    staged: list[tuple[Path, Path]] = []
+    try:
+        for target, writer in files.items():
+            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+            os.close(fd)
+            staged.append((Path(tmp), target))
+            writer(Path(tmp))
+            with open(tmp, "rb+") as fh:
+                os.fsync(fh.fileno())
+        for tmp_path, target in staged:
+            os.replace(tmp_path, target)
+    finally:
+        for tmp_path, _ in staged:
+            tmp_path.unlink(missing_ok=True)
+
+
+def json_text(data: Any) -> str:
+    """Strict JSON (no NaN/inf), indented, with a final newline."""
+    return json.dumps(data, indent=2, allow_nan=False, ensure_ascii=False) + "\n"
+
+
+__all__ = [
+    "SIDECAR_SCHEMA",
+    "Dataset",
+    "column_kind",
+    "column_summary",
+    "describe_dataset",
+    "fingerprint",
+    "format_of",
+    "json_text",
+    "read_dataset",
+    "sidecar_path",
+    "write_atomic",
+]

@@ -111,8 +111,9 @@ class Support:
     def check_inside(self, variable: str) -> None:
         """``ValueError`` naming ``variable`` unless the support lies in its physical domain."""
         dlow, dlow_in, dhigh, dhigh_in, unit = _DOMAINS[variable]
-        low_ok = self.low > dlow or (self.low == dlow and (dlow_in or self.low_open))
-        high_ok = self.high < dhigh or (self.high == dhigh and dhigh_in)
+        # An unbounded domain side admits an unbounded support (a normal distribution's tail).
+        low_ok = self.low > dlow or (self.low == dlow and (dlow_in or self.low_open or math.isinf(dlow)))
+        high_ok = self.high < dhigh or (self.high == dhigh and (dhigh_in or math.isinf(dhigh)))
         if low_ok and high_ok:
             return
         allowed = f"{'[' if dlow_in else '('}{dlow:g}, {dhigh:g}{']' if dhigh_in else ')'}"

@@ -34,6 +34,10 @@ SIDECAR_SCHEMA = "ga-nas.dataset/1"
 
 _FORMATS = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet"}
 
+# Exact float parsing, so that a CSV round trip keeps the data (and its fingerprint): the
+# default from pandas 3 on, an option (deprecated since) before.
+_EXACT_FLOATS: dict[str, Any] = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+
 
 @dataclass(frozen=True, eq=False)
 class Dataset:
@@ -154,10 +158,7 @@ def _read_frame(path: Path) -> pd.DataFrame:
     try:
         if fmt == "csv":
             return pd.read_csv(
-                path,
-                float_precision="round_trip",  # exact floats: CSV round trips keep the fingerprint
-                dtype={name: str for name in LABEL_COLUMNS},
-                low_memory=False,
+                path, dtype={name: str for name in LABEL_COLUMNS}, low_memory=False, **_EXACT_FLOATS
             )
         return pd.read_parquet(path)
     except pd.errors.EmptyDataError:

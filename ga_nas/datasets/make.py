@@ -100,9 +100,9 @@ def build_tyre(spec: TyreSpec, *, base_dir: Path | None = None) -> Tyre:
             **_describe(model),
             "kind": "magic_formula",
             "tir": tir,
-            "tir_sha256": model.sha256,
+            "sha256": model.sha256,
             "fittyp": model.fittyp,
-            "pressure": spec.pressure,
+            "pressure": spec.pressure if spec.pressure is not None else model.default_pressure,
         }
         return Tyre(model, evaluate, description)
     if isinstance(spec, BrushTyreSpec):
@@ -183,9 +183,10 @@ def make_dataset(spec: DatasetSpec, *, spec_path: str | Path | None = None) -> t
 
     ``spec_path``: the spec file, if any; relative .tir paths resolve against its folder and
     messages name it. Returns ``(frame, sidecar)``: the rows (see the module docstring) and a
-    JSON-ready dict (schema, name, ga-nas version, the resolved spec, seed, tyre with the .tir
-    SHA-256, rows per split and per part, the noise applied, columns with units and ranges,
-    and the data's :func:`~ga_nas.datasets.io.fingerprint`). Nothing is written.
+    JSON-ready dict (schema, name, ga-nas version, the resolved spec, seed, the tyre model's
+    description, ``tir_sha256`` (the SHA-256 of the .tir file; ``None`` for the brush model),
+    rows per split and per part, the noise and bias applied, columns with units and ranges, and
+    the data's :func:`~ga_nas.datasets.io.fingerprint`). Nothing is written.
     """
     from ga_nas import __version__
 
@@ -262,6 +263,7 @@ def make_dataset(spec: DatasetSpec, *, spec_path: str | Path | None = None) -> t
         "seed": spec.seed,
         "spec": _resolved_spec(spec, tyre),
         "tyre": tyre.description,
+        "tir_sha256": tyre.description.get("sha256") if isinstance(spec.tyre, MagicFormulaTyreSpec) else None,
         "rows": len(frame),
         "splits": split_sizes(labels),
         "parts": parts_record,

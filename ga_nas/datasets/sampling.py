@@ -75,8 +75,9 @@ def draw(distribution: Distribution, n: int, rng: np.random.Generator) -> np.nda
         return np.full(n, d.constant, dtype=np.float64)
     if d.uniform is not None:
         low, high = d.uniform
-        # high - (high - low) * U with U in [0, 1) lies in (low, high].
-        return high - (high - low) * rng.random(n)
+        # high - (high - low) * U with U in [0, 1) lies in (low, high]; the floor guards the
+        # rounding of intervals only a few ulps wide.
+        return np.maximum(high - (high - low) * rng.random(n), np.nextafter(low, np.inf))
     if d.loguniform is not None:
         log_low, log_high = np.log(d.loguniform[0]), np.log(d.loguniform[1])
         values = np.exp(log_high - (log_high - log_low) * rng.random(n))

@@ -1,0 +1,70 @@
+"""The example specs in configs/datasets/ load, make what their comments promise, and are fast."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import REPO_ROOT
+
+from ga_nas.datasets.make import load_dataset_spec, make_dataset
+
+SPEC_DIR = REPO_ROOT / "configs" / "datasets"
+EXAMPLES = sorted(SPEC_DIR.glob("*.yaml"))
+
+
+def make(name: str):
+    path = SPEC_DIR / f"{name}.yaml"
+    return make_dataset(load_dataset_spec(path), spec_path=path)
+
+
+def test_the_examples_are_there():
+    assert {p.stem for p in EXAMPLES} >= {"thesis_inverse_mapping", "tvd3_sweeps", "brush_random", "quickstart"}
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
+def test_every_example_makes_a_dataset_with_all_three_splits(path):
+    spec = load_dataset_spec(path)
+    assert spec.output.resolved(spec.name)[0].startswith("datasets/")
+    frame, meta = make_dataset(spec, spec_path=path)
+    assert len(frame) == spec.n_rows == meta["rows"]
+    assert all(meta["splits"][label] > 0 for label in ("train", "val", "test"))
+    assert np.isfinite(frame.drop(columns="split").to_numpy()).all()
+
+
+def test_thesis_inverse_mapping_is_section_4_3_3():
+    frame, meta = make("thesis_inverse_mapping")
+    assert meta["tyre"]["kind"] == "magic_formula" and meta["tyre"]["fittyp"] == 61
+    assert (frame["Fz"] == 4000.0).all()
+    train = frame[frame["split"] == "train"]
+    assert len(train) == 100
+    assert train["alpha"].between(0, 0.25, inclusive="right").all()
+    assert train["friction"].between(0.1, 1.2, inclusive="right").all()
+    test = frame[frame["split"] == "test"]
+    assert len(test) == len(set(zip(test["alpha"], test["friction"], strict=True))) == 20 * 12  # a regular grid
+    assert np.allclose(np.unique(test["alpha"]), np.linspace(0.0125, 0.25, 20))
+    assert np.allclose(np.unique(test["friction"]), np.linspace(0.1, 1.2, 12))
+
+
+def test_tvd3_sweeps_is_section_5_3_1():
+    frame, meta = make("tvd3_sweeps")
+    spec = meta["spec"]["parts"][0]
+    per_sweep = 2 * spec["n"] - 1
+    design_Fz = np.tile(np.repeat([2000.0, 4000.0, 6000.0], per_sweep), 2)
+    assert np.array_equal(frame["split"] == "test", design_Fz == 4000.0)
+    assert set(design_Fz[frame["split"] != "test"]) == {2000.0, 6000.0}
+    assert 0.1 < meta["splits"]["val"] / (meta["splits"]["train"] + meta["splits"]["val"]) < 0.2
+    assert sorted(set(frame["friction"])) == [0.35, 1.0]
+    # a sweep goes from -max to +max and back
+    first = frame["alpha"].to_numpy()[:per_sweep]
+    assert first[0] == first[-1] == -0.25 and first[per_sweep // 2] == 0.25
+
+
+def test_brush_random_uses_the_brush_model():
+    frame, meta = make("brush_random")
+    assert meta["tyre"]["kind"] == "brush" and np.array_equal(frame["mu"], frame["friction"])
+    assert (frame["alpha"] < 0).any() and (frame["alpha"] > 0).any()
+
+
+def test_quickstart_is_small():
+    frame, _ = make("quickstart")
+    assert 1000 <= len(frame) <= 5000

@@ -370,12 +370,16 @@ class MagicFormulaTyreSpec(StrictModel):
 
     ``tir``: ``builtin:tvd3``, ``builtin:pac2002_185_80R14`` or a path; a relative path is
     taken relative to the folder of the spec file. ``pressure``: inflation pressure [Pa] for
-    the MF 6.x pressure terms, or null for the file's nominal pressure.
+    the MF 6.x pressure terms, or null for the file's inflation (else nominal) pressure.
+    ``limit_checks``: keep the inputs within the ranges of the file (operating points outside
+    them are refused, since the model would clip them); ``false`` evaluates the formula
+    anywhere, as fitted or not.
     """
 
     kind: Literal["magic_formula"]
     tir: Annotated[str, Field(min_length=1)] = "builtin:tvd3"
     pressure: Annotated[float, Field(gt=0, allow_inf_nan=False)] | None = None
+    limit_checks: bool = True
 
 
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]

@@ -158,7 +158,11 @@ def _read_frame(path: Path) -> pd.DataFrame:
     try:
         if fmt == "csv":
             return pd.read_csv(
-                path, dtype={name: str for name in LABEL_COLUMNS}, low_memory=False, **_EXACT_FLOATS
+                path,
+                dtype={name: str for name in LABEL_COLUMNS},
+                encoding="utf-8-sig",  # spreadsheet exports often start with a byte-order mark
+                low_memory=False,
+                **_EXACT_FLOATS,
             )
         return pd.read_parquet(path)
     except pd.errors.EmptyDataError:
@@ -254,12 +258,17 @@ def read_dataset(path: str | Path, *, columns: Sequence[str] | None = None) -> D
     if columns is not None:
         missing = [c for c in columns if c not in frame.columns]
         if missing:
+            hint = ""
+            if frame.shape[1] == 1 and ";" in frame.columns[0]:
+                hint = "; the file seems to separate its columns by ';' - ga-nas reads comma-separated files"
             raise DataError(
                 f"{path}: missing column{'s' if len(missing) > 1 else ''} {', '.join(map(repr, missing))}; "
-                f"the file has {', '.join(frame.columns)}"
+                f"the file has {', '.join(frame.columns)}{hint}"
             )
     for name in _used_columns(frame, columns):
         _check_numeric(path, frame, name)
+        # one dtype for numbers, whichever way the file spelt them (4000 or 4000.0)
+        frame[name] = frame[name].astype(np.float64)
     if "split" in frame.columns:
         frame["split"] = check_split_column(frame["split"], source=str(path))
     frame = frame.reset_index(drop=True)
@@ -330,6 +339,7 @@ def write_atomic(files: Mapping[Path, Callable[[Path], None]]) -> None:
     fills a temporary file next to its target; only when every one succeeded are they moved
     into place with ``os.replace`` (atomic per file). On failure no target is touched."""
     staged: list[tuple[Path, Path]] = []
+    mode = 0o666 & ~_umask()  # mkstemp makes files private; give them the usual permissions
     try:
         for target, writer in files.items():
             fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
@@ -338,11 +348,18 @@ def write_atomic(files: Mapping[Path, Callable[[Path], None]]) -> None:
             writer(Path(tmp))
             with open(tmp, "rb+") as fh:
                 os.fsync(fh.fileno())
+            os.chmod(tmp, mode)
         for tmp_path, target in staged:
             os.replace(tmp_path, target)
     finally:
         for tmp_path, _ in staged:
             tmp_path.unlink(missing_ok=True)
+
+
+def _umask() -> int:
+    current = os.umask(0o022)
+    os.umask(current)
+    return current
 
 
 def json_text(data: Any) -> str:

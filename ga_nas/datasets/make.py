@@ -23,7 +23,7 @@ from __future__ import annotations
 import datetime as _dt
 import functools
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -66,12 +66,33 @@ class Tyre:
 
     ``evaluate(alpha, Fz, *, gamma, kappa, friction)`` returns the ``TYRE_COLUMNS`` dict
     (the model's ``evaluate`` with the spec's fixed settings, e.g. the inflation pressure,
-    bound); ``description`` is JSON-ready and goes into the sidecar.
+    bound); ``description`` is JSON-ready and goes into the sidecar; ``limits`` are the input
+    ranges the model is valid for (``{variable: (low, high)}``, from the .tir file).
     """
 
     model: Any
     evaluate: Callable[..., dict[str, np.ndarray]]
     description: dict[str, Any]
+    limits: dict[str, tuple[float, float]] = field(default_factory=dict)
+
+    def check_inputs(self, values: dict[str, np.ndarray]) -> None:
+        """:class:`ConfigError` if an input leaves the model's valid range: a Magic Formula
+        with limit checks clips such inputs, which would label forces with inputs that did
+        not produce them."""
+        source = self.description.get("tir", "the tyre file")
+        for name, (low, high) in self.limits.items():
+            if name not in values or not len(values[name]):
+                continue
+            arr = np.asarray(values[name], dtype=np.float64)
+            below, above = arr < low, arr > high
+            if below.any() or above.any():
+                bad = float(arr[below][0] if below.any() else arr[above][0])
+                count = int(below.sum() + above.sum())
+                raise ConfigError(
+                    f"{name} = {bad:g} ({count} points) lies outside the range of {source}, "
+                    f"[{low:g}, {high:g}]; the Magic Formula is fitted for that range only "
+                    "(tyre.limit_checks: false evaluates it anyway)"
+                )
 
 
 def resolve_tir(tir: str, base_dir: Path | None) -> str:
@@ -92,7 +113,7 @@ def build_tyre(spec: TyreSpec, *, base_dir: Path | None = None) -> Tyre:
         from ga_nas.datasets.tyres import MagicFormula
 
         tir = resolve_tir(spec.tir, base_dir)
-        model = MagicFormula.from_tir(tir)
+        model = MagicFormula.from_tir(tir, limit_checks=spec.limit_checks)
         evaluate = model.evaluate
         if spec.pressure is not None:
             evaluate = functools.partial(model.evaluate, pressure=spec.pressure)
@@ -104,7 +125,10 @@ def build_tyre(spec: TyreSpec, *, base_dir: Path | None = None) -> Tyre:
             "fittyp": model.fittyp,
             "pressure": spec.pressure if spec.pressure is not None else model.default_pressure,
         }
-        return Tyre(model, evaluate, description)
+        tyre = Tyre(model, evaluate, description, dict(model.limits) if spec.limit_checks else {})
+        if spec.pressure is not None:
+            tyre.check_inputs({"pressure": np.array([spec.pressure])})
+        return tyre
     if isinstance(spec, BrushTyreSpec):
         from ga_nas.datasets.tyres import BrushTyre
 
@@ -133,6 +157,7 @@ def tyre_design_frame(part: PartBase, tyre: Tyre, seed: np.random.SeedSequence) 
     """Rows of a tyre design part (random, grid, sweep): its operating points and the tyre
     model's outputs, columns ``TYRE_COLUMNS``."""
     points = operating_points(part, seed)
+    tyre.check_inputs(points.as_dict())
     out = tyre.evaluate(points.alpha, points.Fz, gamma=points.gamma, kappa=points.kappa, friction=points.friction)
     return pd.DataFrame({name: np.asarray(out[name], dtype=np.float64) for name in TYRE_COLUMNS})
 
@@ -326,16 +351,27 @@ def write_dataset(
     text = json_text(record)  # serialise before anything is written
 
     def write_data(tmp: Path) -> None:
+        import pyarrow as pa
+        import pyarrow.csv as pa_csv
+
+        table = pa.Table.from_pandas(frame, preserve_index=False)
         if fmt == "parquet":
-            frame.to_parquet(tmp, index=False)
+            import pyarrow.parquet as pq
+
+            pq.write_table(table, tmp)
         else:
-            frame.to_csv(tmp, index=False)
+            # Arrow writes the shortest text that reads back to the same float, ten times
+            # faster than pandas.
+            pa_csv.write_csv(table, tmp)
 
     def write_meta(tmp: Path) -> None:
         tmp.write_text(text, encoding="utf-8")
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_atomic({path: write_data, meta_path: write_meta})
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_atomic({path: write_data, meta_path: write_meta})
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot write the dataset there ({exc.strerror or exc})") from exc
     return path, meta_path
 
 

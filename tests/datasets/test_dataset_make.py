@@ -253,3 +253,45 @@ def test_split_by_a_column_the_data_lacks():
     spec = spec_of(SWEEPS, split={"kind": "by_value", "column": "Fz", "train": [2000], "test": [4000]})
     with pytest.raises(DataError, match=r"in none of train, val, test \(6000\)"):
         make_dataset(spec)
+
+
+def test_operating_points_outside_the_tir_ranges_are_refused():
+    # TVD3: FZMAX = 10000 N, camber within +-0.105 rad; the model would clip silently
+    spec = spec_of(SWEEPS, parts=[{**SWEEPS["parts"][0], "Fz": [4000, 12000]}])
+    with pytest.raises(ConfigError, match=r"parts.sweep: Fz = 12000 \(82 points\) lies outside the range of builtin:tvd3, \[0, 10000\]"):
+        make_dataset(spec)
+    spec = spec_of(SWEEPS, parts=[{**SWEEPS["parts"][0], "gamma": 0.2}])
+    with pytest.raises(ConfigError, match=r"gamma = 0.2 .* \[-0.105, 0.105\]"):
+        make_dataset(spec)
+    unchecked = spec_of(
+        SWEEPS, tyre={**SWEEPS["tyre"], "limit_checks": False}, parts=[{**SWEEPS["parts"][0], "gamma": 0.2}]
+    )
+    frame, _ = make_dataset(unchecked)
+    assert (frame["gamma"] == 0.2).all()
+    with pytest.raises(ConfigError, match=r"tyre: pressure = 400000 .* \[186000, 255000\]"):
+        make_dataset(spec_of(SWEEPS, tyre={**SWEEPS["tyre"], "pressure": 4e5}))
+
+
+def test_pressure_changes_the_forces():
+    a, meta = make_dataset(spec_of(SWEEPS, noise={}, tyre={**SWEEPS["tyre"], "pressure": 2.0e5}))
+    b, _ = make_dataset(spec_of(SWEEPS, noise={}))
+    assert meta["tyre"]["pressure"] == 2.0e5
+    assert not np.allclose(a["Fy"], b["Fy"]) and np.array_equal(a["alpha"], b["alpha"])
+
+
+def test_unwritable_output_is_a_clear_error(tmp_path):
+    frame, meta = make_dataset(spec_of(SPEC))
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(ConfigError, match="cannot write the dataset there"):
+        write_dataset(frame, meta, tmp_path / "file" / "d.parquet")
+    assert sorted(os.listdir(tmp_path)) == ["file"]
+
+
+def test_written_files_get_the_usual_permissions(tmp_path):
+    frame, meta = make_dataset(spec_of(SPEC))
+    old = os.umask(0o022)
+    try:
+        path, meta_path = write_dataset(frame, meta, tmp_path / "d.csv")
+    finally:
+        os.umask(old)
+    assert path.stat().st_mode & 0o777 == 0o644 and meta_path.stat().st_mode & 0o777 == 0o644

@@ -185,3 +185,13 @@ def test_summary(tmp_path):
     assert summary["columns"]["split"]["min"] is None
     assert summary["splits"] == {"train": 3, "val": 1, "test": 2}
     assert column_summary(pd.DataFrame({"x": [1, 2]}))["x"]["unit"] == ""
+
+
+def test_spreadsheet_exports(tmp_path):
+    path = tmp_path / "excel.csv"
+    path.write_bytes(b"\xef\xbb\xbfalpha,Fy\r\n0.1,-100\r\n0.2,-200\r\n")
+    ds = read_dataset(path, columns=["alpha", "Fy"])
+    assert list(ds.frame.columns) == ["alpha", "Fy"]
+    path.write_text("alpha;Fy\n0,1;-100\n")
+    with pytest.raises(DataError, match="separate its columns by ';'"):
+        read_dataset(path, columns=["alpha", "Fy"])

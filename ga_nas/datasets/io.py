@@ -268,7 +268,8 @@ def read_dataset(path: str | Path, *, columns: Sequence[str] | None = None) -> D
     for name in _used_columns(frame, columns):
         _check_numeric(path, frame, name)
         # one dtype for numbers, whichever way the file spelt them (4000 or 4000.0)
-        frame[name] = frame[name].astype(np.float64)
+        if frame[name].dtype != np.float64:
+            frame[name] = frame[name].astype(np.float64)
     if "split" in frame.columns:
         frame["split"] = check_split_column(frame["split"], source=str(path))
     frame = frame.reset_index(drop=True)

@@ -21,7 +21,7 @@ import pandas as pd
 
 from ga_nas.config.dataset import Bias, GaussianNoise
 from ga_nas.datasets.columns import LABEL_COLUMNS, unit_of
-from ga_nas.datasets.streams import derive
+from ga_nas.datasets.streams import generator
 from ga_nas.errors import ConfigError
 
 
@@ -96,7 +96,7 @@ def apply_measurement_errors(
     for column, error in errors.items():
         values = frame[column].to_numpy(dtype=np.float64, copy=True)
         if error.std > 0:
-            values += np.random.default_rng(derive(seed, column)).normal(0.0, error.std, n)
+            values += generator(seed, column).normal(0.0, error.std, n)
         if error.bias != 0:
             values += error.bias
         out[column] = values

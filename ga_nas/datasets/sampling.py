@@ -28,7 +28,7 @@ from ga_nas.config.dataset import (
     SweepPart,
     Values,
 )
-from ga_nas.datasets.streams import derive
+from ga_nas.datasets.streams import generator
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,7 +137,7 @@ def _full_grid(axes: dict[str, np.ndarray]) -> OperatingPoints:
 def random_points(part: RandomPart, seed: np.random.SeedSequence) -> OperatingPoints:
     """``part.n`` random points; variable ``v`` draws from the stream ``derive(seed, v)``."""
     columns = {
-        name: draw(getattr(part, name), part.n, np.random.default_rng(derive(seed, name)))
+        name: draw(getattr(part, name), part.n, generator(seed, name))
         for name in OPERATING_VARIABLES
     }
     return OperatingPoints(**columns)

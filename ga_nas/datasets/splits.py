@@ -23,7 +23,7 @@ from ga_nas.config.dataset import (
     FixedSplit,
     RandomSplit,
 )
-from ga_nas.datasets.streams import derive
+from ga_nas.datasets.streams import generator
 from ga_nas.errors import ConfigError, DataError
 
 SplitSpecType = RandomSplit | ByValueSplit | FixedSplit | ExistingSplit
@@ -134,9 +134,9 @@ def split_labels(
     """
     n = len(frame)
     if isinstance(spec, RandomSplit):
-        return _random_labels(n, spec.fractions, np.random.default_rng(derive(seed)))
+        return _random_labels(n, spec.fractions, generator(seed))
     if isinstance(spec, ByValueSplit):
-        return _by_value_labels(frame, spec, np.random.default_rng(derive(seed)))
+        return _by_value_labels(frame, spec, generator(seed))
     if isinstance(spec, FixedSplit):
         return np.full(n, spec.label, dtype=object)
     if isinstance(spec, ExistingSplit):

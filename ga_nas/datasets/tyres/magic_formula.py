@@ -19,7 +19,8 @@ choices follow TNO MF-Tyre as reproduced by MFeval 4.0 in ``useMode = 111`` (see
   pressure to their ranges in the file; ``E`` factors are limited to ``<= 1``; ``muy`` is reported
   as ``|muy|``.
 
-Friction: ``friction`` multiplies the file's LMUY (default 1: the file as is). It scales the peak
+Friction: ``friction`` multiplies the file's LMUY (default 1: the file as is; with
+``scale_lmux=True`` LMUX too). It scales the peak
 ``Dy``, ``SVy`` and ``Dr`` up and ``By``, ``Bt``, ``Br`` down, leaving the cornering stiffness
 ``Kya`` unchanged. ``mu`` in the output is the actual peak coefficient ``|muy|`` (4.E23) at the
 load, camber and pressure, *with* that scaling -- not the LMUY factor, which is the ``friction``
@@ -36,6 +37,7 @@ speed-dependent friction); outputs do not depend on the speed then.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -49,6 +51,11 @@ from ga_nas.datasets.tyres.base import STIFFNESS_KEYS, assemble_output, prepare_
 from ga_nas.datasets.tyres.base import sign_plus as sgn
 from ga_nas.datasets.tyres.tir import TirFile, read_tir
 from ga_nas.errors import DataError, TyreFileError
+
+
+class TyreRangeWarning(UserWarning):
+    """Inputs outside the ranges of the .tir file were clipped to them (limit checks)."""
+
 
 # Small numbers against division by zero, with the sign of the quantity they protect (MFeval).
 EPS_X = EPS_Y = EPS_K = 1e-6
@@ -155,10 +162,15 @@ class MagicFormula:
 
     Build it with :meth:`from_tir`. ``limit_checks`` (default ``True``) clips the inputs to the
     ranges of the file and limits the ``E`` factors, as MFeval's ``useMode 1xx``.
+    ``scale_lmux`` (default ``False``) lets ``friction`` multiply LMUX as well as LMUY, so that a
+    low-friction road also lowers the longitudinal friction (use it for combined-slip data;
+    with the default only the lateral friction changes, as in the MFeval oracle, and ``mu_u``
+    can exceed 1 under braking or driving on low ``friction``).
     """
 
     tir: TirFile
     limit_checks: bool = True
+    scale_lmux: bool = False
 
     name = "magic_formula"
 
@@ -167,13 +179,13 @@ class MagicFormula:
         object.__setattr__(self, "_limits", _read_limits(self.tir))
 
     @classmethod
-    def from_tir(cls, path: str | Path, *, limit_checks: bool = True) -> MagicFormula:
+    def from_tir(cls, path: str | Path, *, limit_checks: bool = True, scale_lmux: bool = False) -> MagicFormula:
         """The model of a .tir file: a path, or ``builtin:tvd3`` / ``builtin:pac2002_185_80R14``.
 
         Raises :class:`TyreFileError` for an unreadable file, non-SI units, an unsupported
         FITTYP, or a missing or non-numeric coefficient (naming file, coefficient and section).
         """
-        return cls(read_tir(path), limit_checks=limit_checks)
+        return cls(read_tir(path), limit_checks=limit_checks, scale_lmux=scale_lmux)
 
     # ------------------------------------------------------------------ identity
 
@@ -209,6 +221,12 @@ class MagicFormula:
             return None
         return self.tir.number("INFLPRES", section="OPERATING_CONDITIONS", default=self._p["NOMPRES"])
 
+    def __repr__(self) -> str:
+        return (
+            f"MagicFormula({self.tir.source!r}, MF {self.version}, FITTYP {self.fittyp}, "
+            f"sha256 {self.sha256[:12]}..., limit_checks={self.limit_checks}, scale_lmux={self.scale_lmux})"
+        )
+
     def describe(self) -> dict[str, Any]:
         """JSON-ready description for dataset sidecars."""
         return {
@@ -219,7 +237,8 @@ class MagicFormula:
             "version": self.version,
             "limit_checks": self.limit_checks,
             "pressure": self.default_pressure,
-            "friction": "multiplies LMUY of the file",
+            "scale_lmux": self.scale_lmux,
+            "friction": "multiplies LMUY of the file" + (" and LMUX" if self.scale_lmux else ""),
         }
 
     # ------------------------------------------------------------------ evaluation
@@ -259,6 +278,7 @@ class MagicFormula:
         pressure: ArrayLike | None = None,
     ) -> dict[str, np.ndarray]:
         """:meth:`evaluate` plus intermediate quantities of the formula: ``Fx0``, ``Fy0``,
+        ``mux`` (4.E13), ``SVx`` [N] (4.E18),
         ``Kya`` [N/rad] (4.E25), ``Kyg0`` [N/rad] (4.E30), ``Kxk`` [N] (4.E15), ``SHy``, ``SVy``,
         ``Gxa``, ``Gyk``, ``SVyk``, ``Mzr`` [N m] (4.E75), ``s`` [m] (A56), ``pressure`` [Pa]."""
         values: dict[str, ArrayLike] = {
@@ -293,9 +313,24 @@ class MagicFormula:
         out["pressure"] = np.array(p_in, dtype=np.float64)
         return out
 
-    def _clip(self, name: str, value: np.ndarray) -> np.ndarray:
+    def _clip(self, name: str, value: np.ndarray, *, low: bool = True, high: bool = True) -> np.ndarray:
+        """``value`` clipped to the file's range of input ``name`` (with limit checks on), with a
+        :class:`TyreRangeWarning` saying how many values were changed."""
+        if not self.limit_checks:
+            return value
         lo, hi = self._limits[name]
-        return np.clip(value, lo, hi) if self.limit_checks else value
+        lo = lo if low else -math.inf
+        hi = hi if high else math.inf
+        outside = (value < lo) | (value > hi)
+        if np.any(outside):
+            warnings.warn(
+                f"{self.tir.source}: {int(np.count_nonzero(outside))} value(s) of {name!r} outside the "
+                f"file's range [{lo:g}, {hi:g}] were clipped to it (e.g. {value[outside].flat[0]:g})",
+                TyreRangeWarning,
+                stacklevel=4,
+            )
+            return np.clip(value, lo, hi)
+        return value
 
     def _solve(
         self,
@@ -312,29 +347,33 @@ class MagicFormula:
         alpha = self._clip("alpha", alpha)
         gamma = self._clip("gamma", gamma)
         kappa = self._clip("kappa", kappa)
-        Fz = np.minimum(Fz_in, self._limits["Fz"][1]) if limit else Fz_in
+        Fz = self._clip("Fz", Fz_in, low=False)
         # Dt and Dr of the aligning moment use the load limited from below as well (MFeval).
-        Fz_mz = np.maximum(Fz, self._limits["Fz"][0]) if limit else Fz
-        pressure = self._clip("pressure", pressure)
+        Fz_mz = self._clip("Fz", Fz, high=False)
+        if p["NOMPRES"] > 0:
+            pressure = self._clip("pressure", pressure)
 
         # (4.E1), (4.E2a,b); LMUV = 0 -> LMU* = LMU (4.E7); A_mu = 1 -> LMU' = LMU* (4.E8)
         Fz0p = p["FNOMIN"] * p["LFZO"]
         dfz = (Fz - Fz0p) / Fz0p
         dpi = (pressure - p["NOMPRES"]) / p["NOMPRES"] if p["NOMPRES"] > 0 else np.zeros_like(Fz)
         lmuy = p["LMUY"] * friction
-        lmux = p["LMUX"]
+        lmux = p["LMUX"] * friction if self.scale_lmux else p["LMUX"]
 
-        Fx0, Kxk = _fx0(p, Fz, kappa, gamma, dfz, dpi, lmux, limit)
+        fx = _fx0(p, Fz, kappa, gamma, dfz, dpi, lmux, limit)
+        Kxk = fx["Kxk"]
         Gxa = _gxa(p, alpha, kappa, gamma, dfz, limit)
-        Fx = Gxa * Fx0  # (4.E50)
+        Fx = Gxa * fx["Fx0"]  # (4.E50)
 
         fy = _fy0(p, self.version, Fz, alpha, gamma, dfz, dpi, lmuy, limit)
         Gyk, SVyk = _gyk(p, Fz, alpha, kappa, gamma, dfz, fy["muy"], limit)
         Fy = Gyk * fy["Fy0"] + SVyk  # (4.E58)
 
         # Aligning moment, (4.E71)-(4.E78) with (A54)-(A56)
-        zeros = np.zeros_like(gamma)
-        fy_g0 = _fy0(p, self.version, Fz, alpha, zeros, dfz, dpi, lmuy, limit)
+        if np.any(gamma):
+            fy_g0 = _fy0(p, self.version, Fz, alpha, np.zeros_like(gamma), dfz, dpi, lmuy, limit)
+        else:
+            fy_g0 = fy
         mz = _aligning(p, Fz_mz, alpha, kappa, gamma, dfz, dpi, lmuy, fy, Kxk, limit)
         s = p["UNLOADED_RADIUS"] * (p["SSZ1"] + p["SSZ2"] * (Fy / p["FNOMIN"]) + (p["SSZ3"] + p["SSZ4"] * dfz) * gamma) * p["LS"]
         if self.version == "5.2":
@@ -353,7 +392,9 @@ class MagicFormula:
             "Mz": Mz,
             "mu": muy,
             "trail": mz["t"],
-            "Fx0": Fx0,
+            "Fx0": fx["Fx0"],
+            "mux": fx["mux"],
+            "SVx": fx["SVx"],
             "Fy0": fy["Fy0"],
             "Kya": fy["Kya"],
             "Kyg0": fy["Kyg0"],
@@ -453,7 +494,7 @@ def _limit_e(E: np.ndarray | float, limit: bool) -> np.ndarray | float:
 
 
 def _fx0(p, Fz, kappa, gamma, dfz, dpi, lmux, limit):
-    """Pure longitudinal force Fx0 (4.E9)-(4.E18) and slip stiffness Kxk (4.E15)."""
+    """Pure longitudinal force Fx0 (4.E9)-(4.E18), slip stiffness Kxk (4.E15), mux (4.E13), SVx."""
     Cx = p["PCX1"] * p["LCX"]  # (4.E11)
     mux = (p["PDX1"] + p["PDX2"] * dfz) * (1 + p["PPX3"] * dpi + p["PPX4"] * dpi**2) * (1 - p["PDX3"] * gamma**2) * lmux  # (4.E13)
     Dx = mux * Fz  # (4.E12)
@@ -464,7 +505,7 @@ def _fx0(p, Fz, kappa, gamma, dfz, dpi, lmux, limit):
     kappa_x = kappa + SHx  # (4.E10)
     Ex = (p["PEX1"] + p["PEX2"] * dfz + p["PEX3"] * dfz**2) * (1 - p["PEX4"] * sgn(kappa_x)) * p["LEX"]  # (4.E14)
     Ex = _limit_e(Ex, limit)
-    return _mf_sin(Bx, Cx, Dx, Ex, kappa_x) + SVx, Kxk
+    return {"Fx0": _mf_sin(Bx, Cx, Dx, Ex, kappa_x) + SVx, "Kxk": Kxk, "mux": mux, "SVx": SVx}
 
 
 def _gxa(p, alpha, kappa, gamma, dfz, limit):
@@ -556,4 +597,4 @@ def _aligning(p, Fz, alpha, kappa, gamma, dfz, dpi, lmuy, fy, Kxk, limit):
     return {"t": t, "Mzr": Mzr}
 
 
-__all__ = ["MagicFormula", "STIFFNESS_KEYS"]
+__all__ = ["STIFFNESS_KEYS", "MagicFormula", "TyreRangeWarning"]

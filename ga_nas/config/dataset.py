@@ -373,13 +373,15 @@ class MagicFormulaTyreSpec(StrictModel):
     the MF 6.x pressure terms, or null for the file's inflation (else nominal) pressure.
     ``limit_checks``: keep the inputs within the ranges of the file (operating points outside
     them are refused, since the model would clip them); ``false`` evaluates the formula
-    anywhere, as fitted or not.
+    anywhere, as fitted or not. ``scale_lmux``: the ``friction`` level scales LMUX as well as
+    LMUY (for designs with longitudinal slip, where both peaks should follow the road).
     """
 
     kind: Literal["magic_formula"]
     tir: Annotated[str, Field(min_length=1)] = "builtin:tvd3"
     pressure: Annotated[float, Field(gt=0, allow_inf_nan=False)] | None = None
     limit_checks: bool = True
+    scale_lmux: bool = False
 
 
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]

@@ -295,3 +295,13 @@ def test_written_files_get_the_usual_permissions(tmp_path):
     finally:
         os.umask(old)
     assert path.stat().st_mode & 0o777 == 0o644 and meta_path.stat().st_mode & 0o777 == 0o644
+
+
+def test_scale_lmux_lets_friction_lower_the_longitudinal_peak_too():
+    parts = [{"kind": "grid", "alpha": 0.05, "kappa": [0.1, 0.2], "Fz": 4000, "friction": 0.3}]
+    plain, _ = make_dataset(spec_of(SWEEPS, noise={}, split="train", parts=parts))
+    scaled, meta = make_dataset(
+        spec_of(SWEEPS, noise={}, split="train", parts=parts, tyre={**SWEEPS["tyre"], "scale_lmux": True})
+    )
+    assert meta["tyre"]["scale_lmux"] is True
+    assert np.all(np.abs(scaled["Fx"]) < np.abs(plain["Fx"]))

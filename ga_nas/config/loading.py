@@ -103,16 +103,20 @@ def format_validation_error(
 def _user_path(loc: tuple[Any, ...], data: Any) -> list[Any]:
     path: list[Any] = []
     node = data
+    tag_seen: dict[int, bool] = {}
     for part in loc:
         if isinstance(part, str) and (part.startswith("function-") or part.endswith("]")):
             continue  # validator and union-member names, not keys
         if isinstance(node, dict):
+            if node.get("kind") == part and not tag_seen.get(id(node)):
+                # pydantic puts the member's discriminator tag right after the union field
+                # (``split.fractions.fractions`` for ``split: {kind: fractions, fractions: ...}``)
+                tag_seen[id(node)] = True
+                continue
             if part in node:
                 path.append(part)
                 node = node[part]
                 continue
-            if node.get("kind") == part:
-                continue  # a discriminator tag, not a key the user wrote
             path.append(part)
             node = None
             continue

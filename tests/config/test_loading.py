@@ -74,3 +74,26 @@ def test_not_a_mapping(tmp_path):
 def test_missing_file(tmp_path):
     with pytest.raises(ConfigError, match="no such"):
         load_config(tmp_path / "nope.yaml", _Cfg)
+
+
+class _Fractions(StrictModel):
+    kind: Literal["fractions"]
+    fractions: list[float] = Field(min_length=3, max_length=3)
+
+
+class _Column(StrictModel):
+    kind: Literal["column"]
+    column: str = "split"
+
+
+class _SplitCfg(StrictModel):
+    split: _Fractions | _Column = Field(discriminator="kind")
+
+
+def test_tag_equal_to_a_field_name_is_not_doubled():
+    from ga_nas.config import validate
+
+    with pytest.raises(ConfigError) as info:
+        validate(_SplitCfg, {"split": {"kind": "fractions", "fractions": [0.5, 0.5]}}, "c.yaml")
+    assert "c.yaml: split.fractions:" in str(info.value)
+    assert "fractions.fractions" not in str(info.value)

@@ -1,0 +1,465 @@
+"""The generation loop in ask/tell form, so that the caller owns evaluation and checkpoints::
+
+    ga = GeneticAlgorithm(layout, config.ga, seed=1)
+    while not ga.done:
+        batch = ga.ask()                                    # the members of the current generation
+        ga.tell({key: train_and_score(arch, evaluation_seed(ga.seed, key))
+                 for key, arch in batch.pending().items()})
+        save(ga.state_dict())                               # JSON; GeneticAlgorithm.from_state resumes
+
+**One generation** (thesis Sec. 4.3.6, Fig. 4.9). Generation 0 is ``population`` random
+genomes. Every later generation is, in this order:
+
+1. the ``elitism`` fittest members of the previous generation, copied unchanged (distinct
+   networks first; ties go to the earlier member), carrying their fitness;
+2. ``population - elitism - immigrants`` offspring: parents drawn by the selection operator,
+   paired in draw order, each pair crossed with probability ``crossover.prob``, every child then
+   mutated bit by bit (an odd last parent is only mutated);
+3. ``immigrants`` fresh random genomes ("fresh blood").
+
+Fitness belongs to the network, not the bitstring: a member whose canonical key has been
+evaluated before in the run gets that fitness from the cache, and :meth:`Batch.pending` lists
+each new key once. Fitness values must be finite; larger is better.
+
+**Determinism.** All draws of generation ``g`` come from streams derived from ``(seed, g)``
+(:mod:`ga_nas.evolution.seeding`). The state between generations is therefore just data (the
+evaluated population, the cache, the history, the hall of fame): the same seed gives the same
+run, and a run restored by :meth:`GeneticAlgorithm.from_state` continues exactly as the
+uninterrupted one.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, replace
+from typing import Any, Literal
+
+import deap
+import numpy as np
+
+from ga_nas.config.ga import GaConfig
+from ga_nas.encoding import Architecture, Genome, GenomeLayout
+from ga_nas.errors import CheckpointError, ConfigError
+from ga_nas.evolution.history import GenerationRecord, HallOfFame, HallOfFameEntry, mean_pairwise_hamming
+from ga_nas.evolution.operators import Crossover, Mutation, crossover_from_config, mutation_from_config
+from ga_nas.evolution.seeding import Purpose, breeding_rng, check_seed
+from ga_nas.evolution.selection import Selection, selection_from_config
+from ga_nas.evolution.termination import Termination, terminations_from_config
+
+STATE_SCHEMA = "ga_nas.evolution.state/1"
+
+#: Settings that may differ when a run is resumed: they end it later or sooner, or keep more.
+RESUMABLE_CHANGES = frozenset({"generations", "stop", "hall_of_fame"})
+
+Origin = Literal["initial", "elite", "offspring", "immigrant"]
+
+
+@dataclass(frozen=True)
+class Member:
+    """One member of a generation: its genome, the network it decodes to, and (once known) its fitness."""
+
+    genome: Genome
+    architecture: Architecture
+    origin: Origin
+    fitness: float | None = None
+
+    @property
+    def key(self) -> str:
+        return self.architecture.key
+
+
+@dataclass(frozen=True)
+class Batch:
+    """The members of one generation, as :meth:`GeneticAlgorithm.ask` hands them out."""
+
+    generation: int
+    members: tuple[Member, ...]
+
+    def __iter__(self) -> Iterator[Member]:
+        return iter(self.members)
+
+    def __len__(self) -> int:
+        return len(self.members)
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        """The distinct canonical keys of the generation, in member order."""
+        return tuple(dict.fromkeys(m.key for m in self.members))
+
+    @property
+    def pending_keys(self) -> tuple[str, ...]:
+        """The distinct keys that still need a fitness, in member order."""
+        return tuple(dict.fromkeys(m.key for m in self.members if m.fitness is None))
+
+    def pending(self) -> dict[str, Architecture]:
+        """Key -> architecture of every network to evaluate (each once)."""
+        out: dict[str, Architecture] = {}
+        for m in self.members:
+            if m.fitness is None:
+                out.setdefault(m.key, m.architecture)
+        return out
+
+
+class GeneticAlgorithm:
+    """The architecture search of thesis Sec. 4.3.6, one generation per ``ask``/``tell``.
+
+    Args:
+        layout: the genome layout (search space).
+        config: the ``ga`` config section.
+        seed: the master seed (integer >= 0); every random draw of the run derives from it.
+        selection, crossover, mutation: operators replacing the ones the config names.
+        terminations: stopping criteria replacing the config's (goal, stagnation, generations).
+    """
+
+    def __init__(
+        self,
+        layout: GenomeLayout,
+        config: GaConfig,
+        seed: int,
+        *,
+        selection: Selection | None = None,
+        crossover: Crossover | None = None,
+        mutation: Mutation | None = None,
+        terminations: Sequence[Termination] | None = None,
+    ) -> None:
+        self.layout = layout
+        self.config = config
+        self.seed = check_seed(seed)
+        self.selection = selection if selection is not None else selection_from_config(config.selection)
+        self.crossover = crossover if crossover is not None else crossover_from_config(config.crossover)
+        self.mutation = mutation if mutation is not None else mutation_from_config(config.mutation)
+        self.terminations: tuple[Termination, ...] = (
+            tuple(terminations) if terminations is not None else terminations_from_config(config)
+        )
+        self._next_generation = 0
+        self._population: tuple[Member, ...] = ()
+        self._history: list[GenerationRecord] = []
+        self._hall_of_fame = HallOfFame(config.hall_of_fame)
+        self._evaluated: dict[str, float] = {}
+        self._stop_reason: str | None = None
+        self._batch: Batch | None = None
+
+    # -- the loop -------------------------------------------------------------------------
+
+    @property
+    def done(self) -> bool:
+        return self._stop_reason is not None
+
+    @property
+    def stop_reason(self) -> str | None:
+        """Why the run ended: ``generations``, ``fitness_goal``, ``stagnation``, or the reason given to :meth:`stop`."""
+        return self._stop_reason
+
+    @property
+    def generation(self) -> int:
+        """The number of the generation :meth:`ask` returns (= generations completed so far)."""
+        return self._next_generation
+
+    def ask(self) -> Batch:
+        """The members of the current generation; the same batch until :meth:`tell` is called."""
+        if self.done:
+            raise RuntimeError(f"the run is finished (stop reason: {self._stop_reason}); nothing to ask")
+        if self._batch is None:
+            self._batch = self._breed(self._next_generation)
+        return self._batch
+
+    def tell(self, fitnesses: Mapping[str, float]) -> GenerationRecord:
+        """Complete the current generation with the fitness of every pending key.
+
+        ``fitnesses`` must give every key of :attr:`Batch.pending_keys`; it may repeat keys of
+        the batch that already carry a fitness, with that same value, and nothing else.
+        """
+        batch = self._batch
+        if batch is None:
+            raise RuntimeError("tell() needs a generation from ask() first")
+        in_batch = set(batch.keys)
+        given: dict[str, float] = {}
+        for key, value in fitnesses.items():
+            if key not in in_batch:
+                raise ValueError(f"tell(): {key!r} is not a member of generation {batch.generation}")
+            try:
+                number = float(value)
+            except (TypeError, ValueError):
+                raise ValueError(f"tell(): the fitness of {key!r} must be a number, got {value!r}") from None
+            if not math.isfinite(number):
+                raise ValueError(f"tell(): the fitness of {key!r} must be finite, got {number!r}")
+            known = self._evaluated.get(key)
+            if known is not None and number != known:
+                raise ValueError(
+                    f"tell(): {key!r} already has fitness {known!r} in this run, got {number!r} "
+                    "(a network's fitness is fixed by its evaluation seed)"
+                )
+            given[key] = number
+        missing = [key for key in batch.pending_keys if key not in given]
+        if missing:
+            raise ValueError(f"tell(): no fitness for {len(missing)} pending key(s): {missing[:5]}")
+
+        for key in batch.pending_keys:
+            self._evaluated[key] = given[key]
+        members = tuple(
+            m if m.fitness is not None else replace(m, fitness=self._evaluated[m.key]) for m in batch.members
+        )
+        record = self._summarise(batch.generation, members, n_new_keys=len(batch.pending_keys))
+        self._hall_of_fame.update(
+            HallOfFameEntry(m.key, m.genome, m.fitness, batch.generation)
+            for m in members  # type: ignore[arg-type]
+        )
+        self._population = members
+        self._history.append(record)
+        self._next_generation += 1
+        self._batch = None
+        self._stop_reason = self._termination_reason()
+        return record
+
+    def stop(self, reason: str = "stopped") -> None:
+        """End the run after the last completed generation (a pending batch is dropped)."""
+        if not self.done:
+            self._stop_reason = str(reason)
+        self._batch = None
+
+    # -- results --------------------------------------------------------------------------
+
+    @property
+    def population(self) -> tuple[Member, ...]:
+        """The last completed generation, with fitnesses."""
+        return self._population
+
+    @property
+    def history(self) -> tuple[GenerationRecord, ...]:
+        return tuple(self._history)
+
+    @property
+    def hall_of_fame(self) -> tuple[HallOfFameEntry, ...]:
+        return self._hall_of_fame.entries
+
+    @property
+    def best(self) -> HallOfFameEntry | None:
+        """The fittest network of the run so far (``None`` before the first generation)."""
+        return self._hall_of_fame.best
+
+    @property
+    def best_architecture(self) -> Architecture | None:
+        best = self.best
+        return None if best is None else self.layout.decode(best.genome)
+
+    @property
+    def evaluated(self) -> dict[str, float]:
+        """Key -> fitness of every network evaluated in the run (a copy)."""
+        return dict(self._evaluated)
+
+    # -- breeding -------------------------------------------------------------------------
+
+    def _breed(self, generation: int) -> Batch:
+        cfg = self.config
+        new_members_rng = breeding_rng(self.seed, generation, Purpose.NEW_MEMBERS)
+        if generation == 0:
+            genomes = [self.layout.random(new_members_rng) for _ in range(cfg.population)]
+            return Batch(generation, tuple(self._member(g, "initial") for g in genomes))
+
+        previous = self._population
+        elites = self._elites(min(cfg.elitism, len(previous)))
+        n_immigrants = cfg.n_immigrants
+        n_offspring = cfg.population - len(elites) - n_immigrants
+
+        parent_indices = self.selection(
+            [m.fitness for m in previous], n_offspring, breeding_rng(self.seed, generation, Purpose.SELECTION)
+        )
+        parents = [previous[i].genome for i in parent_indices]
+        crossover_rng = breeding_rng(self.seed, generation, Purpose.CROSSOVER)
+        children: list[Genome] = []
+        for i in range(0, n_offspring - 1, 2):
+            children.extend(self.crossover(parents[i], parents[i + 1], crossover_rng))
+        if n_offspring % 2:
+            children.append(parents[-1])
+        mutation_rng = breeding_rng(self.seed, generation, Purpose.MUTATION)
+        children = [self.mutation(child, mutation_rng) for child in children]
+        immigrants = [self.layout.random(new_members_rng) for _ in range(n_immigrants)]
+
+        members = (
+            *(replace(m, origin="elite") for m in elites),
+            *(self._member(g, "offspring") for g in children),
+            *(self._member(g, "immigrant") for g in immigrants),
+        )
+        return Batch(generation, members)
+
+    def _member(self, genome: Genome, origin: Origin) -> Member:
+        if len(genome) != self.layout.length:
+            raise RuntimeError(
+                f"an operator produced a genome of {len(genome)} bits, expected {self.layout.length}"
+            )
+        architecture = self.layout.decode(genome)
+        return Member(genome, architecture, origin, self._evaluated.get(architecture.key))
+
+    def _elites(self, k: int) -> list[Member]:
+        """The ``k`` fittest members: distinct networks first, then repeats; ties to the earlier member."""
+        ranked = sorted(range(len(self._population)), key=lambda i: -self._population[i].fitness)  # type: ignore[operator]
+        seen: set[str] = set()
+        distinct, repeats = [], []
+        for i in ranked:
+            member = self._population[i]
+            (repeats if member.key in seen else distinct).append(member)
+            seen.add(member.key)
+        return (distinct + repeats)[:k]
+
+    def _summarise(self, generation: int, members: tuple[Member, ...], n_new_keys: int) -> GenerationRecord:
+        fitness = np.array([m.fitness for m in members], dtype=float)
+        best = members[int(np.argmax(fitness))]
+        best_so_far = max(
+            float(fitness.max()), self._history[-1].best_fitness_so_far if self._history else -math.inf
+        )
+        n_unique = len({m.key for m in members})
+        return GenerationRecord(
+            generation=generation,
+            max_fitness=float(fitness.max()),
+            mean_fitness=float(fitness.mean()),
+            min_fitness=float(fitness.min()),
+            std_fitness=float(fitness.std()),
+            best_key=best.key,
+            best_genome=best.genome.to_str(),
+            best_fitness_so_far=best_so_far,
+            n_members=len(members),
+            n_unique_keys=n_unique,
+            unique_fraction=n_unique / len(members),
+            mean_hamming=mean_pairwise_hamming([m.genome for m in members]),
+            n_requested=sum(m.origin != "elite" for m in members),
+            n_new_keys=n_new_keys,
+            n_elites=sum(m.origin == "elite" for m in members),
+            n_immigrants=sum(m.origin == "immigrant" for m in members),
+        )
+
+    def _termination_reason(self) -> str | None:
+        for criterion in self.terminations:
+            reason = criterion.reason(self._history)
+            if reason:
+                return reason
+        return None
+
+    # -- persistence ----------------------------------------------------------------------
+
+    def state_dict(self) -> dict[str, Any]:
+        """The run after its last completed generation, as JSON-ready data.
+
+        A pending batch (asked, not yet told) is not part of it: it is bred again, identically,
+        by the first :meth:`ask` after :meth:`from_state`. The random streams have no state to
+        save: they derive from the master seed and the generation number (``rng`` says how).
+        """
+        return {
+            "schema": STATE_SCHEMA,
+            "seed": self.seed,
+            "next_generation": self._next_generation,
+            "stop_reason": self._stop_reason,
+            "rng": {
+                "master_seed": self.seed,
+                "breeding": "numpy SeedSequence(master_seed, spawn_key=(1, generation, purpose))",
+                "evaluation": "ga_nas.evolution.seeding.evaluation_seed(master_seed, key)",
+            },
+            "layout": self.layout.to_dict(),
+            "config": self.config.model_dump(mode="json"),
+            "population": [
+                {"genome": m.genome.to_str(), "key": m.key, "origin": m.origin, "fitness": m.fitness}
+                for m in self._population
+            ],
+            "hall_of_fame": self._hall_of_fame.to_list(),
+            "history": [r.to_dict() for r in self._history],
+            "evaluated": dict(self._evaluated),
+            "versions": {"deap": deap.__version__, "numpy": np.__version__},
+        }
+
+    @classmethod
+    def from_state(
+        cls,
+        layout: GenomeLayout,
+        config: GaConfig,
+        state: Mapping[str, Any],
+        *,
+        allow_config_change: bool = False,
+        selection: Selection | None = None,
+        crossover: Crossover | None = None,
+        mutation: Mutation | None = None,
+        terminations: Sequence[Termination] | None = None,
+    ) -> GeneticAlgorithm:
+        """Resume a run from :meth:`state_dict` (after a JSON round trip, typically).
+
+        ``layout`` must be the one the state was written with. ``config`` may differ from the
+        saved one only in ``generations``, ``stop`` and ``hall_of_fame`` unless
+        ``allow_config_change`` (the continuation then differs from an uninterrupted run). The
+        stop reason is decided afresh from the history and the given config, so a run that
+        ended after its generation count can be extended. Raises :class:`CheckpointError`.
+        """
+        if not isinstance(state, Mapping) or state.get("schema") != STATE_SCHEMA:
+            found = state.get("schema") if isinstance(state, Mapping) else type(state).__name__
+            raise CheckpointError(f"GA state: schema {found!r}, expected {STATE_SCHEMA!r}")
+        if state.get("layout") != layout.to_dict():
+            raise CheckpointError(
+                "GA state: written for another genome layout "
+                f"(saved {_layout_summary(state.get('layout'))}, given {_layout_summary(layout.to_dict())})"
+            )
+        saved_config = state.get("config")
+        if not allow_config_change:
+            current = config.model_dump(mode="json")
+            changed = sorted(
+                k
+                for k in set(current) | set(saved_config or {})
+                if k not in RESUMABLE_CHANGES and (saved_config or {}).get(k) != current.get(k)
+            )
+            if changed:
+                raise CheckpointError(
+                    "GA state: the ga config differs from the saved one in "
+                    f"{', '.join('ga.' + k for k in changed)}; only "
+                    f"{', '.join('ga.' + k for k in sorted(RESUMABLE_CHANGES))} may change on resume"
+                )
+        try:
+            ga = cls(
+                layout,
+                config,
+                state["seed"],
+                selection=selection,
+                crossover=crossover,
+                mutation=mutation,
+                terminations=terminations,
+            )
+            population = []
+            for i, entry in enumerate(state["population"]):
+                genome = Genome(entry["genome"])
+                member = Member(genome, layout.decode(genome), entry["origin"], float(entry["fitness"]))
+                if member.key != entry["key"]:
+                    raise ValueError(f"population[{i}] decodes to {member.key!r}, saved as {entry['key']!r}")
+                if member.origin not in ("initial", "elite", "offspring", "immigrant"):
+                    raise ValueError(f"population[{i}] has origin {member.origin!r}")
+                population.append(member)
+            history = [GenerationRecord.from_dict(r) for r in state["history"]]
+            evaluated = {str(k): float(v) for k, v in state["evaluated"].items()}
+            hall = HallOfFame(
+                config.hall_of_fame, (HallOfFameEntry.from_dict(e) for e in state["hall_of_fame"])
+            )
+            next_generation = int(state["next_generation"])
+        except CheckpointError:
+            raise
+        except (KeyError, TypeError, ValueError, AttributeError, ConfigError) as exc:
+            raise CheckpointError(f"GA state: missing or malformed entry: {exc}") from None
+        if next_generation != len(history) or (next_generation > 0) != bool(population):
+            raise CheckpointError(
+                f"GA state: next_generation {next_generation} disagrees with {len(history)} history "
+                f"records and {len(population)} members"
+            )
+        unknown = [m.key for m in population if m.key not in evaluated]
+        if unknown or not all(math.isfinite(f) for f in evaluated.values()):
+            raise CheckpointError(f"GA state: population keys without a finite cached fitness: {unknown[:3]}")
+        ga._next_generation = next_generation
+        ga._population = tuple(population)
+        ga._history = history
+        ga._evaluated = evaluated
+        ga._hall_of_fame = hall
+        ga._stop_reason = ga._termination_reason() if history else None
+        return ga
+
+    def __repr__(self) -> str:
+        state = f"done: {self._stop_reason}" if self.done else f"generation {self._next_generation}"
+        return f"GeneticAlgorithm(seed={self.seed}, {state}, {self.layout!r})"
+
+
+def _layout_summary(data: Any) -> str:
+    if not isinstance(data, Mapping):
+        return repr(data)
+    return f"{data.get('length')} bits, inputs {data.get('inputs')}, outputs {data.get('outputs')}"

@@ -1,0 +1,143 @@
+"""What a run remembers: one :class:`GenerationRecord` per generation, and the hall of fame.
+
+Diversity is measured twice, because the genome is redundant (several bitstrings decode to one
+network):
+
+- ``unique_fraction``: distinct canonical keys / members; 1 when every member is a different
+  network, ``1 / population`` when the population has collapsed onto one;
+- ``mean_hamming``: the mean Hamming distance [bits] over all pairs of members' genomes
+  (0 for identical genomes; about ``length / 2`` for random ones).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import asdict, dataclass, fields
+from typing import Any
+
+import numpy as np
+
+from ga_nas.encoding import Genome
+
+
+def mean_pairwise_hamming(genomes: Sequence[Genome]) -> float:
+    """Mean Hamming distance over all ``n (n - 1) / 2`` pairs [bits]; 0 for fewer than two genomes.
+
+    Counted per bit position: with ``c`` ones among ``n`` genomes, ``c (n - c)`` pairs differ there.
+    """
+    n = len(genomes)
+    if n < 2 or len(genomes[0]) == 0:
+        return 0.0
+    bits = np.array([g.bits for g in genomes], dtype=np.int64)
+    ones = bits.sum(axis=0)
+    return float((ones * (n - ones)).sum() / (n * (n - 1) / 2))
+
+
+@dataclass(frozen=True)
+class GenerationRecord:
+    """Summary of one evaluated generation (all fitness figures are validation-based).
+
+    ``n_requested``: members that needed a fitness (all but the elites); ``n_new_keys``: distinct
+    networks among them never evaluated before in this run, i.e. the trainings actually asked for
+    (the rest came from the cache).
+    """
+
+    generation: int
+    max_fitness: float
+    mean_fitness: float
+    min_fitness: float
+    std_fitness: float
+    best_key: str
+    best_genome: str
+    best_fitness_so_far: float
+    n_members: int
+    n_unique_keys: int
+    unique_fraction: float
+    mean_hamming: float
+    n_requested: int
+    n_new_keys: int
+    n_elites: int
+    n_immigrants: int
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> GenerationRecord:
+        names = {f.name for f in fields(cls)}
+        missing = names - set(data)
+        if missing:
+            raise KeyError(f"generation record lacks {sorted(missing)}")
+        return cls(**{name: data[name] for name in names})
+
+
+@dataclass(frozen=True)
+class HallOfFameEntry:
+    """A distinct network among the best of the run, with the genome and generation it was first seen in."""
+
+    key: str
+    genome: Genome
+    fitness: float
+    generation: int
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "key": self.key,
+            "genome": self.genome.to_str(),
+            "fitness": self.fitness,
+            "generation": self.generation,
+        }
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> HallOfFameEntry:
+        return cls(str(data["key"]), Genome(data["genome"]), float(data["fitness"]), int(data["generation"]))
+
+
+class HallOfFame:
+    """The ``size`` best distinct networks (by canonical key) seen in a run, best first.
+
+    Ties keep the earlier-found network first. Unlike ``deap.tools.HallOfFame`` it compares
+    networks, not bitstrings, and it is plain data (JSON via :meth:`to_list`).
+    """
+
+    def __init__(self, size: int, entries: Iterable[HallOfFameEntry] = ()) -> None:
+        if size < 1:
+            raise ValueError(f"hall of fame size must be >= 1, got {size}")
+        self.size = size
+        self._entries: list[HallOfFameEntry] = []
+        for entry in entries:
+            self._insert(entry)
+
+    def update(self, candidates: Iterable[HallOfFameEntry]) -> None:
+        for entry in candidates:
+            self._insert(entry)
+
+    def _insert(self, entry: HallOfFameEntry) -> None:
+        if not math.isfinite(entry.fitness):
+            raise ValueError(f"hall of fame: fitness of {entry.key} is not finite: {entry.fitness}")
+        if any(e.key == entry.key for e in self._entries):
+            return
+        position = next(
+            (i for i, e in enumerate(self._entries) if entry.fitness > e.fitness), len(self._entries)
+        )
+        if position < self.size:
+            self._entries.insert(position, entry)
+            del self._entries[self.size :]
+
+    @property
+    def entries(self) -> tuple[HallOfFameEntry, ...]:
+        return tuple(self._entries)
+
+    @property
+    def best(self) -> HallOfFameEntry | None:
+        return self._entries[0] if self._entries else None
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def __iter__(self):
+        return iter(self._entries)
+
+    def to_list(self) -> list[dict[str, Any]]:
+        return [e.to_dict() for e in self._entries]

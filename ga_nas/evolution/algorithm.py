@@ -43,7 +43,7 @@ from ga_nas.encoding import Architecture, Genome, GenomeLayout
 from ga_nas.errors import CheckpointError, ConfigError
 from ga_nas.evolution.history import GenerationRecord, HallOfFame, HallOfFameEntry, mean_pairwise_hamming
 from ga_nas.evolution.operators import Crossover, Mutation, crossover_from_config, mutation_from_config
-from ga_nas.evolution.seeding import Purpose, breeding_rng, check_seed
+from ga_nas.evolution.seeding import Purpose, breeding_rng, check_seed, evaluation_seed
 from ga_nas.evolution.selection import Selection, selection_from_config
 from ga_nas.evolution.termination import Termination, terminations_from_config
 
@@ -109,7 +109,8 @@ class GeneticAlgorithm:
         config: the ``ga`` config section.
         seed: the master seed (integer >= 0); every random draw of the run derives from it.
         selection, crossover, mutation: operators replacing the ones the config names.
-        terminations: stopping criteria replacing the config's (goal, stagnation, generations).
+        terminations: extra stopping criteria, checked before the config's (fitness goal,
+            stagnation, generation count); the generation count always applies, so a run ends.
     """
 
     def __init__(
@@ -130,7 +131,8 @@ class GeneticAlgorithm:
         self.crossover = crossover if crossover is not None else crossover_from_config(config.crossover)
         self.mutation = mutation if mutation is not None else mutation_from_config(config.mutation)
         self.terminations: tuple[Termination, ...] = (
-            tuple(terminations) if terminations is not None else terminations_from_config(config)
+            *(terminations or ()),
+            *terminations_from_config(config),
         )
         self._next_generation = 0
         self._population: tuple[Member, ...] = ()
@@ -242,6 +244,10 @@ class GeneticAlgorithm:
     def best_architecture(self) -> Architecture | None:
         best = self.best
         return None if best is None else self.layout.decode(best.genome)
+
+    def evaluation_seed(self, key: str) -> int:
+        """The seed to train network ``key`` with: :func:`~ga_nas.evolution.evaluation_seed` of this run."""
+        return evaluation_seed(self.seed, key)
 
     @property
     def evaluated(self) -> dict[str, float]:
@@ -430,9 +436,11 @@ class GeneticAlgorithm:
                 population.append(member)
             history = [GenerationRecord.from_dict(r) for r in state["history"]]
             evaluated = {str(k): float(v) for k, v in state["evaluated"].items()}
-            hall = HallOfFame(
-                config.hall_of_fame, (HallOfFameEntry.from_dict(e) for e in state["hall_of_fame"])
-            )
+            hall_entries = [HallOfFameEntry.from_dict(e) for e in state["hall_of_fame"]]
+            for i, entry in enumerate(hall_entries):
+                if layout.key(entry.genome) != entry.key:
+                    raise ValueError(f"hall_of_fame[{i}] decodes to another network than {entry.key!r}")
+            hall = HallOfFame(config.hall_of_fame, hall_entries)
             next_generation = int(state["next_generation"])
         except CheckpointError:
             raise

@@ -14,7 +14,6 @@ from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 from ga_nas.encoding import Architecture
 from ga_nas.evolution.history import GenerationRecord, HallOfFameEntry
-from ga_nas.evolution.seeding import evaluation_seed
 
 if TYPE_CHECKING:  # pragma: no cover
     from ga_nas.evolution.algorithm import GeneticAlgorithm
@@ -70,7 +69,7 @@ def evolve(
     while not ga.done:
         batch = ga.ask()
         fitness = {
-            key: evaluate_fn(architecture, evaluation_seed(ga.seed, key))
+            key: evaluate_fn(architecture, ga.evaluation_seed(key))
             for key, architecture in batch.pending().items()
         }
         record = ga.tell(fitness)

@@ -163,6 +163,10 @@ def test_from_state_refuses_other_layouts_configs_and_corrupt_states(layout):
     with pytest.raises(CheckpointError, match="malformed"):
         GeneticAlgorithm.from_state(layout, small_config(generations=2), broken)
     broken = json.loads(json.dumps(state))
+    broken["hall_of_fame"][0]["key"] = "in=Fy|h=-|out=alpha+mu:linear"
+    with pytest.raises(CheckpointError, match="hall_of_fame"):
+        GeneticAlgorithm.from_state(layout, small_config(generations=2), broken)
+    broken = json.loads(json.dumps(state))
     del broken["history"][0]
     with pytest.raises(CheckpointError, match="disagrees"):
         GeneticAlgorithm.from_state(layout, small_config(generations=2), broken)
@@ -219,6 +223,7 @@ def test_callbacks_with_on_generation_get_every_record(layout):
     )
     assert recorder.generations == [0, 1, 2, 3, 4] and result.stop_reason == "generations"
     assert result.best_architecture == layout.decode(result.best.genome)
+    assert result.best.key == layout.key(result.best.genome)
     assert result.n_evaluations == sum(r.n_new_keys for r in result.history)
 
 
@@ -257,6 +262,22 @@ def test_a_layout_with_a_single_network(layout):
     )
     ga = run(single, small_config(generations=3), 0)
     assert len(ga.evaluated) == 1 and ga.history[-1].unique_fraction == 1 / 12
+
+
+def test_extra_terminations_come_first_and_the_generation_count_still_applies(layout):
+    from ga_nas.evolution import FitnessGoal
+
+    ga = GeneticAlgorithm(layout, small_config(generations=4), 1, terminations=[FitnessGoal(0.0)])
+    evolve(ga, pseudo_random_fitness)
+    assert ga.stop_reason == "fitness_goal" and len(ga.history) == 1
+    never = GeneticAlgorithm(layout, small_config(generations=4), 1, terminations=[FitnessGoal(2.0)])
+    assert evolve(never, pseudo_random_fitness).stop_reason == "generations"
+
+
+def test_evaluation_seed_of_the_run(layout):
+    ga = GeneticAlgorithm(layout, small_config(), 17)
+    key = ga.ask().keys[0]
+    assert ga.evaluation_seed(key) == evaluation_seed(17, key)
 
 
 def test_seed_must_be_valid(layout):

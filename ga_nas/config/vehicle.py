@@ -1,0 +1,340 @@
+"""The manoeuvre dataset spec: which vehicle, which manoeuvres, on which roads, with what noise.
+
+A spec (``configs/datasets/manoeuvres.yaml``) is read with
+``load_config(path, ManoeuvreDatasetSpec)`` and turned into data by
+:func:`ga_nas.datasets.vehicle.make_manoeuvre_dataset`. Every manoeuvre is driven open loop
+(a prescribed road-wheel steering angle) at a constant speed; the road is a friction map.
+
+Axes: the vehicle starts at X = Y = 0 heading along +X; Y is to the left (ISO 8855), so a
+positive steering angle turns left and a lane change to the left moves to positive Y.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import Field, field_validator, model_validator
+
+from ga_nas.config.base import StrictModel
+
+#: The wheels, in the thesis's order (1..4: left front, right front, left rear, right rear).
+WHEELS: tuple[str, ...] = ("FL", "FR", "RL", "RR")
+
+#: Columns that can carry measurement noise and bias: what a test vehicle's sensors measure.
+NOISY_COLUMNS: tuple[str, ...] = (
+    "alpha", "gamma", "Fz", "Fx", "Fy", "Mz", "speed", "yaw_rate", "ay", "steer",
+)
+#: Of these, the signals of the vehicle (one sensor, the same for all four wheels' rows).
+VEHICLE_SIGNALS: tuple[str, ...] = ("speed", "yaw_rate", "ay", "steer")
+
+Mu = Annotated[float, Field(gt=0, le=2.0, description="road friction coefficient [-]")]
+Transition = Annotated[
+    float, Field(0.2, ge=0, le=100, description="length over which mu changes at an edge [m]")
+]
+
+
+# --------------------------------------------------------------------------- friction maps
+
+
+class UniformFriction(StrictModel):
+    """The same mu everywhere (a plain number in a spec means this)."""
+
+    kind: Literal["uniform"] = "uniform"
+    mu: Mu
+
+
+class LaneFriction(StrictModel):
+    """Bands across the road: mu changes with the lateral position Y (mu-split, lane changes).
+
+    ``mu[0]`` holds for Y < ``boundaries[0]``, ``mu[k]`` between ``boundaries[k-1]`` and
+    ``boundaries[k]``, ``mu[-1]`` beyond the last boundary.
+    """
+
+    kind: Literal["lanes"]
+    boundaries: list[float] = Field(min_length=1, description="lateral positions Y of the lane edges [m]")
+    mu: list[Mu] = Field(min_length=2)
+    transition: Transition = 0.2
+
+    @model_validator(mode="after")
+    def _consistent(self) -> LaneFriction:
+        _check_bands(self.boundaries, self.mu)
+        return self
+
+
+class SegmentFriction(StrictModel):
+    """Stretches along the road: mu changes with the distance X travelled (a change of surface)."""
+
+    kind: Literal["segments"]
+    boundaries: list[float] = Field(min_length=1, description="positions X where the surface changes [m]")
+    mu: list[Mu] = Field(min_length=2)
+    transition: Transition = 0.2
+
+    @model_validator(mode="after")
+    def _consistent(self) -> SegmentFriction:
+        _check_bands(self.boundaries, self.mu)
+        return self
+
+
+class Patch(StrictModel):
+    """A rectangle of the road (earth axes) with its own mu; omitted bounds are unbounded."""
+
+    x: tuple[float, float] = Field((-1e9, 1e9), description="[X_min, X_max] [m]")
+    y: tuple[float, float] = Field((-1e9, 1e9), description="[Y_min, Y_max] [m]")
+    mu: Mu
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Patch:
+        for axis in ("x", "y"):
+            low, high = getattr(self, axis)
+            if not low < high:
+                raise ValueError(f"{axis}: the lower bound {low} must be below the upper bound {high}")
+        return self
+
+
+class PatchFriction(StrictModel):
+    """A base mu with rectangular patches on top (a later patch covers an earlier one)."""
+
+    kind: Literal["patches"]
+    base: Mu
+    patches: list[Patch] = Field(min_length=1)
+    transition: Transition = 0.2
+
+
+FrictionMap = Annotated[
+    UniformFriction | LaneFriction | SegmentFriction | PatchFriction, Field(discriminator="kind")
+]
+
+
+def _check_bands(boundaries: list[float], mu: list[float]) -> None:
+    if len(mu) != len(boundaries) + 1:
+        raise ValueError(f"mu needs one value more than boundaries: {len(boundaries)} boundaries, {len(mu)} mu values")
+    if any(b1 <= b0 for b0, b1 in zip(boundaries, boundaries[1:], strict=False)):
+        raise ValueError(f"boundaries must increase, got {boundaries}")
+
+
+# --------------------------------------------------------------------------- manoeuvres
+
+Steer = Annotated[float, Field(gt=0, le=0.6, description="road-wheel steering angle [rad]")]
+
+
+class _Manoeuvre(StrictModel):
+    name: str = Field(
+        min_length=1, max_length=80, pattern=r"^[A-Za-z0-9_.+-]+$", description="the manoeuvre column's label"
+    )
+    speed: float = Field(gt=0, le=70, description="constant forward speed [m/s]")
+    lead_in: float = Field(1.0, ge=0, le=600, description="straight driving before the steering starts [s]")
+    friction: FrictionMap
+    split: Literal["train", "val", "test"] = "train"
+
+    @field_validator("friction", mode="before")
+    @classmethod
+    def _number_is_uniform(cls, value: Any) -> Any:
+        if isinstance(value, int | float) and not isinstance(value, bool):
+            return {"kind": "uniform", "mu": value}
+        return value
+
+    def steering_time(self) -> float:
+        """Time from the start of the steering to the end of the manoeuvre [s]."""
+        return self.total_duration() - self.lead_in
+
+    def total_duration(self) -> float:  # pragma: no cover - every kind overrides it
+        raise NotImplementedError
+
+
+class _Timed(_Manoeuvre):
+    duration: float = Field(gt=0, le=3600, description="total duration, lead-in included [s]")
+
+    @model_validator(mode="after")
+    def _longer_than_lead_in(self) -> _Timed:
+        if self.duration <= self.lead_in:
+            raise ValueError(f"duration ({self.duration} s) must exceed lead_in ({self.lead_in} s)")
+        return self
+
+    def total_duration(self) -> float:
+        return self.duration
+
+
+class Slalom(_Timed):
+    """Sinusoidal steering at one frequency: delta = amplitude sin(2 pi f (t - lead_in))."""
+
+    kind: Literal["slalom"]
+    amplitude: Steer
+    frequency: float = Field(gt=0, le=5, description="steering frequency [Hz]")
+
+
+class Sweep(_Timed):
+    """Slalom with a steering frequency rising linearly from ``frequency_start`` to ``frequency_end``."""
+
+    kind: Literal["sweep"]
+    amplitude: Steer
+    frequency_start: float = Field(gt=0, le=5, description="[Hz]")
+    frequency_end: float = Field(gt=0, le=10, description="[Hz]")
+
+
+class LaneChange(_Manoeuvre):
+    """Lane changes (ISO 3888-like): a full sine period of steer per change, alternating direction.
+
+    ``n_changes: 1`` is a single lane change, ``2`` a double lane change (out and back), more
+    a series. Give the peak steer ``amplitude`` or the ``lateral_offset`` to aim for; the
+    amplitude for an offset comes from the linear single-track model of the vehicle at this
+    speed (quasi-static curvature response), so the vehicle lands in the next lane on a
+    high-friction road and the same steering saturates the tyres on a slippery one.
+    """
+
+    kind: Literal["lane_change"]
+    amplitude: Steer | None = None
+    lateral_offset: float | None = Field(None, gt=0, le=20, description="lateral offset per change [m]")
+    steer_period: float = Field(gt=0.2, le=30, description="duration of one lane change's steering [s]")
+    n_changes: int = Field(1, ge=1, le=50)
+    hold: float = Field(1.0, ge=0, le=600, description="straight driving between changes [s]")
+    direction: Literal["left", "right"] = Field("left", description="direction of the first change")
+    duration: float | None = Field(
+        None, gt=0, le=3600, description="total duration [s]; default: the steering plus 2 s"
+    )
+
+    @model_validator(mode="after")
+    def _one_size(self) -> LaneChange:
+        if (self.amplitude is None) == (self.lateral_offset is None):
+            raise ValueError("give exactly one of amplitude and lateral_offset")
+        if self.duration is not None and self.duration < self.lead_in + self.profile_time():
+            raise ValueError(
+                f"duration ({self.duration} s) is shorter than lead_in + the steering "
+                f"({self.lead_in + self.profile_time():g} s)"
+            )
+        return self
+
+    def profile_time(self) -> float:
+        return self.n_changes * self.steer_period + (self.n_changes - 1) * self.hold
+
+    def total_duration(self) -> float:
+        if self.duration is not None:
+            return self.duration
+        return self.lead_in + self.profile_time() + 2.0
+
+
+class RandomSteer(_Timed):
+    """Band-limited random steering: Gaussian noise, low-pass filtered, scaled to an rms value."""
+
+    kind: Literal["random_steer"]
+    rms: Steer
+    bandwidth: float = Field(gt=0, le=5, description="highest steering frequency [Hz]")
+    seed: int | None = Field(None, ge=0, description="default: drawn from the spec's seed and the name")
+
+
+class ConstantSteer(_Timed):
+    """A steady-state circle: the steer ramps (smoothly) to a constant value and stays there."""
+
+    kind: Literal["constant_steer"]
+    steer: float = Field(ge=-0.6, le=0.6, description="road-wheel steering angle [rad]; positive: left")
+    ramp_time: float = Field(1.0, ge=0, le=600, description="time to reach the steer [s]")
+
+
+class RampSteer(_Timed):
+    """Quasi-static circles: the steer grows at a constant rate (up to ``max_steer``, then held)."""
+
+    kind: Literal["ramp_steer"]
+    steer_rate: float = Field(ge=-0.5, le=0.5, description="[rad/s]; positive: left")
+    max_steer: Steer | None = None
+
+
+Manoeuvre = Annotated[
+    Slalom | Sweep | LaneChange | RandomSteer | ConstantSteer | RampSteer, Field(discriminator="kind")
+]
+MANOEUVRE_KINDS: tuple[str, ...] = (
+    "slalom", "sweep", "lane_change", "random_steer", "constant_steer", "ramp_steer",
+)
+
+
+# --------------------------------------------------------------------------- noise, splits, spec
+
+
+class SignalNoise(StrictModel):
+    """Measurement errors of one column: white noise, a fixed bias and a random (per-sensor) bias."""
+
+    std: float = Field(0.0, ge=0, description="standard deviation of white noise [column unit]")
+    bias: float = Field(0.0, description="constant offset [column unit]")
+    bias_std: float = Field(
+        0.0, ge=0, description="spread of an offset drawn once per manoeuvre and sensor [column unit]"
+    )
+
+
+class Validation(StrictModel):
+    """A seeded part of the training manoeuvres set aside for validation, in contiguous blocks."""
+
+    fraction: float = Field(0.0, ge=0, lt=1, description="share of each training manoeuvre's time")
+    block: float = Field(2.0, gt=0, le=600, description="block length [s]; blocks keep correlated samples together")
+
+
+class ManoeuvreOutput(StrictModel):
+    path: str = Field(min_length=1)
+    format: Literal["parquet", "csv"] | None = None
+
+
+class ManoeuvreDatasetSpec(StrictModel):
+    """A dataset of simulated manoeuvres (long format: one row per time step and wheel)."""
+
+    kind: Literal["manoeuvres"] = "manoeuvres"
+    name: str = Field("manoeuvres", min_length=1, max_length=100)
+    vehicle: str = Field("builtin:midsize_fwd", min_length=1, description="builtin:NAME or a vehicle file")
+    rate: float = Field(100.0, gt=0, le=10000, description="sample rate and RK4 step rate [Hz]")
+    substeps: int = Field(1, ge=1, le=100, description="RK4 steps per sample")
+    load_iterations: int = Field(
+        2, ge=1, le=10, description="fixed-point passes per RK4 stage for load transfer and drive slip"
+    )
+    seed: int = Field(0, ge=0)
+    wheels: list[Literal["FL", "FR", "RL", "RR"]] = Field(default_factory=lambda: list(WHEELS), min_length=1)
+    manoeuvres: list[Manoeuvre] = Field(min_length=1)
+    noise: dict[str, SignalNoise] = Field(default_factory=dict)
+    validation: Validation = Validation()
+    output: ManoeuvreOutput | None = None
+
+    @field_validator("noise")
+    @classmethod
+    def _noisy_columns(cls, value: dict[str, SignalNoise]) -> dict[str, SignalNoise]:
+        unknown = sorted(set(value) - set(NOISY_COLUMNS))
+        if unknown:
+            raise ValueError(
+                f"noise on {', '.join(unknown)}: not a measured signal; allowed: {', '.join(NOISY_COLUMNS)}"
+            )
+        return value
+
+    @field_validator("wheels")
+    @classmethod
+    def _distinct_wheels(cls, value: list[str]) -> list[str]:
+        if len(set(value)) != len(value):
+            raise ValueError(f"a wheel is listed twice: {value}")
+        return [w for w in WHEELS if w in value]
+
+    @model_validator(mode="after")
+    def _unique_names(self) -> ManoeuvreDatasetSpec:
+        seen: set[str] = set()
+        for m in self.manoeuvres:
+            if m.name in seen:
+                raise ValueError(f"manoeuvre name {m.name!r} is used twice; names label the rows")
+            seen.add(m.name)
+        return self
+
+
+__all__ = [
+    "MANOEUVRE_KINDS",
+    "NOISY_COLUMNS",
+    "VEHICLE_SIGNALS",
+    "WHEELS",
+    "ConstantSteer",
+    "FrictionMap",
+    "LaneChange",
+    "LaneFriction",
+    "Manoeuvre",
+    "ManoeuvreDatasetSpec",
+    "ManoeuvreOutput",
+    "Patch",
+    "PatchFriction",
+    "RampSteer",
+    "RandomSteer",
+    "SegmentFriction",
+    "SignalNoise",
+    "Slalom",
+    "Sweep",
+    "UniformFriction",
+    "Validation",
+]

@@ -1,0 +1,1 @@
+"""The two-track vehicle model and the manoeuvre datasets."""

@@ -52,21 +52,29 @@ Fz_right = Fz_s/2 - dFz)::
 
 (the thesis writes K for the stiffness and C for the damping in 5.11, the other way round
 in 5.2; here C is stiffness and K damping throughout). The loads add up to m g at every
-instant; a wheel that would carry a negative load lifts off (Fz = 0) and the sample is
-flagged.
+instant; a wheel that would carry a negative load lifts off (it is given Fz = 1 N, the
+model is no longer valid) and the sample is flagged.
 
-**Drive**: the driven wheels run at the longitudinal slip kappa whose force holds the
-speed: ``sum_i X_i = F_roll + F_aero - m r Vy`` (the longitudinal equation with dVx/dt = 0;
-rolling resistance f_r m g and drag 1/2 rho c_d A V^2 act on the body). The tyres see
-combined slip, so the drive force takes its share of the friction; the thesis's
-Fx = 0 (Eq. 5.3) is the limit of no driving resistance.
+**Drive**: the driven wheels deliver the force that holds the speed,
+``sum_i X_i = F_roll + F_aero - m r Vy`` (the longitudinal equation with dVx/dt = 0;
+rolling resistance f_r m g and drag 1/2 rho c_d A V^2 act on the body), shared equally
+between them as by an open differential; each runs at the longitudinal slip kappa that
+gives its share. The tyres see combined slip, so the drive force takes its part of the
+friction. The thesis's Fx = 0 (Eq. 5.3) is the limit of no driving resistance.
 
 **The algebraic loop.** Loads depend on the lateral forces and accelerations, which depend
-on the loads; the drive slip depends on the forces too. At each RK4 stage these are solved
-by ``load_iterations`` fixed-point passes (one tyre evaluation each), warm-started from the
-previous stage's solution. The loop gain is small (about h_r/d times the load sensitivity of
-the axle's side force, ~0.1), so two passes leave residuals of a few newtons at most; the
-residuals are returned for inspection.
+on the loads; the drive slip depends on the forces too. At each RK4 stage these unknowns are
+updated by ``load_iterations`` fixed-point passes (one tyre evaluation each), warm-started
+from the previous stage's values. The loop gain is small (about h_r/d times the load
+sensitivity of the axle's side force, ~0.1) and the unknowns change little from one stage to
+the next, so one pass (the default) leaves residuals below a newton in the load transfer and
+of a few newtons in the drive force; they are returned with every stage for inspection.
+
+**Road friction.** The road's mu (a friction map sampled at each contact point) becomes the
+tyre's friction scale ``mu_road / mu_ref``, where mu_ref is the tyre's own peak muy at the
+reference load (``tyre.friction_reference_load``, default the tyre's FNOMIN) with scale 1:
+at that load the tyre's peak muy then equals the road's mu; at other loads it follows the
+tyre's load dependence, which the ``mu`` label reports.
 """
 
 from __future__ import annotations
@@ -77,7 +85,7 @@ import numpy as np
 
 from ga_nas.datasets.vehicle.friction import FrictionField
 from ga_nas.datasets.vehicle.parameters import VehicleParameters
-from ga_nas.datasets.vehicle.tyres import SIDE, TyreModel, evaluate_wheels, nominal_load
+from ga_nas.datasets.vehicle.tyres import SIDE, SteadyStateTyre, evaluate_wheels, nominal_load
 from ga_nas.errors import ConfigError, DataError
 
 #: Indices into the state vector.
@@ -88,9 +96,13 @@ STATE_NAMES: tuple[str, ...] = (
     "Vy", "yaw_rate", "roll", "roll_rate", "X", "Y", "heading",
     "alpha_FL", "alpha_FR", "alpha_RL", "alpha_RR",
 )
+#: The load [N] a lifted wheel is given (tyre models need Fz > 0); such samples are flagged.
+LIFT_OFF_LOAD = 1.0
 #: Indices into the algebraic unknowns solved at every stage.
-DFZ_FRONT, DFZ_REAR, DRIVE_SLIP = range(3)
-N_ALGEBRAIC = 3
+#: (front and rear load transfer [N], then the longitudinal slip of each wheel, zero where undriven)
+DFZ_FRONT, DFZ_REAR = 0, 1
+WHEEL_SLIP = slice(2, 6)
+N_ALGEBRAIC = 6
 
 
 @dataclass(frozen=True)
@@ -132,11 +144,11 @@ class TwoTrackModel:
 
     Args:
         params: the vehicle.
-        tyre: any :class:`~ga_nas.datasets.vehicle.tyres.TyreModel` (left-hand tyre; mirrored on the right).
+        tyre: any :class:`~ga_nas.datasets.vehicle.tyres.SteadyStateTyre` (a left-hand tyre; mirrored on the right).
         load_iterations: fixed-point passes per stage for the loads and the drive slip.
     """
 
-    def __init__(self, params: VehicleParameters, tyre: TyreModel, *, load_iterations: int = 1):
+    def __init__(self, params: VehicleParameters, tyre: SteadyStateTyre, *, load_iterations: int = 1):
         if load_iterations < 1:
             raise ConfigError(f"load_iterations must be at least 1, got {load_iterations}")
         self.params = params
@@ -182,12 +194,11 @@ class TwoTrackModel:
         self.relax_exponent = t.relaxation_load_exponent
         self.rolling_resistance = p.resistance.rolling * self.m * self.g
         self.drag_coefficient = 0.5 * p.resistance.air_density * p.resistance.drag_area
-        self.friction_reference_load = t.friction_reference_load or nominal_load(tyre)
-        if self.friction_reference_load is None:
-            raise DataError(
-                f"vehicle {p.name}: tyre.friction_reference_load is null and the tyre model does not tell its "
-                "nominal load; give the load [N] at which the tyre's peak muy equals the road's mu"
-            )
+        # The load at which the tyre's peak muy is the road's mu: given, else the tyre's FNOMIN,
+        # else (a tyre without one, whose mu hardly depends on load) the mean static wheel load.
+        self.friction_reference_load = (
+            t.friction_reference_load or nominal_load(tyre) or float(self.Fz_static.mean())
+        )
         self.mu_reference = self._peak_mu(self.friction_reference_load)
         self.drive_slip_stiffness = self._drive_slip_stiffness()
         # Reciprocals and index helpers for the stage, which runs four times per step.
@@ -198,7 +209,9 @@ class TwoTrackModel:
         self.inv_I_x = 1.0 / self.I_x
         self.inv_I_z = 1.0 / self.I_z
         self.inv_mu_reference = 1.0 / self.mu_reference
-        self.inv_drive_slip_stiffness = 1.0 / self.drive_slip_stiffness
+        self.n_driven = float(self.driven.sum())
+        self.inv_n_driven = 1.0 / self.n_driven
+        self.driven_gain = self.driven / self.drive_slip_stiffness
         self._axle_of_wheel = np.array([0, 0, 1, 1])
         self._axle_sum = np.array([[1.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.0, 1.0]])
         self._axle_lever = np.array([self.a, -self.b])
@@ -219,7 +232,7 @@ class TwoTrackModel:
         return mu
 
     def _drive_slip_stiffness(self) -> float:
-        """d(sum of driven wheels' Fx)/d(kappa) at the static loads [N] (the drive-slip solver's gain)."""
+        """dFx/dkappa of a driven wheel at its static load [N] (the drive-slip solver's gain)."""
         h = 1e-3
         kappa = np.array([[h] * 4, [-h] * 4])
         zeros = np.zeros_like(kappa)
@@ -227,7 +240,7 @@ class TwoTrackModel:
             self.tyre, zeros, np.broadcast_to(self.Fz_static, kappa.shape).copy(),
             np.broadcast_to(self.gamma_static, kappa.shape).copy(), kappa, np.ones_like(kappa),
         )
-        stiffness = float(((out["Fx"][0] - out["Fx"][1]) * self.driven).sum() / (2 * h))
+        stiffness = float(((out["Fx"][0] - out["Fx"][1]) * self.driven).sum() / (2 * h) / self.driven.sum())
         if not np.isfinite(stiffness) or stiffness <= 0:
             raise DataError(f"tyre: longitudinal slip stiffness at the static loads is {stiffness!r}; expected > 0")
         return stiffness
@@ -242,14 +255,14 @@ class TwoTrackModel:
         return self.rolling_resistance + self.drag_coefficient * speed**2
 
     def initial_state(self, speed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Straight running at ``speed`` (n,): the state (n, 11) and the algebraic unknowns (n, 3)."""
+        """Straight running at ``speed`` (n,): the state (n, 11) and the algebraic unknowns (n, 6)."""
         speed = np.asarray(speed, float)
         n = speed.shape[0]
         state = np.zeros((n, N_STATE))
         u = speed[:, None] * np.ones(4)
         state[:, SLIP] = np.arctan2(np.zeros_like(u), u) - self.toe  # static toe only
         z = np.zeros((n, N_ALGEBRAIC))
-        z[:, DRIVE_SLIP] = self.road_load(speed) / self.drive_slip_stiffness
+        z[:, WHEEL_SLIP] = (self.road_load(speed) / self.n_driven / self.drive_slip_stiffness)[:, None] * self.driven
         return state, z
 
     # ------------------------------------------------------------------ the model
@@ -287,10 +300,11 @@ class TwoTrackModel:
             steer: (n,) road-wheel steering angle of the front wheels [rad], or its
                 :meth:`steer_terms` (precomputed for speed).
             friction_field: the road of each vehicle.
-            guess: (n, 3) starting values of the front and rear load transfer [N] and the drive slip [-].
+            guess: (n, 6) starting values of the front and rear load transfer [N] and of each
+                wheel's longitudinal slip [-].
 
         Returns:
-            the time derivative of the state (n, 11), the next guess (n, 3), and the stage's outputs.
+            the time derivative of the state (n, 11), the next guess (n, 6), and the stage's outputs.
         """
         terms = steer if isinstance(steer, SteerTerms) else self.steer_terms(steer)
         Vy = state[:, VY]
@@ -329,11 +343,10 @@ class TwoTrackModel:
         lateral_free = self.coupling * roll_terms
 
         dfz = guess[:, :2]
-        drive_slip = guess[:, DRIVE_SLIP]
+        kappa = guess[:, WHEEL_SLIP]
         for _ in range(self.load_iterations):
             Fz_raw = self.Fz_static + self.side * dfz[:, self._axle_of_wheel]
-            Fz = np.maximum(Fz_raw, 0.0)
-            kappa = drive_slip[:, None] * self.driven
+            Fz = np.maximum(Fz_raw, LIFT_OFF_LOAD)
             forces = evaluate_wheels(self.tyre, alpha_relaxed, Fz, gamma, kappa, friction)
             Fx, Fy, Mz = forces["Fx"], forces["Fy"], forces["Mz"]
             X = Fx * cos_d - Fy * sin_d
@@ -344,11 +357,14 @@ class TwoTrackModel:
             axle_y = Y @ self._axle_sum
             axle_acc = ay[:, None] + yaw_acc[:, None] * self._axle_lever
             dfz_new = elastic + self.lt_unsprung * axle_acc - self.lt_force * axle_y
+            # Open differential: the driven wheels share the drive force equally.
+            driven_x = Fx * cos_d * self.driven
+            drive_force = (needed_x - sum_x + driven_x.sum(axis=1)) / (cos_d * self.driven).sum(axis=1)
             drive_residual = needed_x - sum_x
             load_residual = dfz_new - dfz
-            drive_slip_used = drive_slip
+            kappa_used = kappa
             dfz = dfz_new
-            drive_slip = drive_slip + drive_residual * self.inv_drive_slip_stiffness
+            kappa = kappa + ((drive_force * self.inv_n_driven)[:, None] - Fx) * self.driven_gain
 
         deriv = np.empty_like(state)
         deriv[:, VY] = ay - Vx * r
@@ -361,10 +377,10 @@ class TwoTrackModel:
         deriv[:, SLIP] = contact_speed / self.relaxation_length(Fz) * (alpha_kinematic - alpha_relaxed)
         next_guess = np.empty_like(guess)
         next_guess[:, :2] = dfz
-        next_guess[:, DRIVE_SLIP] = drive_slip
+        next_guess[:, WHEEL_SLIP] = kappa
         output = StageOutput(
-            Fz=Fz, Fx=Fx, Fy=Fy, Mz=Mz, gamma=gamma, kappa=drive_slip_used[:, None] * self.driven,
+            Fz=Fz, Fx=Fx, Fy=Fy, Mz=Mz, gamma=gamma, kappa=kappa_used,
             friction=friction, mu_road=mu_road, ay=ay, yaw_acceleration=yaw_acc,
-            load_residual=load_residual, drive_residual=drive_residual, lift_off=Fz_raw.min(axis=1) < 0,
+            load_residual=load_residual, drive_residual=drive_residual, lift_off=Fz_raw.min(axis=1) < LIFT_OFF_LOAD,
         )
         return deriv, next_guess, output

@@ -85,7 +85,7 @@ class TyreParameters(StrictModel):
         gt=0,
         le=1e5,
         description="load at which the tyre's peak muy equals the road's mu [N]; "
-        "null: the tyre's nominal load (FNOMIN)",
+        "null: the tyre's nominal load (FNOMIN), for a tyre without one the mean static wheel load",
     )
 
 

@@ -1,7 +1,8 @@
 """The tyres of the vehicle: a small protocol, the mirror image for the right-hand wheels, loading.
 
-The vehicle model needs nothing of a tyre model but :meth:`TyreModel.evaluate`, so the Magic
-Formula, the brush model or a test double all fit.
+The vehicle model needs nothing of a tyre model but ``evaluate`` (:class:`SteadyStateTyre`, a
+subset of :class:`ga_nas.datasets.tyres.TyreModel`), so the Magic Formula, the brush model or a
+test double all fit. A vehicle file's tyre is a Magic Formula .tir file (:func:`load_tyre`).
 
 **Mirroring.** A tyre property file describes a tyre mounted on the left of the car. On the
 right the same tyre is turned round, so its characteristic is the mirror image, as tyre
@@ -27,11 +28,10 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from ga_nas.errors import DataError
 
 
 @runtime_checkable
-class TyreModel(Protocol):
+class SteadyStateTyre(Protocol):
     """Steady-state tyre forces, vectorised (ISO-W axes, SI units, radians).
 
     ``evaluate(alpha, Fz, gamma=, kappa=, friction=)`` takes equal-shaped arrays and returns a
@@ -56,7 +56,7 @@ SIDE = np.array([1.0, -1.0, 1.0, -1.0])
 
 
 def evaluate_wheels(
-    tyre: TyreModel,
+    tyre: SteadyStateTyre,
     alpha: np.ndarray,
     Fz: np.ndarray,
     gamma: np.ndarray,
@@ -93,22 +93,23 @@ def evaluate_wheels(
 
 def nominal_load(tyre: Any) -> float | None:
     """The tyre's nominal load FNOMIN [N] if it tells it, else ``None``."""
-    for name in ("nominal_load", "Fz0", "FNOMIN"):
+    for name in ("nominal_load", "FNOMIN"):
         value = getattr(tyre, name, None)
         if isinstance(value, int | float) and value > 0:
             return float(value)
-    params = getattr(tyre, "params", None) or getattr(tyre, "coefficients", None)
-    if isinstance(params, Mapping) and isinstance(params.get("FNOMIN"), int | float):
-        return float(params["FNOMIN"])
+    coefficients = getattr(tyre, "coefficients", None)  # MagicFormula: the .tir coefficients
+    if isinstance(coefficients, Mapping) and isinstance(coefficients.get("FNOMIN"), int | float):
+        return float(coefficients["FNOMIN"])
     return None
 
 
-def load_tyre(file: str | Path) -> TyreModel:
-    """The Magic Formula tyre of a property file (``builtin:NAME`` or a path)."""
-    try:
-        from ga_nas.datasets.tyres import MagicFormula
-    except ImportError as exc:  # pragma: no cover - present once the tyre models are merged
-        raise DataError(
-            f"tyre {file}: the Magic Formula tyre model (ga_nas.datasets.tyres.MagicFormula) is not available"
-        ) from exc
-    return MagicFormula.from_tir(str(file))
+def load_tyre(file: str | Path) -> SteadyStateTyre:
+    """The Magic Formula tyre of a property file (``builtin:NAME`` or a path).
+
+    The road's friction scales the longitudinal friction as well as the lateral one
+    (``scale_lmux=True``): on a slippery road the drive force takes its share of a smaller
+    friction budget, and ``mu_u`` stays at or below 1.
+    """
+    from ga_nas.datasets.tyres import MagicFormula
+
+    return MagicFormula.from_tir(str(file), scale_lmux=True)

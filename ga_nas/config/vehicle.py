@@ -16,6 +16,7 @@ from typing import Annotated, Any, Literal
 from pydantic import Field, field_validator, model_validator
 
 from ga_nas.config.base import StrictModel
+from ga_nas.config.dataset import Bias, GaussianNoise, Name, OutputSpec
 
 #: The wheels, in the thesis's order (1..4: left front, right front, left rear, right rear).
 WHEELS: tuple[str, ...] = ("FL", "FR", "RL", "RR")
@@ -118,10 +119,8 @@ Steer = Annotated[float, Field(gt=0, le=0.6, description="road-wheel steering an
 
 
 class _Manoeuvre(StrictModel):
-    name: str = Field(
-        min_length=1, max_length=80, pattern=r"^[A-Za-z0-9_.+-]+$", description="the manoeuvre column's label"
-    )
-    speed: float = Field(gt=0, le=70, description="constant forward speed [m/s]")
+    name: Name = Field(description="the label of the manoeuvre's rows (column manoeuvre)")
+    speed: float = Field(ge=1.0, le=70, description="constant forward speed [m/s]; the tyres must roll")
     lead_in: float = Field(1.0, ge=0, le=600, description="straight driving before the steering starts [s]")
     friction: FrictionMap
     split: Literal["train", "val", "test"] = "train"
@@ -248,55 +247,71 @@ MANOEUVRE_KINDS: tuple[str, ...] = (
 # --------------------------------------------------------------------------- noise, splits, spec
 
 
-class SignalNoise(StrictModel):
-    """Measurement errors of one column: white noise, a fixed bias and a random (per-sensor) bias."""
+class SensorBias(StrictModel):
+    """A calibration offset of one sensor, drawn once per manoeuvre (and wheel) [column unit]."""
 
-    std: float = Field(0.0, ge=0, description="standard deviation of white noise [column unit]")
-    bias: float = Field(0.0, description="constant offset [column unit]")
-    bias_std: float = Field(
-        0.0, ge=0, description="spread of an offset drawn once per manoeuvre and sensor [column unit]"
-    )
+    std: float = Field(ge=0, allow_inf_nan=False, description="spread of the offset [column unit]")
 
 
 class Validation(StrictModel):
-    """A seeded part of the training manoeuvres set aside for validation, in contiguous blocks."""
+    """A seeded part of the training manoeuvres set aside for validation, in contiguous blocks
+    of time (neighbouring samples of a time series are alike; a random choice of single rows
+    would leak them into validation)."""
 
-    fraction: float = Field(0.0, ge=0, lt=1, description="share of each training manoeuvre's time")
-    block: float = Field(2.0, gt=0, le=600, description="block length [s]; blocks keep correlated samples together")
+    fraction: float = Field(0.0, ge=0, lt=1, description="share of each training manoeuvre's blocks")
+    block: float = Field(2.0, gt=0, le=600, description="block length [s]")
 
 
-class ManoeuvreOutput(StrictModel):
-    path: str = Field(min_length=1)
-    format: Literal["parquet", "csv"] | None = None
+def _measured_columns(value: dict[str, Any], section: str) -> dict[str, Any]:
+    unknown = sorted(set(value) - set(NOISY_COLUMNS))
+    if unknown:
+        raise ValueError(
+            f"{section} on {', '.join(unknown)}: not a measured signal; allowed: {', '.join(NOISY_COLUMNS)}"
+        )
+    return value
 
 
 class ManoeuvreDatasetSpec(StrictModel):
-    """A dataset of simulated manoeuvres (long format: one row per time step and wheel)."""
+    """A dataset of simulated manoeuvres (long format: one row per time step and wheel).
+
+    ``noise`` and ``bias`` are those of the tyre-design specs (:mod:`ga_nas.config.dataset`):
+    white Gaussian noise and a constant offset per column, absolute or relative to the
+    column's range. ``sensor_bias`` adds an offset drawn once per manoeuvre and sensor (a
+    wheel's sensor for the wheel signals, the vehicle's for speed, yaw_rate, ay, steer).
+    """
 
     kind: Literal["manoeuvres"] = "manoeuvres"
-    name: str = Field("manoeuvres", min_length=1, max_length=100)
+    name: Name
+    description: str = ""
+    seed: int = Field(0, ge=0, lt=2**63)
     vehicle: str = Field("builtin:midsize_fwd", min_length=1, description="builtin:NAME or a vehicle file")
     rate: float = Field(100.0, gt=0, le=10000, description="sample rate and RK4 step rate [Hz]")
     substeps: int = Field(1, ge=1, le=100, description="RK4 steps per sample")
     load_iterations: int = Field(
-        2, ge=1, le=10, description="fixed-point passes per RK4 stage for load transfer and drive slip"
+        1, ge=1, le=10, description="fixed-point passes per RK4 stage for the load transfer and drive slip"
     )
-    seed: int = Field(0, ge=0)
     wheels: list[Literal["FL", "FR", "RL", "RR"]] = Field(default_factory=lambda: list(WHEELS), min_length=1)
     manoeuvres: list[Manoeuvre] = Field(min_length=1)
-    noise: dict[str, SignalNoise] = Field(default_factory=dict)
+    noise: dict[str, GaussianNoise] = Field(default_factory=dict)
+    bias: dict[str, Bias] = Field(default_factory=dict)
+    sensor_bias: dict[str, SensorBias] = Field(default_factory=dict)
     validation: Validation = Validation()
-    output: ManoeuvreOutput | None = None
+    output: OutputSpec = OutputSpec()
 
     @field_validator("noise")
     @classmethod
-    def _noisy_columns(cls, value: dict[str, SignalNoise]) -> dict[str, SignalNoise]:
-        unknown = sorted(set(value) - set(NOISY_COLUMNS))
-        if unknown:
-            raise ValueError(
-                f"noise on {', '.join(unknown)}: not a measured signal; allowed: {', '.join(NOISY_COLUMNS)}"
-            )
-        return value
+    def _noisy_columns(cls, value: dict[str, Any]) -> dict[str, Any]:
+        return _measured_columns(value, "noise")
+
+    @field_validator("bias")
+    @classmethod
+    def _biased_columns(cls, value: dict[str, Any]) -> dict[str, Any]:
+        return _measured_columns(value, "bias")
+
+    @field_validator("sensor_bias")
+    @classmethod
+    def _sensor_columns(cls, value: dict[str, Any]) -> dict[str, Any]:
+        return _measured_columns(value, "sensor_bias")
 
     @field_validator("wheels")
     @classmethod
@@ -314,6 +329,16 @@ class ManoeuvreDatasetSpec(StrictModel):
             seen.add(m.name)
         return self
 
+    @property
+    def n_samples(self) -> list[int]:
+        """Samples (time steps) of each manoeuvre, both ends included."""
+        return [int(round(m.total_duration() * self.rate)) + 1 for m in self.manoeuvres]
+
+    @property
+    def n_rows(self) -> int:
+        """Rows of the dataset: samples times the wheels kept."""
+        return sum(self.n_samples) * len(self.wheels)
+
 
 __all__ = [
     "MANOEUVRE_KINDS",
@@ -326,13 +351,12 @@ __all__ = [
     "LaneFriction",
     "Manoeuvre",
     "ManoeuvreDatasetSpec",
-    "ManoeuvreOutput",
     "Patch",
     "PatchFriction",
     "RampSteer",
     "RandomSteer",
     "SegmentFriction",
-    "SignalNoise",
+    "SensorBias",
     "Slalom",
     "Sweep",
     "UniformFriction",

@@ -38,7 +38,8 @@ from ga_nas.config.dataset import (
     TyreSpec,
     format_of_suffix,
 )
-from ga_nas.config.loading import load_config
+from ga_nas.config.loading import apply_overrides, read_yaml, validate
+from ga_nas.config.vehicle import ManoeuvreDatasetSpec
 from ga_nas.datasets.columns import TYRE_COLUMNS
 from ga_nas.datasets.io import (
     SIDECAR_SCHEMA,
@@ -203,8 +204,11 @@ def _resolved_spec(spec: DatasetSpec, tyre: Tyre) -> dict[str, Any]:
     return data
 
 
-def make_dataset(spec: DatasetSpec, *, spec_path: str | Path | None = None) -> tuple[pd.DataFrame, dict[str, Any]]:
-    """Generate the dataset of ``spec``.
+def make_dataset(
+    spec: DatasetSpec | ManoeuvreDatasetSpec, *, spec_path: str | Path | None = None
+) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Generate the dataset of ``spec`` (a manoeuvre spec goes to
+    :func:`ga_nas.datasets.vehicle.make_manoeuvre_dataset`).
 
     ``spec_path``: the spec file, if any; relative .tir paths resolve against its folder and
     messages name it. Returns ``(frame, sidecar)``: the rows (see the module docstring) and a
@@ -215,6 +219,10 @@ def make_dataset(spec: DatasetSpec, *, spec_path: str | Path | None = None) -> t
     """
     from ga_nas import __version__
 
+    if isinstance(spec, ManoeuvreDatasetSpec):
+        from ga_nas.datasets.vehicle import make_manoeuvre_dataset
+
+        return make_manoeuvre_dataset(spec, spec_path=spec_path)
     source = str(spec_path) if spec_path is not None else f"dataset {spec.name!r}"
     base_dir = Path(spec_path).resolve().parent if spec_path is not None else None
     try:
@@ -388,9 +396,23 @@ class MadeDataset:
     sidecar: dict[str, Any]
 
 
-def load_dataset_spec(path: str | Path, overrides: Iterable[str] = ()) -> DatasetSpec:
-    """Read and validate a dataset spec (YAML), with ``key.sub=value`` overrides."""
-    return load_config(path, DatasetSpec, overrides)
+#: Top-level ``kind`` of a spec -> its model; a spec without ``kind`` is a tyre design spec.
+SPEC_KINDS: dict[str, type] = {"manoeuvres": ManoeuvreDatasetSpec}
+
+
+def load_dataset_spec(path: str | Path, overrides: Iterable[str] = ()) -> DatasetSpec | ManoeuvreDatasetSpec:
+    """Read and validate a dataset spec (YAML), with ``key.sub=value`` overrides: a tyre
+    design spec, or with ``kind: manoeuvres`` a vehicle manoeuvre spec."""
+    data = apply_overrides(read_yaml(path), overrides)
+    kind = data.get("kind")
+    if kind is None:
+        return validate(DatasetSpec, data, str(path))
+    if kind not in SPEC_KINDS:
+        raise ConfigError(
+            f"{path}: kind: unknown dataset kind {kind!r}; allowed: {', '.join(SPEC_KINDS)} "
+            "(or no kind for a tyre design spec)"
+        )
+    return validate(SPEC_KINDS[kind], data, str(path))
 
 
 def output_target(spec: DatasetSpec, out: str | Path | None = None) -> tuple[Path, str]:

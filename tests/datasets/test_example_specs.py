@@ -10,6 +10,9 @@ from ga_nas.datasets.make import load_dataset_spec, make_dataset
 
 SPEC_DIR = REPO_ROOT / "configs" / "datasets"
 EXAMPLES = sorted(SPEC_DIR.glob("*.yaml"))
+# The full manoeuvre set simulates minutes of driving; manoeuvres_small stands in for it by default.
+SLOW_EXAMPLES = {"manoeuvres"}
+EXAMPLE_PARAMS = [pytest.param(p, marks=pytest.mark.slow) if p.stem in SLOW_EXAMPLES else p for p in EXAMPLES]
 
 
 def make(name: str):
@@ -21,14 +24,14 @@ def test_the_examples_are_there():
     assert {p.stem for p in EXAMPLES} >= {"thesis_inverse_mapping", "tvd3_sweeps", "brush_random", "quickstart"}
 
 
-@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", EXAMPLE_PARAMS, ids=lambda p: p.stem)
 def test_every_example_makes_a_dataset_with_all_three_splits(path):
     spec = load_dataset_spec(path)
     assert spec.output.resolved(spec.name)[0].startswith("datasets/")
     frame, meta = make_dataset(spec, spec_path=path)
     assert len(frame) == spec.n_rows == meta["rows"]
     assert all(meta["splits"][label] > 0 for label in ("train", "val", "test"))
-    assert np.isfinite(frame.drop(columns="split").to_numpy()).all()
+    assert np.isfinite(frame.select_dtypes("number").to_numpy()).all()
 
 
 def test_thesis_inverse_mapping_is_section_4_3_3():

@@ -3,9 +3,12 @@
 Every profile is zero during the lead-in (straight running) and is a plain function of time,
 so the RK4 integrator can sample it at its half steps. Positive steer turns left.
 
-- ``slalom``: ``A sin(2 pi f tau)``, tau = t - lead_in.
+- ``slalom``: ``A sin(2 pi f tau)``, tau = t - lead_in, the first half period at half the
+  amplitude: a full first swing would leave the car with a mean heading of ``G V A / (2 pi f)``
+  (G the curvature gain) and it would drift off sideways; with the half swing the heading
+  oscillates about zero, as a driver's would.
 - ``sweep``: ``A sin(2 pi (f0 tau + (f1 - f0) tau^2 / (2 T)))``, the frequency rising linearly
-  from f0 to f1 over the steering time T.
+  from f0 to f1 over the steering time T, the first half period at half amplitude likewise.
 - ``lane_change``: per change one full sine period ``+-A sin(2 pi tau / T)``, alternating in
   direction, with ``hold`` seconds of straight running in between (ISO 3888-1 in spirit:
   3.5 m offset over a ~30 m transition, ~25 m in the other lane). An amplitude for a wanted
@@ -25,7 +28,6 @@ so the RK4 integrator can sample it at its half steps. Positive steer turns left
 from __future__ import annotations
 
 import math
-import zlib
 from collections.abc import Callable
 
 import numpy as np
@@ -39,20 +41,14 @@ from ga_nas.config.vehicle import (
     Slalom,
     Sweep,
 )
+from ga_nas.datasets.streams import derive
 from ga_nas.errors import ConfigError
 
 SteeringProfile = Callable[[np.ndarray], np.ndarray]
 
-#: spawn_key streams of the spec's seed (with the manoeuvre name's CRC-32).
-STEERING_STREAM = 1
-NOISE_STREAM = 2
-BIAS_STREAM = 3
-VALIDATION_STREAM = 4
-
-
-def name_key(name: str) -> int:
-    """A stable integer for a manoeuvre or column name (CRC-32), for seed streams."""
-    return zlib.crc32(name.encode("utf-8"))
+#: First elements of the spawn keys of the manoeuvre datasets' streams (after those of
+#: :mod:`ga_nas.datasets.streams`): random steering, sensor offsets, validation blocks.
+STEERING, SENSOR_BIAS, VALIDATION_BLOCKS = 10, 11, 12
 
 
 def lane_change_amplitude(spec: LaneChange, curvature_gain: float | None) -> float:
@@ -86,8 +82,8 @@ def steering_profile(
         spec: the manoeuvre.
         curvature_gain: steady-state r / (V delta) of the vehicle at the manoeuvre's speed
             [1/(m rad)]; needed by a lane change given by ``lateral_offset``.
-        seed: the spec's seed; a random steer without its own seed draws from
-            ``SeedSequence(seed, spawn_key=(STEERING_STREAM, crc32(name)))``.
+        seed: the spec's seed; a random steer without a seed of its own draws from the stream
+            ``derive(seed, STEERING, name)`` (:mod:`ga_nas.datasets.streams`).
     """
     t0 = spec.lead_in
     if isinstance(spec, Slalom):
@@ -95,7 +91,7 @@ def steering_profile(
 
         def slalom(t: np.ndarray) -> np.ndarray:
             tau = np.maximum(np.asarray(t, float) - t0, 0.0)
-            return A * np.sin(2 * np.pi * f * tau)
+            return np.where(tau < 0.5 / f, 0.5, 1.0) * A * np.sin(2 * np.pi * f * tau)
 
         return slalom
     if isinstance(spec, Sweep):
@@ -103,7 +99,8 @@ def steering_profile(
 
         def sweep(t: np.ndarray) -> np.ndarray:
             tau = np.clip(np.asarray(t, float) - t0, 0.0, T)
-            out = A * np.sin(2 * np.pi * (f0 * tau + (f1 - f0) * tau**2 / (2 * T)))
+            cycles = f0 * tau + (f1 - f0) * tau**2 / (2 * T)
+            out = np.where(cycles < 0.5, 0.5, 1.0) * A * np.sin(2 * np.pi * cycles)
             return np.where(np.asarray(t, float) - t0 > T, 0.0, out)
 
         return sweep
@@ -151,7 +148,7 @@ def _random_steer(spec: RandomSteer, seed: int) -> SteeringProfile:
     if spec.seed is not None:
         sequence = np.random.SeedSequence(spec.seed)
     else:
-        sequence = np.random.SeedSequence(seed, spawn_key=(STEERING_STREAM, name_key(spec.name)))
+        sequence = derive(seed, STEERING, spec.name)
     rng = np.random.default_rng(sequence)
     bandwidth = spec.bandwidth
     grid_rate = max(50.0, 20.0 * bandwidth)

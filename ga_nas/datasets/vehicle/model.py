@@ -210,7 +210,6 @@ class TwoTrackModel:
         self.inv_I_z = 1.0 / self.I_z
         self.inv_mu_reference = 1.0 / self.mu_reference
         self.n_driven = float(self.driven.sum())
-        self.inv_n_driven = 1.0 / self.n_driven
         self.driven_gain = self.driven / self.drive_slip_stiffness
         self._axle_of_wheel = np.array([0, 0, 1, 1])
         self._axle_sum = np.array([[1.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.0, 1.0]])
@@ -359,12 +358,12 @@ class TwoTrackModel:
             dfz_new = elastic + self.lt_unsprung * axle_acc - self.lt_force * axle_y
             # Open differential: the driven wheels share the drive force equally.
             driven_x = Fx * cos_d * self.driven
-            drive_force = (needed_x - sum_x + driven_x.sum(axis=1)) / (cos_d * self.driven).sum(axis=1)
+            wheel_drive = (needed_x - sum_x + driven_x.sum(axis=1)) / (cos_d * self.driven).sum(axis=1)
             drive_residual = needed_x - sum_x
             load_residual = dfz_new - dfz
             kappa_used = kappa
             dfz = dfz_new
-            kappa = kappa + ((drive_force * self.inv_n_driven)[:, None] - Fx) * self.driven_gain
+            kappa = kappa + (wheel_drive[:, None] - Fx) * self.driven_gain
 
         deriv = np.empty_like(state)
         deriv[:, VY] = ay - Vx * r

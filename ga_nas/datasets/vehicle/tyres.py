@@ -29,7 +29,6 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 
-
 @runtime_checkable
 class SteadyStateTyre(Protocol):
     """Steady-state tyre forces, vectorised (ISO-W axes, SI units, radians).

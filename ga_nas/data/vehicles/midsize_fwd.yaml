@@ -16,7 +16,7 @@
 #   roll gradient m_b g h_c / (C - m_b g h_c) = 0.093 rad/g (5.3 deg/g); roll natural frequency
 #   1.45 Hz with 36 % of critical damping.
 
-name: midsize_fwd
+name: midsize_fwd          # the name of this car (builtin:midsize_fwd)
 description: >-
   Mid-size front-wheel-drive saloon (Volvo 460 class), McPherson front axle, rigid rear axle,
   TVD3 205/60R15 reference tyres.

@@ -119,15 +119,16 @@ def make_manoeuvre_dataset(
             raise _prefixed(exc, f"{source}: manoeuvres.{i}") from exc
         inputs.append(ManoeuvreInput(m.speed, profile, compile_friction(m.friction), m.total_duration()))
 
-    # A Magic Formula clips inputs outside its file's ranges, with a warning per call: count
-    # them for the sidecar instead of printing thousands.
+    # The simulation sums up the tyre's clipped inputs in one warning; it goes into the sidecar.
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", TyreRangeWarning)
-        trajectories = simulate(model, inputs, rate=spec.rate, substeps=spec.substeps)
+        try:
+            trajectories = simulate(model, inputs, rate=spec.rate, substeps=spec.substeps)
+        except GaNasError as exc:
+            raise _prefixed(exc, source) from exc
     range_warnings = [str(w.message) for w in caught if issubclass(w.category, TyreRangeWarning)]
-    for w in caught:
-        if not issubclass(w.category, TyreRangeWarning):
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    for w in caught:  # still shown: the sidecar records it, the user should see it
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     for traj, m in zip(trajectories, spec.manoeuvres, strict=True):
         _check_finite(traj, f"{source}: manoeuvre {m.name!r}")
 
@@ -174,8 +175,7 @@ def make_manoeuvre_dataset(
             "load_iterations": spec.load_iterations,
             "max_load_transfer_residual_N": max(r["max_load_transfer_residual_N"] for r in records),
             "max_drive_force_residual_N": max(r["max_drive_force_residual_N"] for r in records),
-            "tyre_warnings": len(range_warnings),
-            "first_tyre_warning": range_warnings[0] if range_warnings else None,
+            "tyre_range_warning": range_warnings[0] if range_warnings else None,
         },
         "rows": len(frame),
         "wheels": list(spec.wheels),

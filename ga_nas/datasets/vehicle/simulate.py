@@ -9,6 +9,7 @@ arrays is integrated independently).
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -20,6 +21,7 @@ from ga_nas.datasets.vehicle.model import (
     POS_X,
     POS_Y,
     ROLL,
+    ROLL_RATE,
     SLIP,
     VY,
     YAW_RATE,
@@ -31,9 +33,12 @@ from ga_nas.errors import ConfigError
 WHEEL_SIGNALS: tuple[str, ...] = (
     "alpha", "kappa", "gamma", "Fz", "Fx", "Fy", "Mz", "mu", "mu_u", "trail", "friction", "mu_road",
 )
-#: Vehicle signals of a :class:`Trajectory`, each of shape (n_samples,).
+#: Vehicle signals of a :class:`Trajectory`, each of shape (n_samples,): speed [m/s], yaw_rate
+#: [rad/s], ay [m/s^2], steer [rad], Vy [m/s] (at the origin), roll [rad], roll_rate [rad/s],
+#: yaw_acceleration [rad/s^2], X, Y [m] and heading [rad] (earth axes), and the residuals of
+#: the load transfer (front, rear) and of the drive force [N] left by the fixed-point passes.
 VEHICLE_SIGNALS: tuple[str, ...] = (
-    "speed", "yaw_rate", "ay", "steer", "Vy", "roll", "X", "Y", "heading",
+    "speed", "yaw_rate", "ay", "steer", "Vy", "roll", "roll_rate", "yaw_acceleration", "X", "Y", "heading",
     "load_residual_front", "load_residual_rear", "drive_residual",
 )
 
@@ -93,6 +98,7 @@ def simulate(
         return []
     dt = 1.0 / rate
     h = dt / substeps
+    _check_step(model, manoeuvres, h, rate, substeps)
     n_samples = [int(round(m.duration * rate)) + 1 for m in manoeuvres]
     n_steps = max(n_samples) - 1
     n = len(manoeuvres)
@@ -125,6 +131,8 @@ def simulate(
         rec_vehicle["steer"][:, i] = steer
         rec_vehicle["Vy"][:, i] = state[:, VY]
         rec_vehicle["roll"][:, i] = state[:, ROLL]
+        rec_vehicle["roll_rate"][:, i] = state[:, ROLL_RATE]
+        rec_vehicle["yaw_acceleration"][:, i] = out.yaw_acceleration
         rec_vehicle["X"][:, i] = state[:, POS_X]
         rec_vehicle["Y"][:, i] = state[:, POS_Y]
         rec_vehicle["heading"][:, i] = state[:, HEADING]
@@ -134,6 +142,29 @@ def simulate(
         rec_lift[:, i] = out.lift_off
 
     stage = model.stage
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        # The start need not be an equilibrium of the algebraic unknowns (tyre offsets on a
+        # mu-split road pull to one side): converge them before the first step.
+        for _ in range(SETTLE_PASSES):
+            _, guess, _ = stage(state, speed, terms[0], field_, guess)
+        _integrate(stage, state, guess, speed, terms, field_, steer_half, record, n_steps, substeps, h)
+        # The labels that the dynamics do not need, from one vectorised tyre evaluation per batch.
+        _labels(model, rec_wheel)
+    _summarise_warnings(caught)
+    t = np.arange(n_steps + 1) * dt
+    return [
+        Trajectory(
+            t=t[:k].copy(),
+            wheel={name: rec_wheel[name][i, :k].copy() for name in WHEEL_SIGNALS},
+            vehicle={name: rec_vehicle[name][i, :k].copy() for name in VEHICLE_SIGNALS},
+            lift_off=rec_lift[i, :k].copy(),
+        )
+        for i, k in enumerate(n_samples)
+    ]
+
+
+def _integrate(stage, state, guess, speed, terms, field_, steer_half, record, n_steps, substeps, h) -> None:
     for step in range(n_steps):
         for sub in range(substeps):
             j = 2 * (step * substeps + sub)
@@ -145,21 +176,47 @@ def simulate(
             k3, guess, _ = stage(state + (h / 2) * k2, speed, middle, field_, guess)
             k4, guess, _ = stage(state + h * k3, speed, terms[j + 2], field_, guess)
             state = state + (h / 6) * (k1 + 2 * k2 + 2 * k3 + k4)
-    _, _, out = stage(state, speed, terms[len(t_half) - 1], field_, guess)
-    record(n_steps, state, out, steer_half[:, -1])
+    last = steer_half.shape[1] - 1
+    _, _, out = stage(state, speed, terms[last], field_, guess)
+    record(n_steps, state, out, steer_half[:, last])
 
-    # The labels that the dynamics do not need, from one vectorised tyre evaluation per batch.
-    _labels(model, rec_wheel)
-    t = np.arange(n_steps + 1) * dt
-    return [
-        Trajectory(
-            t=t[:k].copy(),
-            wheel={name: rec_wheel[name][i, :k].copy() for name in WHEEL_SIGNALS},
-            vehicle={name: rec_vehicle[name][i, :k].copy() for name in VEHICLE_SIGNALS},
-            lift_off=rec_lift[i, :k].copy(),
+
+#: Fixed-point passes on the loads and drive slip at the initial state.
+SETTLE_PASSES = 10
+#: RK4 is stable on dx/dt = -x / tau for h / tau below 2.78; keep a margin.
+RK4_STABLE_STEP = 2.5
+
+
+def _check_step(model: TwoTrackModel, manoeuvres: Sequence[ManoeuvreInput], h: float, rate: float, substeps: int) -> None:
+    """Refuse a step too long for the tyre relaxation (time constant l_rel / V, Eq. 5.7): RK4 would
+    blow up. The shortest l_rel counted is that of a wheel unloaded to a fifth of its static load."""
+    fastest = max(m.speed for m in manoeuvres)
+    shortest = float(model.relaxation_length(np.array([0.2 * model.Fz_static.min()]))[0])
+    limit = RK4_STABLE_STEP * shortest / fastest
+    if h > limit:
+        need = int(np.ceil(1.0 / (limit * rate)))
+        raise ConfigError(
+            f"rate {rate:g} Hz with substeps {substeps}: an RK4 step of {h:g} s is too long for the tyre "
+            f"relaxation at {fastest:g} m/s (time constant down to {shortest / fastest:.3g} s); the step must "
+            f"be below {limit:.3g} s: raise the rate to {1.0 / limit:.0f} Hz or substeps to {need}"
         )
-        for i, k in enumerate(n_samples)
-    ]
+
+
+def _summarise_warnings(caught: list[warnings.WarningMessage]) -> None:
+    """One warning for the tyre's clipped inputs (a Magic Formula warns per call); others re-issued."""
+    from ga_nas.datasets.tyres import TyreRangeWarning
+
+    clipped = [w for w in caught if issubclass(w.category, TyreRangeWarning)]
+    for w in caught:
+        if not issubclass(w.category, TyreRangeWarning):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    if clipped:
+        warnings.warn(
+            f"{len(clipped)} tyre evaluations during the simulation had inputs outside the tyre file's ranges "
+            f"and were clipped; the first: {clipped[0].message}",
+            TyreRangeWarning,
+            stacklevel=3,
+        )
 
 
 def _labels(model: TwoTrackModel, rec: dict[str, np.ndarray]) -> None:

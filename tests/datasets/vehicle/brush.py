@@ -55,3 +55,27 @@ class BrushTyre:
             "alpha": alpha, "kappa": kappa, "gamma": gamma, "Fz": Fz, "Fx": Fx, "Fy": Fy, "Mz": Mz,
             "mu": mu.copy(), "mu_u": mu_u, "trail": trail, "friction": mu.copy(),
         }
+
+
+class SmoothTyre:
+    """A smooth saturating tyre, ``Fy = -mu Fz tanh(C alpha / (mu Fz))`` with ``C = c Fz^0.8``,
+    ``Mz = t0 C alpha / cosh^2(...)``, ``Fx = mu Fz tanh(Ck kappa / (mu Fz))``: infinitely
+    differentiable, for checking the integrator's order."""
+
+    nominal_load = 4000.0
+
+    def evaluate(self, alpha, Fz, *, gamma=0.0, kappa=0.0, friction=1.0):
+        alpha, Fz, gamma, kappa, mu = np.broadcast_arrays(
+            np.asarray(alpha, float), np.asarray(Fz, float), np.asarray(gamma, float),
+            np.asarray(kappa, float), np.asarray(friction, float),
+        )
+        C = 13.0 * Fz**0.8 * 4000.0**0.2
+        x = (C * alpha - 0.9 * Fz * gamma) / (mu * Fz)
+        Fy = -mu * Fz * np.tanh(x)
+        Mz = 0.03 * C * alpha / np.cosh(x) ** 2
+        Fx = mu * Fz * np.tanh(20.0 * kappa / mu)
+        return {
+            "alpha": alpha, "kappa": kappa, "gamma": gamma, "Fz": Fz, "Fx": Fx, "Fy": Fy, "Mz": Mz,
+            "mu": mu.copy(), "mu_u": np.sign(Fy) * np.hypot(Fx, Fy) / (mu * Fz),
+            "trail": 0.03 / np.cosh(x) ** 2, "friction": mu.copy(),
+        }

@@ -194,8 +194,8 @@ def test_load_transfer_is_eq_5_11_at_every_step(hard_driving, car):
     for tr in trajectories:
         steer = tr.vehicle["steer"][:, None] * model.steered
         Y = tr.wheel["Fx"] * np.sin(steer) + tr.wheel["Fy"] * np.cos(steer)
-        for axle, (params, lever, wheels) in enumerate(
-            ((car.front, car.cg_to_front_axle, [0, 1]), (car.rear, -car.cg_to_rear_axle, [2, 3]))
+        for params, lever, wheels in (
+            (car.front, car.cg_to_front_axle, [0, 1]), (car.rear, -car.cg_to_rear_axle, [2, 3])
         ):
             transfer = (
                 -params.roll_stiffness * tr.vehicle["roll"]

@@ -65,10 +65,13 @@ friction. The thesis's Fx = 0 (Eq. 5.3) is the limit of no driving resistance.
 **The algebraic loop.** Loads depend on the lateral forces and accelerations, which depend
 on the loads; the drive slip depends on the forces too. At each RK4 stage these unknowns are
 updated by ``load_iterations`` fixed-point passes (one tyre evaluation each), warm-started
-from the previous stage's values. The loop gain is small (about h_r/d times the load
-sensitivity of the axle's side force, ~0.1) and the unknowns change little from one stage to
-the next, so one pass (the default) leaves residuals below a newton in the load transfer and
-of a few newtons in the drive force; they are returned with every stage for inspection.
+from the previous stage's values (and converged at the start). The loop gain is small (about
+h_r/d times the load sensitivity of the axle's side force, ~0.1) and the unknowns change
+little from one stage to the next, so one pass (the default) leaves residuals below a newton
+in the load transfer and of a few newtons in the drive force; they are returned with every
+stage. The lag of one stage adds an error of first order in the step to RK4's fourth-order
+one: at 100 Hz about 0.2 N in the loads and 4e-5 rad/s in the yaw rate of a brisk slalom;
+three passes make it negligible.
 
 **Road friction.** The road's mu (a friction map sampled at each contact point) becomes the
 tyre's friction scale ``mu_road / mu_ref``, where mu_ref is the tyre's own peak muy at the

@@ -89,6 +89,9 @@ def simulate(
     """Integrate the manoeuvres (fixed-step RK4, ``substeps`` steps per sample at ``rate`` Hz).
 
     Each manoeuvre starts in straight running at its speed at X = Y = 0, heading along +X.
+    A step too long for RK4 on the tyre relaxation (time constant l_rel / V) is refused with
+    the rate it would take (:class:`ConfigError`). Tyre inputs a Magic Formula had to clip to
+    its file's ranges are summed up in one :class:`~ga_nas.datasets.tyres.TyreRangeWarning`.
     """
     if not rate > 0:
         raise ConfigError(f"rate must be > 0 Hz, got {rate!r}")

@@ -66,7 +66,7 @@ from ga_nas.errors import ConfigError, DataError, GaNasError
 
 #: The columns of a manoeuvre dataset, in order.
 MANOEUVRE_COLUMNS: tuple[str, ...] = ("t", "manoeuvre", "wheel", *TYRE_COLUMNS, *VEHICLE_SIGNALS, "split")
-_WHEEL_SIGNALS: tuple[str, ...] = TYRE_COLUMNS
+_WHEEL_COLUMNS: tuple[str, ...] = TYRE_COLUMNS
 
 
 def _prefixed(exc: GaNasError, prefix: str) -> GaNasError:
@@ -202,7 +202,7 @@ def _long_frame(spec: ManoeuvreDatasetSpec, trajectories: Sequence[Trajectory]) 
         ),
         "wheel": np.concatenate([np.tile(np.array(WHEELS, dtype=object), tr.n_samples) for tr in trajectories]),
     }
-    for name in _WHEEL_SIGNALS:
+    for name in _WHEEL_COLUMNS:
         columns[name] = np.concatenate([tr.wheel[name].ravel() for tr in trajectories])
     vehicle = pd.DataFrame({name: np.concatenate([tr.vehicle[name] for tr in trajectories]) for name in VEHICLE_SIGNALS})
     for name in VEHICLE_SIGNALS:

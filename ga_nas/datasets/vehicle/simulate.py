@@ -29,15 +29,15 @@ from ga_nas.datasets.vehicle.model import (
 )
 from ga_nas.errors import ConfigError
 
-#: Per-wheel signals of a :class:`Trajectory`, each of shape (n_samples, 4).
-WHEEL_SIGNALS: tuple[str, ...] = (
+#: Per-wheel time series of a :class:`Trajectory`, each of shape (n_samples, 4).
+WHEEL_SERIES: tuple[str, ...] = (
     "alpha", "kappa", "gamma", "Fz", "Fx", "Fy", "Mz", "mu", "mu_u", "trail", "friction", "mu_road",
 )
-#: Vehicle signals of a :class:`Trajectory`, each of shape (n_samples,): speed [m/s], yaw_rate
+#: Vehicle time series of a :class:`Trajectory`, each of shape (n_samples,): speed [m/s], yaw_rate
 #: [rad/s], ay [m/s^2], steer [rad], Vy [m/s] (at the origin), roll [rad], roll_rate [rad/s],
 #: yaw_acceleration [rad/s^2], X, Y [m] and heading [rad] (earth axes), and the residuals of
 #: the load transfer (front, rear) and of the drive force [N] left by the fixed-point passes.
-VEHICLE_SIGNALS: tuple[str, ...] = (
+VEHICLE_SERIES: tuple[str, ...] = (
     "speed", "yaw_rate", "ay", "steer", "Vy", "roll", "roll_rate", "yaw_acceleration", "X", "Y", "heading",
     "load_residual_front", "load_residual_rear", "drive_residual",
 )
@@ -64,8 +64,8 @@ class ManoeuvreInput:
 class Trajectory:
     """The simulated time series of one manoeuvre, sampled at ``t`` (n_samples,).
 
-    ``wheel[name]`` is (n_samples, 4) in wheel order FL, FR, RL, RR (see :data:`WHEEL_SIGNALS`),
-    ``vehicle[name]`` is (n_samples,) (see :data:`VEHICLE_SIGNALS`). Wheel quantities are in
+    ``wheel[name]`` is (n_samples, 4) in wheel order FL, FR, RL, RR (see :data:`WHEEL_SERIES`),
+    ``vehicle[name]`` is (n_samples,) (see :data:`VEHICLE_SERIES`). Wheel quantities are in
     each wheel's ISO-W axes as seen from the car (y to the car's left for all wheels).
     """
 
@@ -114,8 +114,8 @@ def simulate(
     field_ = FrictionField([m.friction for m in manoeuvres])
 
     state, guess = model.initial_state(speed)
-    rec_wheel = {name: np.empty((n, n_steps + 1, 4)) for name in WHEEL_SIGNALS}
-    rec_vehicle = {name: np.empty((n, n_steps + 1)) for name in VEHICLE_SIGNALS}
+    rec_wheel = {name: np.empty((n, n_steps + 1, 4)) for name in WHEEL_SERIES}
+    rec_vehicle = {name: np.empty((n, n_steps + 1)) for name in VEHICLE_SERIES}
     rec_lift = np.zeros((n, n_steps + 1), bool)
 
     def record(i: int, state: np.ndarray, out, steer: np.ndarray) -> None:
@@ -159,8 +159,8 @@ def simulate(
     return [
         Trajectory(
             t=t[:k].copy(),
-            wheel={name: rec_wheel[name][i, :k].copy() for name in WHEEL_SIGNALS},
-            vehicle={name: rec_vehicle[name][i, :k].copy() for name in VEHICLE_SIGNALS},
+            wheel={name: rec_wheel[name][i, :k].copy() for name in WHEEL_SERIES},
+            vehicle={name: rec_vehicle[name][i, :k].copy() for name in VEHICLE_SERIES},
             lift_off=rec_lift[i, :k].copy(),
         )
         for i, k in enumerate(n_samples)

@@ -104,13 +104,16 @@ def _user_path(loc: tuple[Any, ...], data: Any) -> list[Any]:
     path: list[Any] = []
     node = data
     tag_seen: dict[int, bool] = {}
-    for part in loc:
+    for i, part in enumerate(loc):
         if isinstance(part, str) and (part.startswith("function-") or part.endswith("]")):
             continue  # validator and union-member names, not keys
         if isinstance(node, dict):
-            if node.get("kind") == part and not tag_seen.get(id(node)):
+            following = loc[i + 1] if i + 1 < len(loc) else None
+            is_tag = node.get("kind") == part and (part not in node or following in node)
+            if is_tag and not tag_seen.get(id(node)):
                 # pydantic puts the member's discriminator tag right after the union field
-                # (``split.fractions.fractions`` for ``split: {kind: fractions, fractions: ...}``)
+                # (``split.fractions.fractions`` for ``split: {kind: fractions, fractions: ...}``);
+                # a key of the same name is told apart by what follows it.
                 tag_seen[id(node)] = True
                 continue
             if part in node:

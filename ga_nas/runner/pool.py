@@ -32,6 +32,9 @@ WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THRE
 
 TaskFn = Callable[[Any, Any], Any]
 
+#: Longest wait between checks of the time limits and of a stop request [s].
+POLL_S = 0.25
+
 
 @dataclass(frozen=True)
 class TaskOutcome:
@@ -102,12 +105,19 @@ class _SlotPool:
         """Stop a task that ran past its time limit."""
         raise NotImplementedError
 
-    def map(self, fn: TaskFn, tasks: Iterable[tuple[str, Any]]) -> Iterator[TaskOutcome]:
+    def map(
+        self, fn: TaskFn, tasks: Iterable[tuple[str, Any]], *, stop: Callable[[], bool] | None = None
+    ) -> Iterator[TaskOutcome]:
+        """Yield an outcome per task as each finishes.
+
+        ``stop``: polled between events; once it returns true no further task is started, the
+        running ones are awaited, and the tasks never started are not reported.
+        """
         queue: deque[_Pending] = deque(_Pending(tid, payload) for tid, payload in tasks)
         slots: list[_Running | None] = [None] * self._n_slots()
-        while queue or any(slots):
+        while (queue and not (stop and stop())) or any(slots):
             for i in range(len(slots)):
-                if slots[i] is None and queue:
+                if slots[i] is None and queue and not (stop and stop()):
                     item = queue.popleft()
                     slots[i] = _Running(item, self._submit(i, fn, item.payload), time.monotonic())
             busy = [i for i, run in enumerate(slots) if run is not None]
@@ -145,10 +155,11 @@ class _SlotPool:
                     )
 
     def _wait_time(self, running: list[_Running]) -> float | None:
+        # Wake up at least every POLL_S, so that a stop request is seen while tasks run.
         if self.timeout_s is None:
-            return None
+            return POLL_S
         now = time.monotonic()
-        return max(0.01, min(self.timeout_s - (now - r.started) for r in running))
+        return max(0.01, min(POLL_S, *(self.timeout_s - (now - r.started) for r in running)))
 
     def close(self) -> None:
         raise NotImplementedError

@@ -1,0 +1,324 @@
+"""Saving and loading a :class:`Network`: ``model.safetensors`` (weights) + ``model.json``.
+
+``model.json`` (schema version 1; keys may be added, never renamed)::
+
+    {"schema_version": 1,
+     "inputs":  [{"name": "Fy", "unit": "N"}, ...],
+     "outputs": [{"name": "alpha", "unit": "rad"}, ...],
+     "scaling": {"kind": "minmax",
+                 "inputs":  {"min": [...], "max": [...]},
+                 "outputs": {"min": [...], "max": [...]}},      # "standard": "mean"/"std"
+     "layers":  [{"weight": "layers.0.weight", "bias": "layers.0.bias", "activation": "tanh"}, ...],
+     "genome": ..., "fitness": ..., "errors": ..., "seed": ..., "data_fingerprint": ...,  # optional
+     "versions": {"ga_nas": "...", "torch": "...", "safetensors": "..."}}
+
+``layers`` run from input to output; ``weight`` has shape ``(out, in)`` and maps the scaled
+inputs (``minmax``: ``2 (x - min) / (max - min) - 1``; ``standard``: ``(x - mean) / std``)
+forward, ``a = activation(weight @ a + bias)``; the last layer's output is unscaled with
+``scaling.outputs``. A column with ``max == min`` (``std == 0``) is constant: as input it
+scales to 0, as output it unscales to its constant (see :mod:`ga_nas.models.scaling`).
+
+Loading never unpickles; every problem raises :class:`~ga_nas.errors.ModelFileError` naming
+the file and what is wrong.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ga_nas.datasets.columns import unit_of
+from ga_nas.encoding import ACTIVATIONS, Architecture
+from ga_nas.errors import GaNasError, ModelFileError, OutputExistsError
+from ga_nas.models.network import Layer, Network
+from ga_nas.models.scaling import SCALING_KINDS, Scaler
+
+SCHEMA_VERSION = 1
+MODEL_JSON = "model.json"
+MODEL_WEIGHTS = "model.safetensors"
+
+_CORE_KEYS = frozenset(
+    {"schema_version", "inputs", "outputs", "scaling", "layers", "versions", "architecture", "weights_file", "n_params"}
+)
+#: Keys that later stages fill (the GA export); free-form JSON values.
+EXTRA_KEYS: tuple[str, ...] = ("genome", "fitness", "errors", "seed", "data_fingerprint")
+
+CONSTANT_COLUMN_RULE = (
+    "a column with max == min (std == 0) is constant: as an input it scales to 0, "
+    "as an output it unscales to its constant"
+)
+
+
+# ---------------------------------------------------------------------------------------------
+# save
+# ---------------------------------------------------------------------------------------------
+def network_to_json(network: Network, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The ``model.json`` document of ``network`` (tensor names ``layers.<i>.weight/bias``)."""
+    arch = network.architecture
+    doc: dict[str, Any] = {
+        "schema_version": SCHEMA_VERSION,
+        "inputs": [{"name": n, "unit": unit_of(n)} for n in arch.inputs],
+        "outputs": [{"name": n, "unit": unit_of(n)} for n in arch.outputs],
+        "scaling": {
+            "kind": network.scaling,
+            "inputs": network.input_scaler.stats_to_json(),
+            "outputs": network.output_scaler.stats_to_json(),
+            "constant_columns": CONSTANT_COLUMN_RULE,
+        },
+        "layers": [
+            {"weight": f"layers.{i}.weight", "bias": f"layers.{i}.bias", "activation": layer.activation}
+            for i, layer in enumerate(network.layers)
+        ],
+        "architecture": arch.to_dict(),
+        "n_params": network.n_params,
+        "weights_file": MODEL_WEIGHTS,
+        "versions": _versions(),
+    }
+    for key, value in (extra or {}).items():
+        if key in _CORE_KEYS:
+            raise ValueError(f"save_network: extra key {key!r} would overwrite a core key of model.json")
+        doc[key] = _jsonable(value)
+    return doc
+
+
+def save_network(
+    network: Network, directory: str | os.PathLike[str], *, extra: Mapping[str, Any] | None = None,
+    overwrite: bool = False,
+) -> Path:
+    """Write ``model.safetensors`` and ``model.json`` into ``directory`` (created if needed).
+
+    Args:
+        network: the network to save.
+        directory: the target folder.
+        extra: more top-level keys for ``model.json`` (``genome``, ``fitness``, ``errors``,
+            ``seed``, ``data_fingerprint``, ...); JSON values, never core keys.
+        overwrite: replace an existing model in ``directory``; otherwise that is an
+            :class:`~ga_nas.errors.OutputExistsError` and nothing is written.
+
+    Each file is written to a temporary file in the same folder and renamed into place, the
+    weights first, so a reader never sees a ``model.json`` without its weights.
+    """
+    from safetensors.numpy import save as safetensors_save
+
+    directory = Path(directory)
+    doc = network_to_json(network, extra)
+    text = json.dumps(doc, indent=2, allow_nan=False) + "\n"
+    if directory.exists() and not directory.is_dir():
+        raise OutputExistsError(f"{directory}: exists and is not a folder")
+    existing = [p.name for p in (directory / MODEL_JSON, directory / MODEL_WEIGHTS) if p.exists()]
+    if existing and not overwrite:
+        raise OutputExistsError(f"{directory}: already holds {', '.join(existing)} (use --force to overwrite)")
+    tensors = {}
+    for i, layer in enumerate(network.layers):
+        tensors[f"layers.{i}.weight"] = np.ascontiguousarray(layer.weight, dtype=np.float64)
+        tensors[f"layers.{i}.bias"] = np.ascontiguousarray(layer.bias, dtype=np.float64)
+    blob = safetensors_save(tensors, metadata={"format": "ga_nas", "schema_version": str(SCHEMA_VERSION)})
+    directory.mkdir(parents=True, exist_ok=True)
+    _atomic_write(directory / MODEL_WEIGHTS, blob)
+    _atomic_write(directory / MODEL_JSON, text.encode("utf-8"))
+    return directory
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _versions() -> dict[str, str]:
+    from importlib.metadata import PackageNotFoundError, version
+
+    import ga_nas
+
+    out = {"ga_nas": ga_nas.__version__}
+    for dist in ("torch", "safetensors", "numpy"):
+        try:
+            out[dist] = version(dist)
+        except PackageNotFoundError:  # pragma: no cover
+            out[dist] = "unknown"
+    return out
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ValueError(f"save_network: {value!r} cannot be written to JSON (not finite)")
+    return value
+
+
+# ---------------------------------------------------------------------------------------------
+# load
+# ---------------------------------------------------------------------------------------------
+def load_network(directory: str | os.PathLike[str]) -> Network:
+    """Read a network written by :func:`save_network` (or by hand, following the schema)."""
+    return load_network_with_metadata(directory)[0]
+
+
+def load_network_with_metadata(directory: str | os.PathLike[str]) -> tuple[Network, dict[str, Any]]:
+    """The network and the whole ``model.json`` document (extras such as ``genome`` included)."""
+    directory = Path(directory)
+    json_path = directory / MODEL_JSON
+    if not directory.is_dir():
+        raise ModelFileError(f"{directory}: no such model folder")
+    if not json_path.is_file():
+        raise ModelFileError(f"{json_path}: missing (a saved network is model.json + {MODEL_WEIGHTS})")
+    try:
+        doc = json.loads(json_path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ModelFileError(f"{json_path}: cannot be read ({exc})") from None
+    except json.JSONDecodeError as exc:
+        raise ModelFileError(f"{json_path}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from None
+    check = _Checker(json_path)
+    check.that(isinstance(doc, dict), "the top level must be a JSON object")
+    version = doc.get("schema_version")
+    check.that("schema_version" in doc, "missing key 'schema_version'")
+    check.that(
+        version == SCHEMA_VERSION and not isinstance(version, bool),
+        f"schema_version {version!r} is not supported (this ga-nas reads {SCHEMA_VERSION})",
+    )
+    inputs = check.signal_list(doc, "inputs")
+    outputs = check.signal_list(doc, "outputs")
+    scaling = check.key(doc, "scaling", dict)
+    kind = check.key(scaling, "kind", str, where="scaling")
+    check.that(kind in SCALING_KINDS, f"scaling.kind {kind!r} is not one of {', '.join(SCALING_KINDS)}")
+    in_scaler = check.scaler(scaling, kind, "inputs", len(inputs))
+    out_scaler = check.scaler(scaling, kind, "outputs", len(outputs))
+    layer_docs = check.key(doc, "layers", list)
+    check.that(len(layer_docs) >= 1, "layers: at least one layer is required")
+
+    weights_name = doc.get("weights_file", MODEL_WEIGHTS)
+    check.that(isinstance(weights_name, str) and "/" not in weights_name and "\\" not in weights_name,
+               f"weights_file {weights_name!r} must be a file name in the same folder")
+    tensors = _read_tensors(directory / weights_name)
+
+    layers = []
+    n_in = len(inputs)
+    for i, layer_doc in enumerate(layer_docs):
+        where = f"layers[{i}]"
+        check.that(isinstance(layer_doc, dict), f"{where} must be an object")
+        act = check.key(layer_doc, "activation", str, where=where)
+        check.that(act in ACTIVATIONS, f"{where}.activation {act!r} is not one of {', '.join(ACTIVATIONS)}")
+        w = check.tensor(tensors, layer_doc, "weight", where, weights_name)
+        b = check.tensor(tensors, layer_doc, "bias", where, weights_name)
+        check.that(w.ndim == 2, f"{where}: tensor {layer_doc['weight']!r} has shape {w.shape}, expected (out, in)")
+        check.that(
+            w.shape[1] == n_in,
+            f"{where}: weight shape {w.shape} takes {w.shape[1]} inputs, but the previous "
+            f"{'layer gives' if i else 'inputs list has'} {n_in}",
+        )
+        check.that(w.shape[0] >= 1, f"{where}: weight shape {w.shape} has no output")
+        check.that(b.shape == (w.shape[0],), f"{where}: bias shape {b.shape} does not match weight shape {w.shape}")
+        check.that(bool(np.all(np.isfinite(w)) and np.all(np.isfinite(b))), f"{where}: weights are not all finite")
+        layers.append(Layer(w, b, act))
+        n_in = w.shape[0]
+    check.that(
+        n_in == len(outputs),
+        f"the last layer gives {n_in} outputs, but the outputs list has {len(outputs)}",
+    )
+    try:
+        arch = Architecture(
+            tuple(inputs),
+            tuple(outputs),
+            tuple(layer.weight.shape[0] for layer in layers[:-1]),
+            tuple(layer.activation for layer in layers[:-1]),
+            layers[-1].activation,
+        )
+    except GaNasError as exc:
+        raise ModelFileError(f"{json_path}: {exc}") from None
+    if "architecture" in doc:
+        try:
+            stated = Architecture.from_dict(doc["architecture"])
+        except (GaNasError, TypeError, ValueError, AttributeError) as exc:
+            raise ModelFileError(f"{json_path}: architecture: {exc}") from None
+        check.that(stated == arch, f"architecture {stated.describe()} does not match the layers ({arch.describe()})")
+    return Network(arch, in_scaler, out_scaler, tuple(layers)), doc
+
+
+def _read_tensors(path: Path) -> dict[str, np.ndarray]:
+    from safetensors.numpy import load as safetensors_load
+
+    if not path.is_file():
+        raise ModelFileError(f"{path}: missing (the weights of model.json)")
+    try:
+        return safetensors_load(path.read_bytes())
+    except Exception as exc:  # safetensors raises its own error types for corrupt headers
+        raise ModelFileError(f"{path}: not a valid safetensors file ({exc})") from None
+
+
+class _Checker:
+    """Raises :class:`ModelFileError` naming the file; small helpers for each part of the schema."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+
+    def that(self, ok: bool, message: str) -> None:
+        if not ok:
+            raise ModelFileError(f"{self.path}: {message}")
+
+    def key(self, doc: Mapping[str, Any], key: str, kind: type, where: str = "") -> Any:
+        name = f"{where}.{key}" if where else key
+        self.that(key in doc, f"missing key {name!r}")
+        value = doc[key]
+        self.that(isinstance(value, kind) and not isinstance(value, bool),
+                  f"{name} must be a {kind.__name__}, got {type(value).__name__}")
+        return value
+
+    def signal_list(self, doc: Mapping[str, Any], key: str) -> list[str]:
+        items = self.key(doc, key, list)
+        self.that(len(items) >= 1, f"{key}: at least one entry is required")
+        names = []
+        for i, item in enumerate(items):
+            self.that(isinstance(item, dict), f"{key}[{i}] must be an object with 'name' and 'unit'")
+            name = item.get("name")
+            self.that(isinstance(name, str) and name != "", f"{key}[{i}].name must be a non-empty string")
+            unit = item.get("unit", "")
+            self.that(isinstance(unit, str), f"{key}[{i}].unit must be a string")
+            names.append(name)
+        self.that(len(set(names)) == len(names), f"{key}: repeated name in {names}")
+        return names
+
+    def scaler(self, scaling: Mapping[str, Any], kind: str, group: str, n: int) -> Scaler:
+        stats = self.key(scaling, group, dict, where="scaling")
+        a, b = ("min", "max") if kind == "minmax" else ("mean", "std")
+        for stat in (a, b):
+            values = stats.get(stat)
+            self.that(isinstance(values, list), f"scaling.{group}.{stat} missing or not a list")
+            self.that(len(values) == n, f"scaling.{group}.{stat} has {len(values)} entries, the {group} list has {n}")
+            self.that(
+                all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in values),
+                f"scaling.{group}.{stat} must hold finite numbers",
+            )
+        try:
+            return Scaler.stats_from_json(kind, stats)  # type: ignore[arg-type]
+        except ValueError as exc:
+            raise ModelFileError(f"{self.path}: scaling.{group}: {exc}") from None
+
+    def tensor(self, tensors: Mapping[str, np.ndarray], layer_doc: Mapping[str, Any], key: str, where: str,
+               weights_name: str) -> np.ndarray:
+        name = self.key(layer_doc, key, str, where=where)
+        self.that(name in tensors, f"{where}.{key}: tensor {name!r} is not in {weights_name}")
+        value = tensors[name]
+        self.that(value.dtype.kind == "f", f"{where}.{key}: tensor {name!r} has dtype {value.dtype}, expected float")
+        return value.astype(np.float64)

@@ -1,0 +1,305 @@
+"""Batched kernels of ``R`` same-shape MLPs on one split, in chunks of rows, without autograd:
+forward passes, the SSE, its gradient (back-propagation) and the Gauss-Newton system
+``J^T J``, ``J^T e`` (analytic back-propagation of every residual).
+
+Notation: ``R`` networks (restarts), ``C`` rows in a chunk, ``K`` outputs; layer ``l`` has
+input ``a~_l = [a_l, 1]`` (``(R, C, n_in + 1)``). The residual is ``e[n, k] = y[n, k] - t[n, k]``
+(scaled outputs). The Jacobian entry of residual ``(n, k)`` for weight ``m`` of neuron ``i`` of
+layer ``l`` is ``delta_l[k, n, i] * a~_l[n, m]``, where ``delta_l[k]`` is the sensitivity of
+output ``k`` to the neuron's net input, back-propagated from the output one output at a time.
+
+The block structure is used as follows (``H``: width of the last hidden layer, ``W_o``: the
+output weights ``(K, H)``):
+
+* **output layer**: residual ``(n, k)`` depends only on the weights of output neuron ``k``;
+  the ``(output, output)`` block of ``J^T J`` is block-diagonal with ``K`` blocks
+  ``U_k^T U_k``, ``U_k = f_o'(z_k) * a~_o`` (one shared ``a~_o^T a~_o`` for a linear output),
+  ``K`` times cheaper than the dense product; the ``(output, hidden)`` blocks are
+  ``U_k^T J_h[k]``.
+* **last hidden layer, linear output** (the common case): the Jacobian rows of output ``k``
+  are ``W_o[k, i] * Z[n, (i, m)]`` with ``Z[n, (i, m)] = f'(z_i) a~[n, m]`` independent of
+  ``k``, so that block of ``J^T J`` is ``(Z^T Z) * (W_o^T W_o)[i, j]`` and its cross block with
+  the output layer ``(a~_o^T Z) * W_o[k, i]``: ``K`` times fewer products, and no Jacobian
+  is formed at all for a single hidden layer.
+* **other hidden layers**: a dense Jacobian chunk ``(R, K*C, P_e)`` built by broadcasting
+  outer products into a reused buffer, and batched products.
+
+``J^T e`` comes out of the same products: each buffer carries the residuals as extra
+columns, so ``[J | e]^T [J | e]`` holds ``J^T e`` in its last columns. (Besides saving a pass,
+this keeps every product a matrix-matrix product: batched matrix-*vector* products take
+batch-size dependent kernels, which would make a restart's result depend on its batch.)
+
+Building the Jacobian costs ``O(K C P)`` multiplications, the products at most
+``O(K C P^2)``: no ``jacfwd``/``jacrev``. Buffers are kept between calls (fresh multi-MB
+allocations cost page faults on every epoch), so the tensors returned by :meth:`system`
+are overwritten by the next call.
+"""
+
+from __future__ import annotations
+
+import torch
+
+from ga_nas.models import activations
+from ga_nas.models.functional import baddbmm_, bmm
+from ga_nas.models.layout import ParameterLayout
+from ga_nas.training.problem import TensorSplit
+
+
+class _Workspace:
+    """Named scratch tensors, reused while their size, dtype and device allow."""
+
+    def __init__(self) -> None:
+        self._buffers: dict[str, torch.Tensor] = {}
+
+    def get(self, name: str, shape: tuple[int, ...], like: torch.Tensor, zero: bool = False) -> torch.Tensor:
+        numel = 1
+        for s in shape:
+            numel *= s
+        buf = self._buffers.get(name)
+        if buf is None or buf.numel() < numel or buf.dtype != like.dtype or buf.device != like.device:
+            buf = torch.empty(numel, dtype=like.dtype, device=like.device)
+            self._buffers[name] = buf
+        out = buf[:numel].view(shape)
+        if zero:
+            out.zero_()
+        return out
+
+
+class BatchedMLP:
+    """Forward passes, gradients and Gauss-Newton systems of ``R`` networks on one split."""
+
+    def __init__(self, layout: ParameterLayout, split: TensorSplit, chunk_rows: int) -> None:
+        self.layout = layout
+        self.split = split
+        self.chunks = [
+            (split.x_aug[start : start + chunk_rows], split.y[start : start + chunk_rows])
+            for start in range(0, split.n, chunk_rows)
+        ]
+        self.n_errors = split.n_errors
+        out = layout.output
+        self.n_out = out.n_out
+        self.out_width = out.n_in + 1
+        self.p_hidden = out.start
+        self.n_params = layout.n_params
+        self.linear_out = out.activation == "linear"
+        # Kronecker treatment of the last hidden layer (linear output only).
+        self.kron = self.linear_out and len(layout.hidden) > 0
+        self.p_early = layout.hidden[-1].start if self.kron else self.p_hidden
+        self.p_last = self.p_hidden - self.p_early
+        self.ws = _Workspace()
+
+    # -- forward ------------------------------------------------------------------------
+    def _forward(self, theta: torch.Tensor, x_aug: torch.Tensor, keep: bool):
+        """Layer inputs ``a~_l`` and derivatives ``f'`` per layer (if ``keep``), and outputs."""
+        r = theta.shape[0]
+        a_aug = x_aug if x_aug.dim() == 3 else x_aug.unsqueeze(0).expand(r, *x_aug.shape)
+        inputs, derivs = [], []
+        a = a_aug
+        last = len(self.layout.layers) - 1
+        for slot in self.layout.layers:
+            wb = self.layout.block(theta, slot)
+            z = bmm(a_aug, wb.transpose(1, 2))
+            a = activations.apply_torch_(slot.activation, z)
+            if keep:
+                inputs.append(a_aug)
+                derivs.append(activations.derivative_from_output_torch(slot.activation, a))
+            if slot.index < last:
+                a_aug = torch.cat([a, torch.ones_like(a[..., :1])], dim=2)
+        return inputs, derivs, a
+
+    def outputs(self, theta: torch.Tensor) -> torch.Tensor:
+        """Scaled outputs ``(R, N, K)``."""
+        return torch.cat([self._forward(theta, xa, False)[2] for xa, _ in self.chunks], dim=1)
+
+    def sse(self, theta: torch.Tensor) -> torch.Tensor:
+        """Sum of squared errors of each network, shape ``(R,)``."""
+        total = None
+        for xa, y in self.chunks:
+            e = self._forward(theta, xa, False)[2] - y
+            part = (e * e).sum(dim=(1, 2))
+            total = part if total is None else total + part
+        assert total is not None
+        return total
+
+    def sse_and_gradient(
+        self, theta: torch.Tensor, x_aug: torch.Tensor | None = None, y: torch.Tensor | None = None
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """SSE ``(R,)`` and its gradient ``2 J^T e`` ``(R, P)`` by back-propagation, on the whole
+        split or on given rows (``x_aug`` ``(R, B, n_in + 1)``, ``y`` ``(R, B, K)``)."""
+        r = theta.shape[0]
+        chunks = self.chunks if x_aug is None else [(x_aug, y)]
+        sse = torch.zeros(r, dtype=theta.dtype, device=theta.device)
+        grad = torch.zeros(r, self.n_params, dtype=theta.dtype, device=theta.device)
+        for xa, yc in chunks:
+            inputs, derivs, out = self._forward(theta, xa, True)
+            e = out - yc
+            sse.add_((e * e).sum(dim=(1, 2)))
+            delta = e if derivs[-1] is None else e * derivs[-1]  # (R, C, out)
+            for slot in reversed(self.layout.layers):
+                block = grad[:, slot.start : slot.stop].view(r, slot.n_out, slot.n_in + 1)
+                baddbmm_(block, delta.transpose(1, 2), inputs[slot.index])
+                if slot.index > 0:
+                    delta = bmm(delta, self.layout.block(theta, slot)[..., : slot.n_in])
+                    if derivs[slot.index - 1] is not None:
+                        delta = delta * derivs[slot.index - 1]
+        return sse, grad.mul_(2.0)
+
+    # -- Gauss-Newton system ------------------------------------------------------------
+    def system(self, theta: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """``(J^T J, J^T e, sse)``, shapes ``(R, P, P)``, ``(R, P)``, ``(R,)``, at ``theta`` ``(R, P)``."""
+        r = theta.shape[0]
+        k, w, pe, ps = self.n_out, self.out_width, self.p_early, self.p_last
+        ws = self.ws
+        acc: dict[str, torch.Tensor] = {}
+        if self.linear_out:
+            if self.kron:
+                acc["oo"] = ws.get("oo", (r, w, w), theta, True)
+                acc["zz"] = ws.get("zz", (r, ps + k, ps + k), theta, True)  # [Z | e]^T [Z | e]
+                acc["oz"] = ws.get("oz", (r, w, ps + k), theta, True)  # a~_o^T [Z | e]
+            else:
+                acc["ae"] = ws.get("ae", (r, w + k, w + k), theta, True)  # [a~_o | e]^T [a~_o | e]
+            if pe:
+                acc["ee"] = ws.get("ee", (r, pe + 1, pe + 1), theta, True)  # [J_e | e]^T [J_e | e]
+                acc["oe"] = ws.get("oe", (r, k, w, pe + 1), theta, True)
+                if self.kron:
+                    acc["se"] = ws.get("se", (r, ps, pe + 1), theta, True)
+        else:
+            acc["uu"] = ws.get("uu", (r * k, w + 1, w + 1), theta, True)  # [U_k | e_k]^T [U_k | e_k]
+            if pe:
+                acc["ee"] = ws.get("ee", (r, pe + 1, pe + 1), theta, True)
+                acc["oe"] = ws.get("oe", (r * k, w + 1, pe + 1), theta, True)
+        sse = torch.zeros(r, dtype=theta.dtype, device=theta.device)
+        for xa, y in self.chunks:
+            self._accumulate(theta, xa, y, acc, sse)
+        return self._assemble(theta, acc), self._gradient(theta, acc), sse
+
+    def _accumulate(self, theta: torch.Tensor, xa: torch.Tensor, y: torch.Tensor, acc: dict, sse: torch.Tensor):
+        layout, ws = self.layout, self.ws
+        r, c = theta.shape[0], xa.shape[0]
+        k, w, pe, ps = self.n_out, self.out_width, self.p_early, self.p_last
+        inputs, derivs, out = self._forward(theta, xa, True)
+        e = out - y  # (R, C, K)
+        sse.add_((e * e).sum(dim=(1, 2)))
+        a_o = inputs[-1]  # (R, C, w): input of the output layer
+        g = derivs[-1]  # f_o'(z) (R, C, K); None if linear
+        u_aug = None
+        if not self.linear_out:
+            u_aug = ws.get("u", (r, k, c, w + 1), theta)
+            torch.mul(g.transpose(1, 2).unsqueeze(-1), a_o.unsqueeze(1), out=u_aug[..., :w])
+            u_aug[..., w] = e.transpose(1, 2)
+            u_rows = u_aug.view(r * k, c, w + 1)
+            baddbmm_(acc["uu"], u_rows.transpose(1, 2), u_rows)
+        elif not self.kron:
+            ae = torch.cat([a_o, e], dim=2)
+            baddbmm_(acc["ae"], ae.transpose(1, 2), ae)
+        else:
+            baddbmm_(acc["oo"], a_o.transpose(1, 2), a_o)
+        if not layout.hidden:
+            return
+        out_slot = layout.output
+        w_out = layout.block(theta, out_slot)[..., : out_slot.n_in]  # (R, K, H)
+        last = layout.hidden[-1]
+        d_last = derivs[last.index]
+        if self.kron:
+            a_s = inputs[last.index]  # (R, C, I)
+            h, i_w = last.n_out, last.n_in + 1
+            ze = ws.get("ze", (r, c, ps + k), theta)
+            z = ze[..., :ps].view(r, c, h, i_w)
+            if d_last is None:
+                z.copy_(a_s.unsqueeze(2).expand(r, c, h, i_w))
+            else:
+                torch.mul(d_last.unsqueeze(-1), a_s.unsqueeze(2), out=z)
+            ze[..., ps:] = e
+            baddbmm_(acc["zz"], ze.transpose(1, 2), ze)
+            baddbmm_(acc["oz"], a_o.transpose(1, 2), ze)
+            if not pe:
+                return
+        # dense sensitivities (R, K, C, H) of each output to the last hidden layer's net inputs
+        if d_last is None:
+            delta = w_out.unsqueeze(2).expand(r, k, c, last.n_out).contiguous()
+        else:
+            delta = w_out.unsqueeze(2) * d_last.unsqueeze(1)
+        if g is not None:
+            delta = delta * g.transpose(1, 2).unsqueeze(-1)
+        jac = ws.get("jac", (r, k, c, pe + 1), theta)
+        jac[..., pe] = e.transpose(1, 2)
+        if self.kron:
+            js = ws.get("js", (r, k, c, last.size), theta)
+            torch.mul(delta.unsqueeze(-1), inputs[last.index].unsqueeze(1).unsqueeze(3),
+                      out=js.view(r, k, c, last.n_out, last.n_in + 1))
+            delta = self._backprop(theta, delta, last, derivs, r, k, c)
+        for slot in reversed(layout.hidden[:-1] if self.kron else layout.hidden):
+            block = jac[..., slot.start : slot.stop].view(r, k, c, slot.n_out, slot.n_in + 1)
+            torch.mul(delta.unsqueeze(-1), inputs[slot.index].unsqueeze(1).unsqueeze(3), out=block)
+            if slot.index > 0:
+                delta = self._backprop(theta, delta, slot, derivs, r, k, c)
+        jac_rows = jac.view(r, k * c, pe + 1)
+        baddbmm_(acc["ee"], jac_rows.transpose(1, 2), jac_rows)
+        if u_aug is None:
+            acc["oe"].add_(torch.matmul(a_o.transpose(1, 2).unsqueeze(1), jac))
+        else:
+            baddbmm_(acc["oe"], u_aug.view(r * k, c, w + 1).transpose(1, 2), jac.view(r * k, c, pe + 1))
+        if self.kron:
+            js_rows = js.view(r, k * c, last.size)
+            baddbmm_(acc["se"], js_rows.transpose(1, 2), jac_rows)
+
+    def _backprop(self, theta, delta, slot, derivs, r, k, c):
+        """Sensitivities to the net inputs of the layer below ``slot``."""
+        w_l = self.layout.block(theta, slot)[..., : slot.n_in]  # (R, out, in)
+        delta = bmm(delta.reshape(r, k * c, slot.n_out), w_l).view(r, k, c, slot.n_in)
+        d_prev = derivs[slot.index - 1]
+        return delta * d_prev.unsqueeze(1) if d_prev is not None else delta
+
+    def _assemble(self, theta: torch.Tensor, acc: dict) -> torch.Tensor:
+        r = theta.shape[0]
+        k, w, pe, ph, ps, p = self.n_out, self.out_width, self.p_early, self.p_hidden, self.p_last, self.n_params
+        jtj = self.ws.get("jtj", (r, p, p), theta, True)
+        if pe:
+            jtj[:, :pe, :pe] = acc["ee"][:, :pe, :pe]
+            if self.linear_out:
+                cross = acc["oe"][..., :pe].reshape(r, k * w, pe)
+            else:
+                cross = acc["oe"].view(r, k, w + 1, pe + 1)[:, :, :w, :pe].reshape(r, k * w, pe)
+            jtj[:, ph:, :pe] = cross
+            jtj[:, :pe, ph:] = cross.transpose(1, 2)
+        if self.kron:
+            last = self.layout.hidden[-1]
+            h, i_w = last.n_out, last.n_in + 1
+            w_out = self.layout.block(theta, self.layout.output)[..., : self.layout.output.n_in]  # (R, K, H)
+            gram = bmm(w_out.transpose(1, 2), w_out)  # (R, H, H)
+            ss = acc["zz"][:, :ps, :ps].reshape(r, h, i_w, h, i_w) * gram.view(r, h, 1, h, 1)
+            jtj[:, pe:ph, pe:ph] = ss.view(r, ps, ps)
+            os_ = acc["oz"][..., :ps].reshape(r, 1, w, h, i_w) * w_out.view(r, k, 1, h, 1)  # (R, K, w, H, I)
+            os_ = os_.view(r, k * w, ps)
+            jtj[:, ph:, pe:ph] = os_
+            jtj[:, pe:ph, ph:] = os_.transpose(1, 2)
+            if pe:
+                jtj[:, pe:ph, :pe] = acc["se"][..., :pe]
+                jtj[:, :pe, pe:ph] = acc["se"][..., :pe].transpose(1, 2)
+            oo = acc["oo"].unsqueeze(1)
+        elif self.linear_out:
+            oo = acc["ae"][:, :w, :w].unsqueeze(1)
+        else:
+            oo = acc["uu"].view(r, k, w + 1, w + 1)[:, :, :w, :w]
+        for i in range(k):
+            s = ph + i * w
+            jtj[:, s : s + w, s : s + w] = oo[:, 0 if self.linear_out else i]
+        return jtj
+
+    def _gradient(self, theta: torch.Tensor, acc: dict) -> torch.Tensor:
+        r = theta.shape[0]
+        k, w, pe, ps = self.n_out, self.out_width, self.p_early, self.p_last
+        parts = []
+        if pe:
+            parts.append(acc["ee"][:, :pe, pe])
+        if self.kron:
+            last = self.layout.hidden[-1]
+            w_out = self.layout.block(theta, self.layout.output)[..., : self.layout.output.n_in]  # (R, K, H)
+            ze_t = acc["zz"][:, :ps, ps:].reshape(r, last.n_out, last.n_in + 1, k)  # Z^T e
+            parts.append((ze_t * w_out.transpose(1, 2).unsqueeze(2)).sum(dim=3).reshape(r, ps))
+            parts.append(acc["oz"][..., ps:].transpose(1, 2).reshape(r, k * w))  # a~_o^T e
+        elif self.linear_out:
+            parts.append(acc["ae"][:, :w, w:].transpose(1, 2).reshape(r, k * w))
+        else:
+            parts.append(acc["uu"].view(r, k, w + 1, w + 1)[:, :, :w, w].reshape(r, k * w))
+        return torch.cat(parts, dim=1)

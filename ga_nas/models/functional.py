@@ -47,7 +47,6 @@ def batched_forward(layout: ParameterLayout, theta: torch.Tensor, x: torch.Tenso
     r = theta.shape[0]
     a = x if x.dim() == 3 else x.unsqueeze(0).expand(r, *x.shape)
     for slot in layout.layers:
-        wb = layout.block(theta, slot)
         a_aug = torch.cat([a, torch.ones_like(a[..., :1])], dim=2)
-        a = activations.apply_torch(slot.activation, bmm(a_aug, wb.transpose(1, 2)))
+        a = activations.apply_torch(slot.activation, bmm(a_aug, layout.block(theta, slot)))
     return a

@@ -1,9 +1,11 @@
 """Where each weight and bias lives in the flat parameter vector that the trainers update.
 
-Layer ``l`` (input side first) occupies a contiguous block of ``n_out * (n_in + 1)`` entries,
-read row-major as an ``(n_out, n_in + 1)`` matrix ``[W | b]``: row ``i`` holds the weights of
-neuron ``i`` followed by its bias. This order makes a Jacobian row block of a layer the
-outer product of the neuron's back-propagated sensitivity with the layer input ``[a, 1]``.
+Layer ``l`` (input side first) occupies a contiguous block of ``(n_in + 1) * n_out`` entries,
+read row-major as the ``(n_in + 1, n_out)`` matrix ``[W | b]^T``: row ``m < n_in`` holds the
+weights from input ``m`` to every neuron, the last row the biases. With this order a layer's
+net input is ``[a, 1] @ block`` and the layer's Jacobian (and gradient) block is the outer
+product of the layer input ``[a, 1]`` with the neurons' back-propagated sensitivities, the
+neuron index running fastest (contiguous, so the outer products vectorise well).
 """
 
 from __future__ import annotations
@@ -68,17 +70,17 @@ class ParameterLayout:
         return self.layers[:-1]
 
     def block(self, theta: ArrayT, slot: LayerSlot) -> ArrayT:
-        """``[W | b]`` of ``slot``, shape ``(..., n_out, n_in + 1)`` (a view of ``theta``)."""
+        """``[W | b]^T`` of ``slot``, shape ``(..., n_in + 1, n_out)`` (a view of ``theta``)."""
         part = theta[..., slot.start : slot.stop]
-        shape = (*theta.shape[:-1], slot.n_out, slot.n_in + 1)
+        shape = (*theta.shape[:-1], slot.n_in + 1, slot.n_out)
         return part.reshape(shape)
 
     def split(self, theta: ArrayT) -> list[tuple[ArrayT, ArrayT]]:
-        """``[(W, b), ...]`` per layer; ``W``: ``(..., n_out, n_in)``, ``b``: ``(..., n_out)``."""
+        """``[(W, b), ...]`` per layer; ``W``: ``(..., n_out, n_in)``, ``b``: ``(..., n_out)`` (views)."""
         out = []
         for slot in self.layers:
-            wb = self.block(theta, slot)
-            out.append((wb[..., : slot.n_in], wb[..., slot.n_in]))
+            wbt = self.block(theta, slot)
+            out.append((wbt[..., : slot.n_in, :].swapaxes(-1, -2), wbt[..., slot.n_in, :]))
         return out
 
     def join(self, weights: list[tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
@@ -94,6 +96,6 @@ class ParameterLayout:
                     f"layer {slot.index}: expected weight {(slot.n_out, slot.n_in)} and bias "
                     f"{(slot.n_out,)}, got {w.shape} and {b.shape}"
                 )
-            block = np.concatenate([w, b[:, None]], axis=1)
+            block = np.concatenate([w.T, b[None, :]], axis=0)
             theta[slot.start : slot.stop] = block.reshape(-1)
         return theta

@@ -28,6 +28,7 @@ SCALING_KINDS: tuple[str, ...] = ("minmax", "standard")
 ScalingKind = Literal["minmax", "standard"]
 
 _RELATIVE_CONSTANT = 1e-12
+_ABSOLUTE_CONSTANT = 1e-300  # below this a range has no finite reciprocal gain
 
 
 @dataclass(frozen=True, eq=False)
@@ -62,7 +63,8 @@ class Scaler:
                 raise ValueError("minmax scaling: max below min in some column")
             constant = second == first
             spread = np.where(constant, 1.0, second - first)
-            gain = np.where(constant, 0.0, 2.0 / spread)
+            with np.errstate(over="ignore", divide="ignore"):
+                gain = np.where(constant, 0.0, 2.0 / spread)
             inv_gain = np.where(constant, 0.0, spread / 2.0)
             target_offset = np.where(constant, 0.0, -1.0)
         else:
@@ -70,9 +72,12 @@ class Scaler:
                 raise ValueError("standard scaling: negative std in some column")
             constant = second == 0
             spread = np.where(constant, 1.0, second)
-            gain = np.where(constant, 0.0, 1.0 / spread)
+            with np.errstate(over="ignore", divide="ignore"):
+                gain = np.where(constant, 0.0, 1.0 / spread)
             inv_gain = np.where(constant, 0.0, spread)
             target_offset = np.zeros_like(first)
+        if not np.all(np.isfinite(gain)) or not np.all(np.isfinite(spread)):
+            raise ValueError(f"{self.kind} scaling: a column's range is too small to scale (below {_ABSOLUTE_CONSTANT})")
         for name, value in (
             ("first", first),
             ("second", second),
@@ -93,12 +98,12 @@ class Scaler:
             raise ValueError(f"scaling needs a non-empty 2-D array, got shape {x.shape}")
         if kind == "minmax":
             lo, hi = x.min(axis=0), x.max(axis=0)
-            tiny = (hi - lo) <= _RELATIVE_CONSTANT * np.maximum(np.abs(lo), np.abs(hi))
+            tiny = (hi - lo) <= np.maximum(_RELATIVE_CONSTANT * np.maximum(np.abs(lo), np.abs(hi)), _ABSOLUTE_CONSTANT)
             hi = np.where(tiny, lo, hi)
             return cls(kind, lo, hi)
         if kind == "standard":
             mean, std = x.mean(axis=0), x.std(axis=0)
-            std = np.where(std <= _RELATIVE_CONSTANT * np.abs(mean), 0.0, std)
+            std = np.where(std <= np.maximum(_RELATIVE_CONSTANT * np.abs(mean), _ABSOLUTE_CONSTANT), 0.0, std)
             return cls(kind, mean, std)
         raise ValueError(f"unknown scaling kind {kind!r}; allowed: {', '.join(SCALING_KINDS)}")
 

@@ -56,8 +56,8 @@ class MLP(nn.Module):
         module = cls(network.architecture, dtype=dtype)
         with torch.no_grad():
             for linear, layer in zip(module.linears, network.layers, strict=True):
-                linear.weight.copy_(torch.from_numpy(np.asarray(layer.weight)))
-                linear.bias.copy_(torch.from_numpy(np.asarray(layer.bias)))
+                linear.weight.copy_(torch.tensor(layer.weight))
+                linear.bias.copy_(torch.tensor(layer.bias))
         return module
 
 
@@ -69,7 +69,7 @@ class ScaledMLP(nn.Module):
         self.mlp = mlp
         dtype = mlp.linears[0].weight.dtype
         for name, value in (("in_gain", in_gain), ("in_bias", in_bias), ("out_gain", out_gain), ("out_bias", out_bias)):
-            self.register_buffer(name, torch.as_tensor(np.asarray(value), dtype=dtype))
+            self.register_buffer(name, torch.tensor(np.array(value, dtype=np.float64), dtype=dtype))
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.mlp(x * self.in_gain + self.in_bias) * self.out_gain + self.out_bias

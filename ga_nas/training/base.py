@@ -200,8 +200,8 @@ def evaluate(network: Network, data: TrainingData) -> dict[str, SplitErrors | No
             out[split_name] = None
             continue
         xs = network.input_scaler.transform(split.X)
-        ys_pred = network.predict_scaled(xs)
         with np.errstate(over="ignore", invalid="ignore"):
+            ys_pred = network.predict_scaled(xs)
             y_pred = network.output_scaler.inverse(ys_pred)
             scaled_error = ys_pred - network.output_scaler.transform(split.Y)
         out[split_name] = SplitErrors.compute(names, split.Y, y_pred, scaled_error)

@@ -79,7 +79,7 @@ def _layer_init(slot: LayerSlot, input_range: tuple[float, float], method: str, 
         bound = 1.0 / math.sqrt(r)
         w = _uniform(g, (s, r), -bound, bound)
         b = _uniform(g, (s,), -bound, bound)
-    return torch.cat([w, b[:, None]], dim=1).reshape(-1)
+    return torch.cat([w.T, b[None, :]], dim=0).reshape(-1)  # the (n_in + 1, n_out) block of ParameterLayout
 
 
 def initial_parameters(layout: ParameterLayout, method: str, generator: torch.Generator) -> torch.Tensor:

@@ -2,37 +2,40 @@
 forward passes, the SSE, its gradient (back-propagation) and the Gauss-Newton system
 ``J^T J``, ``J^T e`` (analytic back-propagation of every residual).
 
-Notation: ``R`` networks (restarts), ``C`` rows in a chunk, ``K`` outputs; layer ``l`` has
-input ``a~_l = [a_l, 1]`` (``(R, C, n_in + 1)``). The residual is ``e[n, k] = y[n, k] - t[n, k]``
-(scaled outputs). The Jacobian entry of residual ``(n, k)`` for weight ``m`` of neuron ``i`` of
-layer ``l`` is ``delta_l[k, n, i] * a~_l[n, m]``, where ``delta_l[k]`` is the sensitivity of
-output ``k`` to the neuron's net input, back-propagated from the output one output at a time.
+Notation: ``R`` networks (restarts), ``C`` rows in a chunk, ``K`` outputs; layer ``l`` has the
+input ``a~_l = [a_l, 1]`` (``(R, C, I_l)``, ``I_l = n_in + 1``) and the parameter block
+``B_l = [W_l | b_l]^T`` (``(R, I_l, O_l)``, :class:`~ga_nas.models.ParameterLayout`). The residual
+is ``e[n, k] = y[n, k] - t[n, k]`` (scaled outputs). The Jacobian entry of residual ``(n, k)``
+for parameter ``(m, i)`` of layer ``l`` is ``a~_l[n, m] * delta_l[k, n, i]``: ``delta_l[k]`` is
+the sensitivity of output ``k`` to neuron ``i``'s net input, back-propagated one output at a time.
 
 The block structure is used as follows (``H``: width of the last hidden layer, ``W_o``: the
-output weights ``(K, H)``):
+output weights, ``(K, H)``):
 
-* **output layer**: residual ``(n, k)`` depends only on the weights of output neuron ``k``;
-  the ``(output, output)`` block of ``J^T J`` is block-diagonal with ``K`` blocks
+* **output layer**: residual ``(n, k)`` depends only on the parameters of output neuron ``k``;
+  the ``(output, output)`` block of ``J^T J`` is block-diagonal in ``k`` with blocks
   ``U_k^T U_k``, ``U_k = f_o'(z_k) * a~_o`` (one shared ``a~_o^T a~_o`` for a linear output),
   ``K`` times cheaper than the dense product; the ``(output, hidden)`` blocks are
   ``U_k^T J_h[k]``.
 * **last hidden layer, linear output** (the common case): the Jacobian rows of output ``k``
-  are ``W_o[k, i] * Z[n, (i, m)]`` with ``Z[n, (i, m)] = f'(z_i) a~[n, m]`` independent of
+  are ``W_o[k, i] * Z[n, (m, i)]`` with ``Z[n, (m, i)] = a~[n, m] f'(z_i)`` the same for every
   ``k``, so that block of ``J^T J`` is ``(Z^T Z) * (W_o^T W_o)[i, j]`` and its cross block with
   the output layer ``(a~_o^T Z) * W_o[k, i]``: ``K`` times fewer products, and no Jacobian
   is formed at all for a single hidden layer.
 * **other hidden layers**: a dense Jacobian chunk ``(R, K*C, P_e)`` built by broadcasting
   outer products into a reused buffer, and batched products.
+* the symmetric grams are accumulated from block columns of their lower triangle
+  (:class:`_LowerGram`): about 5/8 of the products of a full gram.
 
 ``J^T e`` comes out of the same products: each buffer carries the residuals as extra
-columns, so ``[J | e]^T [J | e]`` holds ``J^T e`` in its last columns. (Besides saving a pass,
+columns, so ``[J | e]^T [J | e]`` holds ``J^T e`` in its last rows. (Besides saving a pass,
 this keeps every product a matrix-matrix product: batched matrix-*vector* products take
 batch-size dependent kernels, which would make a restart's result depend on its batch.)
 
 Building the Jacobian costs ``O(K C P)`` multiplications, the products at most
 ``O(K C P^2)``: no ``jacfwd``/``jacrev``. Buffers are kept between calls (fresh multi-MB
-allocations cost page faults on every epoch), so the tensors returned by :meth:`system`
-are overwritten by the next call.
+allocations cost page faults on every epoch), so the tensors returned by
+:meth:`BatchedMLP.system` are overwritten by the next call.
 """
 
 from __future__ import annotations
@@ -41,7 +44,7 @@ import torch
 
 from ga_nas.models import activations
 from ga_nas.models.functional import baddbmm_, bmm
-from ga_nas.models.layout import ParameterLayout
+from ga_nas.models.layout import LayerSlot, ParameterLayout
 from ga_nas.training.problem import TensorSplit
 
 
@@ -63,6 +66,45 @@ class _Workspace:
         if zero:
             out.zero_()
         return out
+
+
+class _LowerGram:
+    """Accumulates the symmetric gram ``X^T X`` of ``X = [A | B]`` (``A``: the first ``n_split``
+    columns, ``B``: the rest, e.g. residuals) from block columns of its lower triangle only:
+    the ``A`` columns are cut into ``groups``; group ``j`` adds ``X[:, b_j:]^T X[:, b_j:b_(j+1)]``,
+    ``(groups + 1) / (2 groups)`` of the products of the full gram (torch has no ``syrk``).
+    :meth:`a_block` writes ``A^T A`` (mirrored), :meth:`b_cross` returns ``B^T A``."""
+
+    def __init__(self, ws: _Workspace, name: str, r: int, n_split: int, n_cols: int, like: torch.Tensor,
+                 groups: int = 4) -> None:
+        groups = max(1, min(groups, n_split))
+        self.bounds = [round(j * n_split / groups) for j in range(groups + 1)]
+        self.n_split = n_split
+        self.parts = [
+            ws.get(f"{name}{j}", (r, n_cols - self.bounds[j], self.bounds[j + 1] - self.bounds[j]), like, True)
+            for j in range(groups)
+        ]
+
+    def add_(self, x: torch.Tensor) -> None:
+        """``x``: ``(R, rows, n_cols)``."""
+        for j, part in enumerate(self.parts):
+            lo, hi = self.bounds[j], self.bounds[j + 1]
+            baddbmm_(part, x[..., lo:].transpose(1, 2), x[..., lo:hi])
+
+    def a_block(self, out: torch.Tensor) -> None:
+        """Write ``A^T A`` into ``out`` ``(R, n_split, n_split)``."""
+        n = self.n_split
+        for j, part in enumerate(self.parts):
+            lo, hi = self.bounds[j], self.bounds[j + 1]
+            out[:, lo:n, lo:hi] = part[:, : n - lo]
+        for j in range(1, len(self.parts)):
+            lo, hi = self.bounds[j], self.bounds[j + 1]
+            out[:, :lo, lo:hi] = out[:, lo:hi, :lo].transpose(1, 2)
+
+    def b_cross(self) -> torch.Tensor:
+        """``B^T A``, shape ``(R, n_cols - n_split, n_split)``."""
+        n = self.n_split
+        return torch.cat([part[:, n - self.bounds[j] :] for j, part in enumerate(self.parts)], dim=2)
 
 
 class BatchedMLP:
@@ -90,16 +132,16 @@ class BatchedMLP:
 
     # -- forward ------------------------------------------------------------------------
     def _forward(self, theta: torch.Tensor, x_aug: torch.Tensor, keep: bool):
-        """Layer inputs ``a~_l`` and derivatives ``f'`` per layer (if ``keep``), and outputs."""
+        """Layer inputs ``a~_l`` and derivatives ``f'`` per layer (if ``keep``), and outputs.
+
+        ``x_aug``: ``(C, I)`` shared by the networks, or ``(R, C, I)``."""
         r = theta.shape[0]
         a_aug = x_aug if x_aug.dim() == 3 else x_aug.unsqueeze(0).expand(r, *x_aug.shape)
         inputs, derivs = [], []
         a = a_aug
         last = len(self.layout.layers) - 1
         for slot in self.layout.layers:
-            wb = self.layout.block(theta, slot)
-            z = bmm(a_aug, wb.transpose(1, 2))
-            a = activations.apply_torch_(slot.activation, z)
+            a = activations.apply_torch_(slot.activation, bmm(a_aug, self.layout.block(theta, slot)))
             if keep:
                 inputs.append(a_aug)
                 derivs.append(activations.derivative_from_output_torch(slot.activation, a))
@@ -121,11 +163,15 @@ class BatchedMLP:
         assert total is not None
         return total
 
+    def _weights_t(self, theta: torch.Tensor, slot: LayerSlot) -> torch.Tensor:
+        """``W_l^T`` without the bias row, ``(R, n_in, n_out)`` (a view)."""
+        return self.layout.block(theta, slot)[:, : slot.n_in, :]
+
     def sse_and_gradient(
         self, theta: torch.Tensor, x_aug: torch.Tensor | None = None, y: torch.Tensor | None = None
     ) -> tuple[torch.Tensor, torch.Tensor]:
         """SSE ``(R,)`` and its gradient ``2 J^T e`` ``(R, P)`` by back-propagation, on the whole
-        split or on given rows (``x_aug`` ``(R, B, n_in + 1)``, ``y`` ``(R, B, K)``)."""
+        split or on given rows (``x_aug`` ``(R, B, I)``, ``y`` ``(R, B, K)``)."""
         r = theta.shape[0]
         chunks = self.chunks if x_aug is None else [(x_aug, y)]
         sse = torch.zeros(r, dtype=theta.dtype, device=theta.device)
@@ -136,10 +182,9 @@ class BatchedMLP:
             sse.add_((e * e).sum(dim=(1, 2)))
             delta = e if derivs[-1] is None else e * derivs[-1]  # (R, C, out)
             for slot in reversed(self.layout.layers):
-                block = grad[:, slot.start : slot.stop].view(r, slot.n_out, slot.n_in + 1)
-                baddbmm_(block, delta.transpose(1, 2), inputs[slot.index])
+                baddbmm_(self.layout.block(grad, slot), inputs[slot.index].transpose(1, 2), delta)
                 if slot.index > 0:
-                    delta = bmm(delta, self.layout.block(theta, slot)[..., : slot.n_in])
+                    delta = bmm(delta, self._weights_t(theta, slot).transpose(1, 2))
                     if derivs[slot.index - 1] is not None:
                         delta = delta * derivs[slot.index - 1]
         return sse, grad.mul_(2.0)
@@ -150,24 +195,24 @@ class BatchedMLP:
         r = theta.shape[0]
         k, w, pe, ps = self.n_out, self.out_width, self.p_early, self.p_last
         ws = self.ws
-        acc: dict[str, torch.Tensor] = {}
+        acc: dict = {}
         if self.linear_out:
             if self.kron:
                 acc["oo"] = ws.get("oo", (r, w, w), theta, True)
-                acc["zz"] = ws.get("zz", (r, ps + k, ps + k), theta, True)  # [Z | e]^T [Z | e]
+                acc["zz"] = _LowerGram(ws, "zz", r, ps, ps + k, theta)  # [Z | e]^T [Z | e]
                 acc["oz"] = ws.get("oz", (r, w, ps + k), theta, True)  # a~_o^T [Z | e]
             else:
                 acc["ae"] = ws.get("ae", (r, w + k, w + k), theta, True)  # [a~_o | e]^T [a~_o | e]
             if pe:
-                acc["ee"] = ws.get("ee", (r, pe + 1, pe + 1), theta, True)  # [J_e | e]^T [J_e | e]
-                acc["oe"] = ws.get("oe", (r, k, w, pe + 1), theta, True)
+                acc["ee"] = _LowerGram(ws, "ee", r, pe, pe + 1, theta)  # [J_e | e]^T [J_e | e]
+                acc["oe"] = ws.get("oe", (r, k, w, pe + 1), theta, True)  # a~_o^T [J_e | e] per output
                 if self.kron:
-                    acc["se"] = ws.get("se", (r, ps, pe + 1), theta, True)
+                    acc["se"] = ws.get("se", (r, ps, pe + 1), theta, True)  # J_s^T [J_e | e]
         else:
             acc["uu"] = ws.get("uu", (r * k, w + 1, w + 1), theta, True)  # [U_k | e_k]^T [U_k | e_k]
             if pe:
-                acc["ee"] = ws.get("ee", (r, pe + 1, pe + 1), theta, True)
-                acc["oe"] = ws.get("oe", (r * k, w + 1, pe + 1), theta, True)
+                acc["ee"] = _LowerGram(ws, "ee", r, pe, pe + 1, theta)
+                acc["oe"] = ws.get("oe", (r * k, w + 1, pe + 1), theta, True)  # [U_k | e_k]^T [J_e | e]
         sse = torch.zeros(r, dtype=theta.dtype, device=theta.device)
         for xa, y in self.chunks:
             self._accumulate(theta, xa, y, acc, sse)
@@ -196,21 +241,20 @@ class BatchedMLP:
             baddbmm_(acc["oo"], a_o.transpose(1, 2), a_o)
         if not layout.hidden:
             return
-        out_slot = layout.output
-        w_out = layout.block(theta, out_slot)[..., : out_slot.n_in]  # (R, K, H)
         last = layout.hidden[-1]
+        w_out = self._weights_t(theta, layout.output).transpose(1, 2)  # (R, K, H)
         d_last = derivs[last.index]
         if self.kron:
             a_s = inputs[last.index]  # (R, C, I)
             h, i_w = last.n_out, last.n_in + 1
             ze = ws.get("ze", (r, c, ps + k), theta)
-            z = ze[..., :ps].view(r, c, h, i_w)
+            z = ze[..., :ps].view(r, c, i_w, h)
             if d_last is None:
-                z.copy_(a_s.unsqueeze(2).expand(r, c, h, i_w))
+                z.copy_(a_s.unsqueeze(-1).expand(r, c, i_w, h))
             else:
-                torch.mul(d_last.unsqueeze(-1), a_s.unsqueeze(2), out=z)
+                torch.mul(a_s.unsqueeze(-1), d_last.unsqueeze(2), out=z)
             ze[..., ps:] = e
-            baddbmm_(acc["zz"], ze.transpose(1, 2), ze)
+            acc["zz"].add_(ze)
             baddbmm_(acc["oz"], a_o.transpose(1, 2), ze)
             if not pe:
                 return
@@ -225,16 +269,16 @@ class BatchedMLP:
         jac[..., pe] = e.transpose(1, 2)
         if self.kron:
             js = ws.get("js", (r, k, c, last.size), theta)
-            torch.mul(delta.unsqueeze(-1), inputs[last.index].unsqueeze(1).unsqueeze(3),
-                      out=js.view(r, k, c, last.n_out, last.n_in + 1))
+            torch.mul(inputs[last.index].unsqueeze(1).unsqueeze(-1), delta.unsqueeze(3),
+                      out=js.view(r, k, c, last.n_in + 1, last.n_out))
             delta = self._backprop(theta, delta, last, derivs, r, k, c)
         for slot in reversed(layout.hidden[:-1] if self.kron else layout.hidden):
-            block = jac[..., slot.start : slot.stop].view(r, k, c, slot.n_out, slot.n_in + 1)
-            torch.mul(delta.unsqueeze(-1), inputs[slot.index].unsqueeze(1).unsqueeze(3), out=block)
+            block = jac[..., slot.start : slot.stop].view(r, k, c, slot.n_in + 1, slot.n_out)
+            torch.mul(inputs[slot.index].unsqueeze(1).unsqueeze(-1), delta.unsqueeze(3), out=block)
             if slot.index > 0:
                 delta = self._backprop(theta, delta, slot, derivs, r, k, c)
         jac_rows = jac.view(r, k * c, pe + 1)
-        baddbmm_(acc["ee"], jac_rows.transpose(1, 2), jac_rows)
+        acc["ee"].add_(jac_rows)
         if u_aug is None:
             acc["oe"].add_(torch.matmul(a_o.transpose(1, 2).unsqueeze(1), jac))
         else:
@@ -244,9 +288,9 @@ class BatchedMLP:
             baddbmm_(acc["se"], js_rows.transpose(1, 2), jac_rows)
 
     def _backprop(self, theta, delta, slot, derivs, r, k, c):
-        """Sensitivities to the net inputs of the layer below ``slot``."""
-        w_l = self.layout.block(theta, slot)[..., : slot.n_in]  # (R, out, in)
-        delta = bmm(delta.reshape(r, k * c, slot.n_out), w_l).view(r, k, c, slot.n_in)
+        """Sensitivities ``(R, K, C, n_in)`` to the net inputs of the layer below ``slot``."""
+        w_t = self._weights_t(theta, slot)  # (R, in, out)
+        delta = bmm(delta.reshape(r, k * c, slot.n_out), w_t.transpose(1, 2)).view(r, k, c, slot.n_in)
         d_prev = derivs[slot.index - 1]
         return delta * d_prev.unsqueeze(1) if d_prev is not None else delta
 
@@ -254,23 +298,26 @@ class BatchedMLP:
         r = theta.shape[0]
         k, w, pe, ph, ps, p = self.n_out, self.out_width, self.p_early, self.p_hidden, self.p_last, self.n_params
         jtj = self.ws.get("jtj", (r, p, p), theta, True)
+        # output parameters are (m, k): row m of the output block, column (output) k
         if pe:
-            jtj[:, :pe, :pe] = acc["ee"][:, :pe, :pe]
+            acc["ee"].a_block(jtj[:, :pe, :pe])
             if self.linear_out:
-                cross = acc["oe"][..., :pe].reshape(r, k * w, pe)
+                cross = acc["oe"][..., :pe]  # (R, K, w, pe)
             else:
-                cross = acc["oe"].view(r, k, w + 1, pe + 1)[:, :, :w, :pe].reshape(r, k * w, pe)
+                cross = acc["oe"].view(r, k, w + 1, pe + 1)[:, :, :w, :pe]
+            cross = cross.transpose(1, 2).reshape(r, w * k, pe)
             jtj[:, ph:, :pe] = cross
             jtj[:, :pe, ph:] = cross.transpose(1, 2)
         if self.kron:
             last = self.layout.hidden[-1]
             h, i_w = last.n_out, last.n_in + 1
-            w_out = self.layout.block(theta, self.layout.output)[..., : self.layout.output.n_in]  # (R, K, H)
-            gram = bmm(w_out.transpose(1, 2), w_out)  # (R, H, H)
-            ss = acc["zz"][:, :ps, :ps].reshape(r, h, i_w, h, i_w) * gram.view(r, h, 1, h, 1)
-            jtj[:, pe:ph, pe:ph] = ss.view(r, ps, ps)
-            os_ = acc["oz"][..., :ps].reshape(r, 1, w, h, i_w) * w_out.view(r, k, 1, h, 1)  # (R, K, w, H, I)
-            os_ = os_.view(r, k * w, ps)
+            w_out = self._weights_t(theta, self.layout.output)  # (R, H, K)
+            gram = bmm(w_out, w_out.transpose(1, 2))  # (R, H, H): (W_o^T W_o)[i, j]
+            ss = jtj[:, pe:ph, pe:ph]
+            acc["zz"].a_block(ss)
+            ss.view(r, i_w, h, i_w, h).mul_(gram.view(r, 1, h, 1, h))
+            os_ = acc["oz"][..., :ps].reshape(r, w, 1, i_w, h) * w_out.transpose(1, 2).reshape(r, 1, k, 1, h)
+            os_ = os_.reshape(r, w * k, ps)
             jtj[:, ph:, pe:ph] = os_
             jtj[:, pe:ph, ph:] = os_.transpose(1, 2)
             if pe:
@@ -281,9 +328,9 @@ class BatchedMLP:
             oo = acc["ae"][:, :w, :w].unsqueeze(1)
         else:
             oo = acc["uu"].view(r, k, w + 1, w + 1)[:, :, :w, :w]
+        block = jtj[:, ph:, ph:].view(r, w, k, w, k)
         for i in range(k):
-            s = ph + i * w
-            jtj[:, s : s + w, s : s + w] = oo[:, 0 if self.linear_out else i]
+            block[:, :, i, :, i] = oo[:, 0 if self.linear_out else i]
         return jtj
 
     def _gradient(self, theta: torch.Tensor, acc: dict) -> torch.Tensor:
@@ -291,15 +338,15 @@ class BatchedMLP:
         k, w, pe, ps = self.n_out, self.out_width, self.p_early, self.p_last
         parts = []
         if pe:
-            parts.append(acc["ee"][:, :pe, pe])
+            parts.append(acc["ee"].b_cross()[:, 0, :])
         if self.kron:
             last = self.layout.hidden[-1]
-            w_out = self.layout.block(theta, self.layout.output)[..., : self.layout.output.n_in]  # (R, K, H)
-            ze_t = acc["zz"][:, :ps, ps:].reshape(r, last.n_out, last.n_in + 1, k)  # Z^T e
-            parts.append((ze_t * w_out.transpose(1, 2).unsqueeze(2)).sum(dim=3).reshape(r, ps))
-            parts.append(acc["oz"][..., ps:].transpose(1, 2).reshape(r, k * w))  # a~_o^T e
+            w_out = self._weights_t(theta, self.layout.output)  # (R, H, K)
+            ze_t = acc["zz"].b_cross().transpose(1, 2).reshape(r, last.n_in + 1, last.n_out, k)  # Z^T e
+            parts.append((ze_t * w_out.unsqueeze(1)).sum(dim=3).reshape(r, ps))
+            parts.append(acc["oz"][..., ps:].reshape(r, w * k))  # a~_o^T e, (m, k)
         elif self.linear_out:
-            parts.append(acc["ae"][:, :w, w:].transpose(1, 2).reshape(r, k * w))
+            parts.append(acc["ae"][:, :w, w:].reshape(r, w * k))
         else:
-            parts.append(acc["uu"].view(r, k, w + 1, w + 1)[:, :, :w, w].reshape(r, k * w))
+            parts.append(acc["uu"].view(r, k, w + 1, w + 1)[:, :, :w, w].transpose(1, 2).reshape(r, w * k))
         return torch.cat(parts, dim=1)

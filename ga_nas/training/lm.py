@@ -98,7 +98,10 @@ class LMTrainer(BatchedTrainer):
                     break
             # -- 2. the Gauss-Newton system, once per epoch --------------------------------
             jtj, jte, _ = gn.system(theta)
-            finite = (torch.isfinite(jtj).all(dim=2).all(dim=1) & torch.isfinite(jte).all(dim=1)).cpu().numpy()
+            # A non-finite Jacobian entry makes its column's diagonal entry (a sum of squares)
+            # non-finite, so the diagonal and J^T e are enough to check.
+            diagonal = jtj.diagonal(dim1=1, dim2=2)
+            finite = (torch.isfinite(diagonal).all(dim=1) & torch.isfinite(jte).all(dim=1)).cpu().numpy()
             gradient = (2.0 * torch.linalg.vector_norm(jte, dim=1) / n_err).cpu().numpy()
             for j, r in enumerate(ids):
                 if not finite[j]:

@@ -38,6 +38,11 @@ class SplitErrors:
 
     @classmethod
     def compute(cls, names: tuple[str, ...], y_true: np.ndarray, y_pred: np.ndarray, scaled_error: np.ndarray):
+        with np.errstate(over="ignore", invalid="ignore"):  # a diverged network: inf / nan, reported as such
+            return cls._compute(names, y_true, y_pred, scaled_error)
+
+    @classmethod
+    def _compute(cls, names, y_true, y_pred, scaled_error):
         err = y_pred - y_true
         return cls(
             n=int(y_true.shape[0]),

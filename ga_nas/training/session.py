@@ -1,0 +1,183 @@
+"""Training a network on a dataset file: what ``ga-nas train`` calls.
+
+:func:`architecture_from_options` and :func:`config_from_options` turn command-line style
+options into the validated nouns; :func:`train_file` reads the data through
+:func:`ga_nas.datasets.io.read_dataset`, trains and optionally saves the network.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ga_nas.config.loading import apply_overrides, read_yaml
+from ga_nas.config.training import TRAINER_KINDS, AdamConfig, LMConfig, parse_training_config
+from ga_nas.encoding import ACTIVATIONS, Architecture
+from ga_nas.errors import ConfigError, OutputExistsError
+from ga_nas.training.data import TrainingData
+from ga_nas.training.result import TrainResult
+
+
+def parse_names(text: str, option: str) -> tuple[str, ...]:
+    """``"Fy,Mz,Fz"`` -> ``("Fy", "Mz", "Fz")``; empty names and repeats are errors."""
+    names = tuple(part.strip() for part in text.split(","))
+    if not text.strip() or any(not n for n in names):
+        raise ConfigError(f"{option} {text!r}: give comma-separated column names, e.g. Fy,Mz,Fz")
+    if len(set(names)) != len(names):
+        raise ConfigError(f"{option} {text!r}: a column is named twice")
+    return names
+
+
+def parse_hidden(text: str | None) -> tuple[int, ...]:
+    """``"30,8"`` -> ``(30, 8)``; ``"0"``, ``""`` or ``None``: no hidden layer."""
+    if text is None or text.strip() in ("", "0"):
+        return ()
+    sizes = []
+    for part in text.split(","):
+        try:
+            size = int(part.strip())
+        except ValueError:
+            raise ConfigError(f"--hidden {text!r}: {part.strip()!r} is not an integer; e.g. --hidden 30 or 30,8") from None
+        if size < 1:
+            raise ConfigError(
+                f"--hidden {text!r}: layer sizes must be >= 1 (got {size}); --hidden 0 alone means no hidden layer"
+            )
+        sizes.append(size)
+    return tuple(sizes)
+
+
+def parse_activations(text: str, n_hidden: int) -> tuple[str, ...]:
+    """One activation per hidden layer, or one for all (``"tanh"`` or ``"tanh,logistic"``)."""
+    names = tuple(part.strip() for part in text.split(",")) if text.strip() else ()
+    for name in names:
+        if name not in ACTIVATIONS:
+            raise ConfigError(f"--activation: unknown activation {name!r}; allowed: {', '.join(ACTIVATIONS)}")
+    if len(names) == 1:
+        return names * n_hidden
+    if len(names) != n_hidden:
+        raise ConfigError(
+            f"--activation {text!r}: give one activation for all hidden layers or one per layer ({n_hidden})"
+        )
+    return names
+
+
+def architecture_from_options(
+    inputs: str, outputs: str, hidden: str | None, activation: str = "tanh", output_activation: str = "linear"
+) -> Architecture:
+    ins, outs = parse_names(inputs, "--inputs"), parse_names(outputs, "--outputs")
+    both = sorted(set(ins) & set(outs))
+    if both:
+        raise ConfigError(f"--inputs and --outputs share {both}")
+    sizes = parse_hidden(hidden)
+    if output_activation not in ACTIVATIONS:
+        raise ConfigError(
+            f"--output-activation: unknown activation {output_activation!r}; allowed: {', '.join(ACTIVATIONS)}"
+        )
+    return Architecture(ins, outs, sizes, parse_activations(activation, len(sizes)), output_activation)
+
+
+def config_from_options(
+    trainer: str | None = None,
+    config_file: str | os.PathLike[str] | None = None,
+    overrides: Sequence[str] = (),
+    **settings: Any,
+) -> LMConfig | AdamConfig:
+    """The trainer configuration: the ``training`` section of ``config_file`` (or the whole
+    file if it has none), then the ``--set`` ``overrides``, then ``trainer`` (the kind) and
+    the explicit ``settings`` (``epochs=...``; ``None`` values are skipped)."""
+    data: dict[str, Any] = {}
+    source = None
+    if config_file is not None:
+        source = str(config_file)
+        raw = read_yaml(config_file)
+        data = dict(raw.get("training", raw)) if isinstance(raw.get("training", raw), Mapping) else {}
+    data = apply_overrides(data, overrides)
+    if trainer is not None and trainer not in TRAINER_KINDS:
+        raise ConfigError(f"--trainer {trainer!r}: allowed: {', '.join(TRAINER_KINDS)}")
+    if trainer is not None:
+        if data.get("kind", trainer) != trainer:
+            # the kind changes: keep only the shared settings of the file
+            from ga_nas.config.training import TrainerSettings
+
+            data = {k: v for k, v in data.items() if k in TrainerSettings.model_fields}
+        data["kind"] = trainer
+    data.update({k: v for k, v in settings.items() if v is not None})
+    return parse_training_config(data, source)
+
+
+@dataclass(frozen=True)
+class TrainingRun:
+    """The outcome of :func:`train_file`: the result, the data it came from, where it was saved."""
+
+    result: TrainResult
+    data_path: Path
+    data_fingerprint: str
+    data_summary: str
+    saved: Path | None
+
+    def to_dict(self) -> dict[str, Any]:
+        out = self.result.to_dict(history=False)
+        out["data"] = {"path": str(self.data_path), "fingerprint": self.data_fingerprint}
+        out["saved"] = None if self.saved is None else str(self.saved)
+        return out
+
+
+def train_file(
+    data_path: str | os.PathLike[str],
+    architecture: Architecture,
+    config: LMConfig | AdamConfig,
+    *,
+    seed: int = 0,
+    save: str | os.PathLike[str] | None = None,
+    force: bool = False,
+    split_column: str = "split",
+) -> TrainingRun:
+    """Read ``data_path``, train ``architecture`` with ``config`` and ``seed``, and save the
+    network (``model.safetensors`` + ``model.json``) into ``save`` if given.
+
+    An existing model in ``save`` is refused before training unless ``force``.
+    """
+    from ga_nas.datasets.io import read_dataset
+    from ga_nas.models.io import MODEL_JSON, MODEL_WEIGHTS, save_network
+    from ga_nas.training.factory import make_trainer
+
+    save_dir = None if save is None else Path(save)
+    if save_dir is not None and not force:
+        existing = [n for n in (MODEL_JSON, MODEL_WEIGHTS) if (save_dir / n).exists()]
+        if existing:
+            raise OutputExistsError(f"{save_dir}: already holds {', '.join(existing)} (use --force to overwrite)")
+        if save_dir.exists() and not save_dir.is_dir():
+            raise OutputExistsError(f"{save_dir}: exists and is not a folder")
+    trainer = make_trainer(config)  # a bad device is refused here, before reading data
+    columns = [*architecture.inputs, *architecture.outputs]
+    dataset = read_dataset(data_path, columns=columns)
+    data = TrainingData.from_frame(
+        dataset.frame, architecture.inputs, architecture.outputs, split_column=split_column,
+        fingerprint=dataset.fingerprint,
+    )
+    result = trainer.train(architecture, data, seed=seed)
+    if save_dir is not None:
+        errors = {split: (result.rmse(split) or {}) for split in ("train", "val", "test")}
+        save_network(
+            result.network,
+            save_dir,
+            overwrite=force,
+            extra={
+                "errors": errors,
+                "seed": seed,
+                "data_fingerprint": dataset.fingerprint,
+                "data_path": str(dataset.path),
+                "training": {
+                    "trainer": result.trainer,
+                    "status": result.status,
+                    "stop_reason": result.stop_reason,
+                    "epochs": result.epochs,
+                    "best_restart": result.best_restart,
+                    "config": dict(result.config),
+                },
+            },
+        )
+    return TrainingRun(result, Path(dataset.path), dataset.fingerprint, data.describe(), save_dir)

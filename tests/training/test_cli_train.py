@@ -1,0 +1,116 @@
+"""``ga-nas train`` end to end (in-process, through the ``cli`` fixture)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from ga_nas.models import load_network
+
+
+@pytest.fixture
+def data_file(tmp_path):
+    def make(name: str = "d.csv", n: int = 160, edit=None):
+        rng = np.random.default_rng(0)
+        fz = rng.uniform(2000, 6000, n)
+        alpha = rng.uniform(-0.1, 0.1, n)
+        mu = rng.uniform(0.3, 1.2, n)
+        frame = pd.DataFrame({
+            "Fy": -mu * fz * np.tanh(10 * alpha / mu), "Mz": 1e-2 * fz * alpha, "Fz": fz,
+            "alpha": alpha, "mu": mu,
+            "split": np.array(["train", "train", "train", "val", "test"])[np.arange(n) % 5],
+        })
+        if edit is not None:
+            frame = edit(frame)
+        path = tmp_path / name
+        frame.to_csv(path, index=False) if name.endswith(".csv") else frame.to_parquet(path)
+        return path
+
+    return make
+
+
+BASE = ["--inputs", "Fy,Mz,Fz", "--outputs", "alpha,mu", "--hidden", "6", "--epochs", "20", "--threads", "1"]
+
+
+def test_json_output_has_the_documented_keys(cli, data_file):
+    code, out, err = cli("train", "--data", data_file(), *BASE, "--restarts", "2", "--json")
+    assert code == 0, err
+    doc = json.loads(out)  # one JSON object, nothing else on stdout
+    for key in ("epochs", "stop_reason", "time_s", "time_per_epoch_s", "n_params"):
+        assert key in doc
+    assert doc["n_params"] == 4 * 6 + 7 * 2
+    for split in ("train", "val", "test"):
+        assert set(doc[split]) == {"alpha", "mu"} and all(v > 0 for v in doc[split].values())
+
+
+def test_save_writes_a_model_that_reproduces_the_reported_errors(cli, data_file, tmp_path):
+    path = data_file("d.parquet")
+    code, out, err = cli("train", "--data", path, *BASE, "--save", tmp_path / "model", "--json", "--seed", "3")
+    assert code == 0, err
+    doc = json.loads(out)
+    net = load_network(tmp_path / "model")
+    frame = pd.read_parquet(path)
+    test = frame[frame["split"] == "test"]
+    pred = net.predict(test[["Fy", "Mz", "Fz"]].to_numpy())
+    rmse = np.sqrt(np.mean((pred - test[["alpha", "mu"]].to_numpy()) ** 2, axis=0))
+    assert np.allclose(rmse, [doc["test"]["alpha"], doc["test"]["mu"]], rtol=1e-12)
+    meta = json.loads((tmp_path / "model" / "model.json").read_text())
+    assert meta["seed"] == 3 and meta["data_fingerprint"] == doc["data"]["fingerprint"]
+    assert meta["errors"]["test"] == doc["test"]
+
+
+def test_an_existing_model_is_not_overwritten_without_force(cli, data_file, tmp_path):
+    path = data_file()
+    assert cli("train", "--data", path, *BASE, "--save", tmp_path / "m")[0] == 0
+    before = (tmp_path / "m" / "model.json").read_bytes()
+    code, out, err = cli("train", "--data", path, *BASE, "--save", tmp_path / "m", "--seed", "9")
+    assert code != 0 and "already holds model.json" in err and "--force" in err
+    assert (tmp_path / "m" / "model.json").read_bytes() == before
+    assert cli("train", "--data", path, *BASE, "--save", tmp_path / "m", "--seed", "9", "--force")[0] == 0
+    assert (tmp_path / "m" / "model.json").read_bytes() != before
+
+
+def test_human_report_and_other_options(cli, data_file):
+    code, out, err = cli("train", "--data", data_file(), "--inputs", "Fy,Mz", "--outputs", "mu",
+                         "--hidden", "5,3", "--activation", "tanh,logistic", "--trainer", "adam",
+                         "--epochs", "5", "--scaling", "standard")
+    assert code == 0, err
+    assert "2-5(tanh)-3(logistic)-1(linear)" in out and "trainer adam" in out and "standard scaling" in out
+    code, out, err = cli("train", "--data", data_file(), "--inputs", "Fy,Mz", "--outputs", "mu", "--hidden", "0",
+                         "--epochs", "5", "--json")
+    assert code == 0 and json.loads(out)["n_params"] == 3
+
+
+@pytest.mark.parametrize(
+    "args, edit, message",
+    [
+        (["--inputs", "Fy,kappa"], None, "kappa"),
+        (["--hidden", "30,0"], None, "layer sizes must be >= 1"),
+        (["--hidden", "-2"], None, "layer sizes must be >= 1"),
+        (["--hidden", "ten"], None, "'ten' is not an integer"),
+        (["--activation", "relu"], None, "unknown activation 'relu'"),
+        (["--hidden", "5,3", "--activation", "tanh,tanh,tanh"], None, "one per layer"),
+        (["--trainer", "sgd"], None, "--trainer 'sgd'"),
+        (["--set", "learning_rate=0.1"], None, "learning_rate: unknown key"),
+        (["--epochs", "0"], None, "epochs"),
+        (["--device", "cuda:7"], None, "cuda"),
+        ([], lambda f: f.assign(split="val"), "train split is empty"),
+        ([], lambda f: f.assign(Mz=f["Mz"].where(f.index != 7)), "Mz"),
+        (["--data", "nothing.csv"], None, "no such dataset file"),
+    ],
+)
+def test_bad_input_gives_a_clear_error_and_writes_nothing(cli, data_file, tmp_path, args, edit, message):
+    path = data_file(edit=edit)
+    base = dict(zip(BASE[::2], BASE[1::2], strict=True))
+    for flag, value in zip(args[::2], args[1::2], strict=False):
+        base[flag] = value
+    if "--data" in base:
+        path = tmp_path / base.pop("--data")
+    flat = [item for pair in base.items() for item in pair]
+    code, out, err = cli("train", "--data", path, *flat, "--save", tmp_path / "out")
+    assert code == 2, (out, err)
+    assert message in err and err.startswith("ga-nas: error:")
+    assert not (tmp_path / "out").exists()

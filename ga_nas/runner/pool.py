@@ -87,6 +87,14 @@ class _SlotPool:
     def _n_slots(self) -> int:
         raise NotImplementedError
 
+    def _slot_ready(self, slot: int) -> bool:
+        """Whether the slot's worker is up; a slot may start its worker here and say no."""
+        return True
+
+    def _starting(self) -> list[Any]:
+        """Futures that complete when a starting worker is up (woken on, like task futures)."""
+        return []
+
     def _submit(self, slot: int, fn: TaskFn, payload: Any) -> Any:
         raise NotImplementedError
 
@@ -117,11 +125,12 @@ class _SlotPool:
         slots: list[_Running | None] = [None] * self._n_slots()
         while (queue and not (stop and stop())) or any(slots):
             for i in range(len(slots)):
-                if slots[i] is None and queue and not (stop and stop()):
+                if slots[i] is None and queue and not (stop and stop()) and self._slot_ready(i):
                     item = queue.popleft()
                     slots[i] = _Running(item, self._submit(i, fn, item.payload), time.monotonic())
             busy = [i for i, run in enumerate(slots) if run is not None]
-            self._wait_any([slots[i].future for i in busy], self._wait_time([slots[i] for i in busy]))
+            waiting = [slots[i].future for i in busy] + self._starting()
+            self._wait_any(waiting, self._wait_time([slots[i] for i in busy]))
             now = time.monotonic()
             for i in busy:
                 run = slots[i]
@@ -156,7 +165,7 @@ class _SlotPool:
 
     def _wait_time(self, running: list[_Running]) -> float | None:
         # Wake up at least every POLL_S, so that a stop request is seen while tasks run.
-        if self.timeout_s is None:
+        if self.timeout_s is None or not running:
             return POLL_S
         now = time.monotonic()
         return max(0.01, min(POLL_S, *(self.timeout_s - (now - r.started) for r in running)))
@@ -198,6 +207,10 @@ def _one_torch_thread() -> None:
         torch.set_num_threads(1)
 
 
+def _ping() -> int:
+    return os.getpid()
+
+
 def _loky_call(fn: TaskFn, payload: Any) -> tuple[Any, str]:
     _one_torch_thread()
     return fn(payload, _CONTEXT), f"loky:pid{os.getpid()}"
@@ -213,9 +226,29 @@ class LokyPool(_SlotPool):
         self.n_workers = n_workers
         self.context = context
         self._executors: list[Any] = [None] * n_workers
+        self._pings: dict[int, Any] = {}
 
     def _n_slots(self) -> int:
         return self.n_workers
+
+    def _slot_ready(self, slot: int) -> bool:
+        # A task's time limit must not include the start of its worker process (spawning
+        # Python and importing torch takes seconds on a busy machine), so a new worker first
+        # runs an empty task; real tasks go to it once that has come back.
+        ping = self._pings.get(slot)
+        if ping is None:
+            self._pings[slot] = ping = self._executor(slot).submit(_ping)
+        if not ping.done():
+            return False
+        try:
+            ping.result()
+        except Exception:  # the worker failed to start: try a fresh one
+            self._discard(slot)
+            return False
+        return True
+
+    def _starting(self) -> list[Any]:
+        return [f for f in self._pings.values() if not f.done()]
 
     def _executor(self, slot: int):
         from joblib.externals.loky import ProcessPoolExecutor
@@ -233,6 +266,7 @@ class LokyPool(_SlotPool):
     def _discard(self, slot: int) -> None:
         executor = self._executors[slot]
         self._executors[slot] = None
+        self._pings.pop(slot, None)
         if executor is not None:
             try:
                 executor.shutdown(wait=False, kill_workers=True)

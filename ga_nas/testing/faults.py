@@ -22,3 +22,31 @@ def task(payload: tuple[str, float], context: dict[str, Any]) -> float:
     mode, x = payload
     misbehave(mode)
     return x * context["scale"]
+
+
+class FaultyTrainer:
+    """A trainer that misbehaves for chosen networks and trains the others normally.
+
+    ``faults`` maps an architecture key to ``"raise"``, ``"exit"`` or ``"hang"``; ``config`` is
+    the training section of the real trainer (a mapping, as ``make_trainer`` takes it).
+    Picklable, so that the runner can ship it to worker processes.
+    """
+
+    def __init__(self, config: dict[str, Any], faults: dict[str, str] | None = None, *, delay_s: float = 0.0) -> None:
+        self.config = dict(config)
+        self.faults = dict(faults or {})
+        self.delay_s = delay_s
+        self._inner: Any = None
+
+    def train(self, architecture: Any, data: Any, *, seed: int) -> Any:
+        misbehave(self.faults.get(architecture.key, ""))
+        if self.delay_s:
+            time.sleep(self.delay_s)  # a slow evaluation, for tests that interrupt a run
+        if self._inner is None:
+            from ga_nas.training import make_trainer
+
+            self._inner = make_trainer(self.config)
+        return self._inner.train(architecture, data, seed=seed)
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {"config": self.config, "faults": self.faults, "delay_s": self.delay_s, "_inner": None}

@@ -1,0 +1,160 @@
+"""``ga-nas run``, ``ga-nas resume`` and ``ga-nas status``."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import typer
+
+from ga_nas.cli.app import app
+
+
+class RichProgress:
+    """The progress display of a run: generation, evaluations done/total, best fitness, ETA."""
+
+    def __init__(self, enabled: bool = True) -> None:
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
+
+        self.console = Console(stderr=True)
+        self.enabled = enabled
+        self.best = float("-inf")
+        self._progress = Progress(
+            TextColumn("[bold]gen {task.fields[gen]}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("evaluations  best {task.fields[best]}"),
+            TimeElapsedColumn(),
+            TextColumn("ETA"),
+            TimeRemainingColumn(),
+            console=self.console,
+            disable=not enabled,
+            transient=False,
+        )
+        self._task: Any = None
+        self._started = time.monotonic()
+
+    def __enter__(self) -> RichProgress:
+        self._progress.__enter__()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._progress.__exit__(*exc)
+
+    def _best_text(self) -> str:
+        return "-" if self.best == float("-inf") else f"{self.best:.5f}"
+
+    def on_generation_start(self, generation: int, n_generations: int, n_evaluations: int) -> None:
+        gen = f"{generation + 1}/{n_generations}"
+        if self._task is not None:
+            self._progress.remove_task(self._task)
+        self._task = self._progress.add_task("run", total=max(n_evaluations, 1) if n_evaluations else 1,
+                                             gen=gen, best=self._best_text())
+        if not n_evaluations:
+            self._progress.update(self._task, completed=1)
+
+    def on_evaluation(self, record: dict[str, Any]) -> None:
+        if record.get("status") == "failed":
+            self.console.print(f"[yellow]member {record['key']} failed: {record.get('reason')}[/]")
+        self.best = max(self.best, float(record.get("fitness") or 0.0))
+        self._progress.update(self._task, advance=1, best=self._best_text())
+
+    def on_generation_end(self, row: dict[str, Any]) -> None:
+        self.best = max(self.best, float(row["best_fitness_so_far"]))
+        self._progress.update(self._task, best=self._best_text())
+        if not self.enabled:
+            return
+        self.console.print(
+            f"generation {row['generation']}: max {row['max_fitness']:.5f}  mean {row['mean_fitness']:.5f}  "
+            f"new {row['n_new_keys']}  cached {row['cache_hits']}  failed {row['failures']}  "
+            f"{row['time_s']:.1f} s  best {row['best_key']}"
+        )
+
+    def message(self, text: str) -> None:
+        self.console.print(text)
+
+
+def _print_summary(summary: Any) -> None:
+    best = summary.best or {}
+    typer.echo(f"run {summary.status} ({summary.stop_reason or 'stopped'}) after {summary.generations} generation(s), "
+               f"{summary.evaluations} evaluation(s): {summary.run_dir}")
+    if best:
+        typer.echo(f"best: {best.get('key')}  fitness {best.get('fitness'):.6f}  ({best.get('n_params')} parameters)")
+    if summary.status == "stopped":
+        typer.echo(f"continue with: ga-nas resume {summary.run_dir}")
+    else:
+        typer.echo(f"export the winner with: ga-nas export {summary.run_dir} --out {summary.run_dir}/export")
+
+
+@app.command("run")
+def run_command(
+    config: Path = typer.Argument(..., help="run config (YAML)"),
+    run_dir: Path | None = typer.Option(None, "--run-dir", help="run directory (default: runs/<name>-<time>)"),
+    workers: int | None = typer.Option(None, "--workers", min=1, help="worker processes (runner.workers)"),
+    set_: list[str] = typer.Option([], "--set", help="override a config value: KEY=VALUE (repeatable)"),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress display"),
+) -> None:
+    """Run the GA architecture search of CONFIG."""
+    from ga_nas.config import load_config
+    from ga_nas.config.run import RunConfig
+    from ga_nas.runner import start_run
+
+    overrides = list(set_)
+    if workers is not None:
+        overrides.append(f"runner.workers={workers}")
+    cfg = load_config(config, RunConfig, overrides)
+    with RichProgress(enabled=not quiet and sys.stderr.isatty()) as progress:
+        summary = start_run(cfg, run_dir, config_path=config, progress=progress)
+    _print_summary(summary)
+
+
+@app.command("resume")
+def resume_command(
+    run_dir: Path = typer.Argument(..., help="run directory"),
+    generations: int | None = typer.Option(None, "--generations", min=1, help="new total number of generations"),
+    workers: int | None = typer.Option(None, "--workers", min=1, help="worker processes"),
+    backend: str | None = typer.Option(None, "--backend", help="loky, dask or inline"),
+    scheduler: str | None = typer.Option(None, "--scheduler", help="Dask scheduler address, or local"),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress display"),
+) -> None:
+    """Continue a stopped or crashed run from its last checkpoint."""
+    from ga_nas.runner import resume_run
+
+    with RichProgress(enabled=not quiet and sys.stderr.isatty()) as progress:
+        summary = resume_run(run_dir, generations=generations, workers=workers, backend=backend,
+                             scheduler=scheduler, progress=progress)
+    _print_summary(summary)
+
+
+@app.command("status")
+def status_command(
+    run_dir: Path = typer.Argument(..., help="run directory"),
+    as_json: bool = typer.Option(False, "--json", help="print one JSON object"),
+) -> None:
+    """Generation, best so far, evaluations, and whether the run is running, resumable or finished."""
+    from ga_nas.runner import run_status
+
+    status = run_status(run_dir)
+    if as_json:
+        typer.echo(json.dumps(status, indent=2))
+        return
+    best = status.get("best") or {}
+    typer.echo(f"run        {status['run_dir']}  ({status['name']})")
+    typer.echo(f"state      {status['state']}" + (f" ({status['stop_reason']})" if status.get("stop_reason") else ""))
+    typer.echo(f"generation {status['generations_done']} of {status['generations']} done")
+    typer.echo(f"evaluated  {status['evaluations']} network(s), {status['failures']} failed")
+    if best:
+        typer.echo(f"best       {best['key']}  fitness {best['fitness']:.6f}  ({best['n_params']} parameters)")
+    if status["state"] == "resumable":
+        typer.echo(f"continue with: ga-nas resume {status['run_dir']}")

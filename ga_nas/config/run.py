@@ -1,0 +1,172 @@
+"""The run configuration: what ``ga-nas run CONFIG.yaml`` reads.
+
+The schema is a contract with users' files (keys may be added, never renamed)::
+
+    name: thesis-run1
+    seed: 1
+    data: {path: datasets/x.parquet, inputs: [Fy, Mz, Fz], outputs: [alpha, mu],
+           split: {column: split}, scaling: minmax}
+    encoding: {select_inputs: true, hidden1: {max: 16}, hidden2: {max: 8},
+               activations: {hidden: [linear, logistic, tanh], output: [linear, logistic, tanh]}}
+    training: {kind: lm, epochs: 200, restarts: 2}
+    fitness: {accuracy: inverse_nrmse, INI: 0.0, HNI1: 0.05, HNI2: 0.1}
+    ga: {population: 20, generations: 20, selection: {kind: tournament, size: 3}, elitism: 1,
+         crossover: {kind: one_point, prob: 0.8}, mutation: {bit_prob: 0.05}, immigrants: 0.1,
+         stop: {fitness_goal: null, stagnation: null}}
+    runner: {backend: loky, workers: 2, eval_timeout_s: 600, retries: 1}
+
+``data`` takes ``generate: <dataset spec>`` (see :mod:`ga_nas.config.dataset`) instead of
+``path``, so that a config carries its own data; ``split`` also takes
+``{fractions: [0.7, 0.15, 0.15]}`` (seeded by ``seed``) or ``{kind: by_value, column: Fz, test: [4000]}``;
+``where: {wheel: FR}`` keeps only the rows whose column has (one of) the given value(s).
+A relative ``data.path`` is relative to the folder the command runs in.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any, Literal, Union
+
+from pydantic import BeforeValidator, Field, field_validator, model_validator
+
+from ga_nas.config.base import StrictModel
+from ga_nas.config.dataset import ByValueSplit, DatasetSpec
+from ga_nas.config.ga import EncodingConfig, FitnessConfig, GaConfig
+from ga_nas.config.training import LMConfig, TrainingConfig
+
+_Name = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")]
+_Column = Annotated[str, Field(min_length=1, max_length=100)]
+
+
+class ColumnSplit(StrictModel):
+    """Take the train/val/test labels from a column of the data (default ``split``)."""
+
+    kind: Literal["column"] = "column"
+    column: _Column = "split"
+
+
+class FractionsSplit(StrictModel):
+    """Seeded random split by ``fractions: [train, val, test]`` (summing to 1)."""
+
+    kind: Literal["fractions"] = "fractions"
+    fractions: tuple[
+        Annotated[float, Field(ge=0, le=1)], Annotated[float, Field(ge=0, le=1)], Annotated[float, Field(ge=0, le=1)]
+    ]
+
+    @field_validator("fractions")
+    @classmethod
+    def _sum_to_one(cls, value: tuple[float, float, float]) -> tuple[float, float, float]:
+        if abs(sum(value) - 1.0) > 1e-6:
+            raise ValueError(f"fractions [train, val, test] must sum to 1; they sum to {sum(value):g}")
+        if value[0] <= 0:
+            raise ValueError("the train fraction must be > 0")
+        return value
+
+
+def _split_shorthand(value: Any) -> Any:
+    # The contract writes {column: split} and {fractions: [...]} without a kind.
+    if isinstance(value, dict) and "kind" not in value:
+        if "fractions" in value:
+            return {"kind": "fractions", **value}
+        if "column" in value:
+            return {"kind": "column", **value}
+    if isinstance(value, str):
+        return {"kind": "column", "column": value}
+    return value
+
+
+DataSplit = Annotated[
+    Annotated[Union[ColumnSplit, FractionsSplit, ByValueSplit], Field(discriminator="kind")],  # noqa: UP007
+    BeforeValidator(_split_shorthand),
+]
+
+_Scalar = Union[str, int, float, bool]  # noqa: UP007
+
+
+class DataConfig(StrictModel):
+    """Where the data comes from, and which columns the networks read and estimate."""
+
+    path: Path | None = Field(None, description="a CSV or Parquet file (relative to the working folder)")
+    generate: DatasetSpec | None = Field(None, description="a dataset spec to generate the data from")
+    inputs: list[_Column] = Field(min_length=1, description="the candidate input signals")
+    outputs: list[_Column] = Field(min_length=1, description="the estimated quantities")
+    split: DataSplit = Field(default_factory=ColumnSplit)
+    scaling: Literal["minmax", "standard"] = "minmax"
+    where: dict[_Column, _Scalar | list[_Scalar]] = Field(
+        default_factory=dict, description="keep only rows whose column equals (one of) the value(s)"
+    )
+
+    @model_validator(mode="after")
+    def _one_source(self) -> DataConfig:
+        if (self.path is None) == (self.generate is None):
+            raise ValueError("give exactly one of data.path or data.generate")
+        for group in ("inputs", "outputs"):
+            names = getattr(self, group)
+            repeated = sorted({n for n in names if names.count(n) > 1})
+            if repeated:
+                raise ValueError(f"data.{group} lists {', '.join(repeated)} more than once")
+        both = sorted(set(self.inputs) & set(self.outputs))
+        if both:
+            raise ValueError(f"{', '.join(both)} cannot be both an input and an output")
+        return self
+
+
+class RunnerConfig(StrictModel):
+    """How members are evaluated: worker processes on this machine, or a Dask cluster."""
+
+    backend: Literal["loky", "dask", "inline"] = Field(
+        "loky", description="loky: worker processes here; dask: a Dask cluster; inline: this process (debugging)"
+    )
+    workers: int = Field(2, ge=1, le=1024, description="worker processes (loky; dask with scheduler: local)")
+    scheduler: str = Field("local", min_length=1, description="dask only: a scheduler address, or local")
+    eval_timeout_s: float | None = Field(600.0, gt=0, description="time limit of one evaluation [s]; null: none")
+    retries: int = Field(1, ge=0, le=10, description="further attempts of an evaluation that failed")
+
+
+class StorageConfig(StrictModel):
+    """What the run directory keeps."""
+
+    keep_checkpoints: int = Field(3, ge=1, le=1000, description="newest checkpoints kept")
+    keep_best: int = Field(5, ge=1, le=1000, description="networks of the best members kept as weights")
+
+
+class RunConfig(StrictModel):
+    name: _Name
+    seed: int = Field(ge=0, lt=2**63)
+    data: DataConfig
+    encoding: EncodingConfig
+    training: TrainingConfig = Field(default_factory=LMConfig)
+    fitness: FitnessConfig = Field(default_factory=FitnessConfig)
+    ga: GaConfig = Field(default_factory=GaConfig)
+    runner: RunnerConfig = Field(default_factory=RunnerConfig)
+    storage: StorageConfig = Field(default_factory=StorageConfig)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _training_kind_default(cls, data: Any) -> Any:
+        if isinstance(data, dict) and isinstance(data.get("training"), dict) and "kind" not in data["training"]:
+            data = {**data, "training": {"kind": "lm", **data["training"]}}
+        return data
+
+    @model_validator(mode="after")
+    def _scaling_in_one_place(self) -> RunConfig:
+        # The contract puts scaling under data; a trainer's own scaling setting must agree.
+        if "scaling" in self.training.model_fields_set and self.training.scaling != self.data.scaling:
+            raise ValueError(
+                f"training.scaling ({self.training.scaling}) contradicts data.scaling ({self.data.scaling}); "
+                "set it under data only"
+            )
+        return self
+
+    def trainer_config(self) -> Any:
+        """The training section with the data's scaling applied."""
+        return self.training.model_copy(update={"scaling": self.data.scaling})
+
+
+#: Keys that ``ga-nas resume`` may change; any other change to a run's config is refused.
+RESUMABLE_CHANGES: tuple[str, ...] = (
+    "ga.generations",
+    "runner.workers",
+    "runner.backend",
+    "runner.scheduler",
+)

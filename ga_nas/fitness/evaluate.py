@@ -1,0 +1,137 @@
+"""Evaluating one population member: train its network, then score it (Eq. 4.14).
+
+This is the function the runner ships to its worker processes. It imports torch (through
+``ga_nas.training``) and is therefore not imported by ``ga_nas.fitness`` itself.
+
+The fitness is computed from the validation split only; the train and test errors are recorded
+with every evaluation (so the test figures of every member are known) but never reach selection.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ga_nas.encoding import Architecture
+from ga_nas.fitness.penalty import FitnessFunction
+
+
+@dataclass(frozen=True)
+class EvaluationTask:
+    """What a worker needs to evaluate one member (small; sent with every task)."""
+
+    key: str
+    genome: str
+    architecture: dict[str, Any]
+    seed: int
+    generation: int
+
+
+@dataclass(frozen=True)
+class EvaluationContext:
+    """What every evaluation shares (large; shipped once to each worker).
+
+    ``data`` is a :class:`ga_nas.training.TrainingData` holding all candidate inputs; each member
+    selects its own. ``trainer`` is anything with ``train(architecture, data, *, seed)``; by
+    default the one ``trainer_config`` describes is built in the worker.
+    """
+
+    data: Any
+    trainer_config: Mapping[str, Any]
+    fitness: FitnessFunction
+    trainer: Any = None
+    val_target_std: tuple[float, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        if not self.val_target_std:
+            std = np.asarray(self.data.val.Y, dtype=np.float64).std(axis=0)
+            object.__setattr__(self, "val_target_std", tuple(float(s) for s in std))
+
+
+@dataclass(frozen=True)
+class EvaluationResult:
+    """A member's evaluation: the journal record (plain JSON data) and the trained network."""
+
+    record: dict[str, Any]
+    network: Any = None
+
+
+_TRAINERS: dict[int, Any] = {}
+
+
+def _trainer(context: EvaluationContext) -> Any:
+    if context.trainer is not None:
+        return context.trainer
+    # Built once per worker process and context (the context is installed once per worker).
+    cached = _TRAINERS.get(id(context))
+    if cached is None:
+        from ga_nas.training import make_trainer
+
+        cached = make_trainer(dict(context.trainer_config))
+        _TRAINERS.clear()
+        _TRAINERS[id(context)] = cached
+    return cached
+
+
+def evaluate_member(task: EvaluationTask, context: EvaluationContext) -> EvaluationResult:
+    """Train ``task``'s network on ``context.data`` with ``task.seed`` and score it."""
+    start = time.perf_counter()
+    arch = Architecture.from_dict(task.architecture)
+    data = context.data.select_inputs(arch.inputs)
+    result = _trainer(context).train(arch, data, seed=task.seed)
+    errors = {
+        split: (None if errs is None else {name: float(v) for name, v in errs.rmse.items()})
+        for split, errs in result.errors.items()
+    }
+    val = errors.get("val")
+    if not val:
+        raise ValueError("the validation split is empty; the fitness needs it")
+    val_rmse = [val[name] for name in arch.outputs]
+    score = context.fitness.score(arch, val_rmse, context.val_target_std)
+    finite = all(math.isfinite(v) for v in val_rmse)
+    record = {
+        "key": task.key,
+        "genome": task.genome,
+        "generation": task.generation,
+        "seed": task.seed,
+        "architecture": arch.to_dict(),
+        "n_params": int(result.n_params),
+        "status": "ok" if result.status == "ok" and finite else "diverged",
+        "reason": None if result.status == "ok" and finite else "training diverged (NaN or inf)",
+        "fitness": float(score.fitness) if finite else 0.0,
+        "accuracy": float(score.accuracy) if finite else 0.0,
+        "nrmse": {name: float(v) for name, v in zip(arch.outputs, score.nrmse, strict=True)},
+        "errors": errors,
+        "epochs": int(result.epochs),
+        "stop_reason": result.stop_reason,
+        "train_time_s": float(result.train_time_s),
+        "time_s": time.perf_counter() - start,
+    }
+    return EvaluationResult(record=record, network=result.network if finite else None)
+
+
+def failed_record(task: EvaluationTask, reason: str, *, n_params: int) -> dict[str, Any]:
+    """The journal record of a member whose evaluation failed every attempt: fitness 0."""
+    return {
+        "key": task.key,
+        "genome": task.genome,
+        "generation": task.generation,
+        "seed": task.seed,
+        "architecture": task.architecture,
+        "n_params": n_params,
+        "status": "failed",
+        "reason": reason,
+        "fitness": 0.0,
+        "accuracy": 0.0,
+        "nrmse": None,
+        "errors": {"train": None, "val": None, "test": None},
+        "epochs": 0,
+        "stop_reason": None,
+        "train_time_s": 0.0,
+        "time_s": 0.0,
+    }

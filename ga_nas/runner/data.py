@@ -1,0 +1,96 @@
+"""The data of a run: read (or generate) once, filter, split, and hand to the trainers."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ga_nas.config.dataset import ByValueSplit
+from ga_nas.config.run import ColumnSplit, DataConfig, FractionsSplit
+from ga_nas.errors import ConfigError, DataError
+
+
+@dataclass(frozen=True)
+class RunData:
+    """The training data of a run and where it came from.
+
+    ``training`` is a :class:`ga_nas.training.TrainingData` with all candidate inputs;
+    ``fingerprint`` identifies the source data (file or generated frame) for resume checks.
+    """
+
+    training: Any
+    fingerprint: str
+    source: str
+    n_rows: dict[str, int]
+
+
+def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = None) -> RunData:
+    """Read or generate the data of ``config``, keep the rows ``where`` selects, label the splits."""
+    from ga_nas.datasets.io import fingerprint as frame_fingerprint
+    from ga_nas.datasets.io import read_dataset
+    from ga_nas.datasets.splits import check_split_column, split_labels
+    from ga_nas.training import TrainingData
+
+    needed = [*config.inputs, *config.outputs, *config.where]
+    split = config.split
+    if isinstance(split, ColumnSplit):
+        needed.append(split.column)
+    elif isinstance(split, ByValueSplit):
+        needed.append(split.column)
+    needed = list(dict.fromkeys(needed))
+
+    if config.path is not None:
+        dataset = read_dataset(config.path, columns=needed)
+        frame, fingerprint, source = dataset.frame, dataset.fingerprint, str(config.path)
+    else:
+        from ga_nas.datasets.make import make_dataset
+
+        frame, _sidecar = make_dataset(config.generate, spec_path=config_dir / "config.yaml" if config_dir else None)
+        missing = [c for c in needed if c not in frame.columns]
+        if missing:
+            raise DataError(
+                f"data.generate: the generated data has no column(s) {missing}; it has {list(frame.columns)}"
+            )
+        numeric = [c for c in (*config.inputs, *config.outputs) if c in frame.columns]
+        bad = [c for c in numeric if not np.isfinite(frame[c].to_numpy(dtype=np.float64)).all()]
+        if bad:
+            raise DataError(f"data.generate: column(s) {bad} of the generated data hold NaN or inf")
+        fingerprint, source = frame_fingerprint(frame), f"generated:{config.generate.name}"
+
+    frame = _where(frame, config.where, source)
+    if isinstance(split, ColumnSplit):
+        labels = check_split_column(frame[split.column])
+    elif isinstance(split, FractionsSplit):
+        from ga_nas.config.dataset import RandomSplit
+
+        labels = split_labels(frame, RandomSplit(kind="random", fractions=split.fractions), seed=seed)
+    else:
+        labels = split_labels(frame, split, seed=seed)
+    labelled = frame[[*config.inputs, *config.outputs]].copy()
+    labelled["split"] = np.asarray(labels, dtype=object)
+    training = TrainingData.from_frame(labelled, config.inputs, config.outputs, fingerprint=fingerprint)
+    if training.val.n == 0:
+        raise DataError(
+            f"{source}: the validation split is empty; the GA scores members on it "
+            "(label some rows 'val', or use data.split: {fractions: [0.7, 0.15, 0.15]})"
+        )
+    counts = {"train": training.train.n, "val": training.val.n, "test": training.test.n}
+    return RunData(training=training, fingerprint=fingerprint, source=source, n_rows=counts)
+
+
+def _where(frame: pd.DataFrame, where: dict[str, Any], source: str) -> pd.DataFrame:
+    if not where:
+        return frame
+    mask = np.ones(len(frame), dtype=bool)
+    for column, wanted in where.items():
+        if column not in frame.columns:
+            raise ConfigError(f"data.where.{column}: the data ({source}) has no such column")
+        values = wanted if isinstance(wanted, list) else [wanted]
+        mask &= frame[column].isin(values).to_numpy()
+    if not mask.any():
+        raise DataError(f"{source}: no row matches data.where {where}")
+    return frame.loc[mask].reset_index(drop=True)

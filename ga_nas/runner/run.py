@@ -1,0 +1,649 @@
+"""A GA run from start to finish: ``start_run`` and ``resume_run``.
+
+The loop is plainly ask -> evaluate -> tell, one generation at a time::
+
+    batch = ga.ask()                               # the generation's members
+    evaluate the keys never seen before            # in worker processes, journaled one by one
+    ga.tell(fitness of every pending key)
+    write history.csv, generations.json, a checkpoint
+
+Each finished evaluation is appended to ``evaluations.jsonl`` at once (flushed, fsynced), and the
+networks of the ``storage.keep_best`` best members are saved as they appear, before their journal
+line. A stopped or killed run therefore resumes from its last checkpoint, and the members of the
+interrupted generation that reached the journal are not trained again: their records stand in
+for the evaluation. Every random draw derives from the master seed (the GA's per-generation
+streams, and each member's training seed from the seed and its canonical key), so the resumed
+run is identical to an uninterrupted one, whatever the number of workers or the backend.
+
+Ctrl-C (SIGINT) or SIGTERM asks the run to stop: no further evaluation starts, the running ones
+finish and are journaled, and the command prints how to resume. A second Ctrl-C aborts the
+running evaluations at once.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import math
+import os
+import signal
+import threading
+import time
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any, Protocol
+
+import yaml
+
+from ga_nas import __version__
+from ga_nas.config import validate
+from ga_nas.config.run import RESUMABLE_CHANGES, RunConfig
+from ga_nas.encoding import Architecture, GenomeLayout
+from ga_nas.errors import CheckpointError, ConfigError
+from ga_nas.evolution import GeneticAlgorithm, evaluation_seed
+from ga_nas.fitness.evaluate import EvaluationContext, EvaluationTask, evaluate_member, failed_record
+from ga_nas.fitness.penalty import FitnessFunction
+from ga_nas.runner.data import RunData, load_run_data
+from ga_nas.runner.pool import DaskPool, InlinePool, LokyPool, TaskOutcome
+from ga_nas.storage import RunDirectory, atomic_write_json, atomic_write_text
+
+CHECKPOINT_SCHEMA = "ga_nas.run.checkpoint/1"
+
+HISTORY_COLUMNS = (
+    "generation", "max_fitness", "mean_fitness", "min_fitness", "std_fitness", "best_key", "best_genome",
+    "best_fitness_so_far", "unique_fraction", "mean_hamming", "n_members", "n_requested", "n_new_keys",
+    "cache_hits", "failures", "time_s",
+)
+#: History columns that measure the machine, not the search; left out of reproducibility checks.
+TIMING_COLUMNS = ("time_s",)
+
+
+# ---------------------------------------------------------------------------------------------
+# progress reporting
+# ---------------------------------------------------------------------------------------------
+class Progress(Protocol):
+    """What a run reports while it goes (the CLI draws a progress display from it)."""
+
+    def on_generation_start(self, generation: int, n_generations: int, n_evaluations: int) -> None: ...
+
+    def on_evaluation(self, record: Mapping[str, Any]) -> None: ...
+
+    def on_generation_end(self, row: Mapping[str, Any]) -> None: ...
+
+    def message(self, text: str) -> None: ...
+
+
+class _Silent:
+    def on_generation_start(self, generation: int, n_generations: int, n_evaluations: int) -> None:
+        pass
+
+    def on_evaluation(self, record: Mapping[str, Any]) -> None:
+        pass
+
+    def on_generation_end(self, row: Mapping[str, Any]) -> None:
+        pass
+
+    def message(self, text: str) -> None:
+        pass
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    run_dir: Path
+    status: str  # finished | stopped
+    stop_reason: str | None
+    generations: int
+    evaluations: int
+    best: dict[str, Any] | None
+    history: list[dict[str, Any]] = field(default_factory=list)
+
+
+# ---------------------------------------------------------------------------------------------
+# configuration identity
+# ---------------------------------------------------------------------------------------------
+def config_document(config: RunConfig) -> dict[str, Any]:
+    return config.model_dump(mode="json", exclude_none=False)
+
+
+def _without(doc: Mapping[str, Any], dotted: tuple[str, ...]) -> dict[str, Any]:
+    out = json.loads(json.dumps(doc))
+    for key in dotted:
+        node = out
+        parts = key.split(".")
+        for part in parts[:-1]:
+            node = node.get(part, {})
+        if isinstance(node, dict):
+            node.pop(parts[-1], None)
+    return out
+
+
+def config_hash(config: RunConfig) -> str:
+    """SHA-256 of the configuration, leaving out what a resume may change."""
+    doc = _without(config_document(config), RESUMABLE_CHANGES)
+    return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
+
+
+def _differences(a: Any, b: Any, prefix: str = "") -> list[str]:
+    if isinstance(a, dict) and isinstance(b, dict):
+        out: list[str] = []
+        for key in sorted(set(a) | set(b)):
+            out += _differences(a.get(key), b.get(key), f"{prefix}{key}.")
+        return out
+    return [] if a == b else [prefix.rstrip(".")]
+
+
+# ---------------------------------------------------------------------------------------------
+# the run
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class _Stop:
+    requested: bool = False
+    reason: str = ""
+
+
+class _Session:
+    def __init__(
+        self,
+        config: RunConfig,
+        run_dir: RunDirectory,
+        data: RunData,
+        *,
+        progress: Progress | None,
+        trainer: Any = None,
+    ) -> None:
+        self.config = config
+        self.rd = run_dir
+        self.data = data
+        self.progress = progress or _Silent()
+        self.layout = GenomeLayout.from_config(config.encoding, config.data.inputs, config.data.outputs)
+        self.fitness = FitnessFunction.from_config(config.fitness, self.layout)
+        self.context = EvaluationContext(
+            data=data.training,
+            trainer_config=config.trainer_config().model_dump(mode="json"),
+            fitness=self.fitness,
+            trainer=trainer,
+        )
+        self.journal = run_dir.journal()
+        self.checkpoints = run_dir.checkpoints(keep=config.storage.keep_checkpoints)
+        self.records: dict[str, dict[str, Any]] = {}  # key -> record of every finished evaluation
+        self.best_keys: list[str] = []  # keys whose networks are kept, best first
+        self.populations: list[dict[str, Any]] = []
+        self.stats: list[dict[str, Any]] = []
+        self.stop = _Stop()
+        self.ga: GeneticAlgorithm | None = None
+
+    # -- setup --------------------------------------------------------------------------------
+    def fresh(self) -> None:
+        self.ga = GeneticAlgorithm(self.layout, self.config.ga, seed=self.config.seed)
+
+    def restore(self, payload: Mapping[str, Any], journal_records: list[dict[str, Any]]) -> int:
+        """Restore the state of a checkpoint; returns how many journaled records it adds."""
+        if payload.get("schema") != CHECKPOINT_SCHEMA:
+            raise CheckpointError(f"checkpoint schema {payload.get('schema')!r}, expected {CHECKPOINT_SCHEMA!r}")
+        self.ga = GeneticAlgorithm.from_state(self.layout, self.config.ga, payload["ga"])
+        self.records = {k: dict(v) for k, v in payload["records"].items()}
+        self.best_keys = list(payload["best_keys"])
+        self.populations = list(payload["populations"])
+        self.stats = list(payload["stats"])
+        return self.absorb_journal(journal_records)
+
+    def absorb_journal(self, journal_records: list[dict[str, Any]]) -> int:
+        added = 0
+        for record in journal_records:
+            key = record.get("key")
+            if isinstance(key, str) and key not in self.records and record.get("status") in ("ok", "diverged", "failed"):
+                self.records[key] = record
+                added += 1
+        if added:
+            self._rank_best_from_records()
+        return added
+
+    # -- the loop -----------------------------------------------------------------------------
+    def run(self, pool_factory: Callable[[], Any]) -> RunSummary:
+        assert self.ga is not None
+        ga = self.ga
+        with contextlib.ExitStack() as stack:
+            pool = None
+            while not ga.done and not self.stop.requested:
+                started = time.perf_counter()
+                batch = ga.ask()
+                pending = batch.pending()
+                # Keys evaluated before: in earlier generations (the GA's cache gives their
+                # fitness) or, after a resume, in the journal of the interrupted generation.
+                todo = {k: a for k, a in pending.items() if k not in self.records}
+                self.progress.on_generation_start(batch.generation, self.config.ga.generations, len(todo))
+                if todo:
+                    if pool is None:
+                        pool = stack.enter_context(pool_factory())
+                    tasks = {key: self._task(key, arch, batch) for key, arch in todo.items()}
+                    for outcome in pool.map(evaluate_member, tasks.items(), stop=lambda: self.stop.requested):
+                        if not outcome.ok and self.stop.requested:
+                            continue  # possibly caused by the interrupt itself: evaluate again on resume
+                        record = self._finish(outcome, tasks[outcome.task_id], batch.generation)
+                        self.progress.on_evaluation(record)
+                if self.stop.requested and any(k not in self.records for k in pending):
+                    break
+                record = ga.tell({k: self.records[k]["fitness"] for k in pending})
+                self._generation_done(batch, record, started)
+        status = "stopped" if self.stop.requested and not ga.done else "finished"
+        return self._summary(status)
+
+    def _task(self, key: str, arch: Architecture, batch: Any) -> EvaluationTask:
+        genome = next(m.genome for m in batch.members if m.key == key)
+        return EvaluationTask(
+            key=key,
+            genome=genome.to_str(),
+            architecture=arch.to_dict(),
+            seed=evaluation_seed(self.config.seed, key),
+            generation=batch.generation,
+        )
+
+    def _finish(self, outcome: TaskOutcome, task: EvaluationTask, generation: int) -> dict[str, Any]:
+        if outcome.ok:
+            result = outcome.value
+            record = dict(result.record)
+            record["generation"] = generation
+            network = result.network
+        else:
+            n_params = Architecture.from_dict(task.architecture).n_params
+            record = failed_record(task, outcome.error or "failed", n_params=n_params)
+            network = None
+        record["worker"] = outcome.worker
+        record["attempts"] = outcome.attempts
+        record["failures"] = list(outcome.failures)
+        record["wall_time_s"] = outcome.time_s
+        if network is not None and self._enters_best(record):
+            self._save_network(record, network)
+        self.journal.append(record)  # after the weights: a journaled best member always has them
+        self.records[task.key] = record
+        return record
+
+    # -- the best members' networks ----------------------------------------------------------
+    @staticmethod
+    def _rank(record: Mapping[str, Any]) -> tuple[float, str]:
+        return (-float(record["fitness"]), str(record["key"]))
+
+    def _enters_best(self, record: Mapping[str, Any]) -> bool:
+        if record["status"] == "failed":
+            return False
+        keep = self.config.storage.keep_best
+        if len(self.best_keys) < keep:
+            return True
+        worst = self.records[self.best_keys[-1]]
+        return self._rank(record) < self._rank(worst)
+
+    def _save_network(self, record: dict[str, Any], network: Any) -> None:
+        from ga_nas.models import save_network
+
+        slug = weights_slug(record["key"])
+        extra = {
+            "genome": record["genome"],
+            "fitness": record["fitness"],
+            "errors": record["errors"],
+            "seed": record["seed"],
+            "key": record["key"],
+            "data_fingerprint": self.data.fingerprint,
+        }
+        save_network(network, self.rd.weights_path(slug), extra=extra)
+        keys = [*self.best_keys, record["key"]]
+        keys.sort(key=lambda k: self._rank(record if k == record["key"] else self.records[k]))
+        self.best_keys = keys[: self.config.storage.keep_best]
+        for dropped in keys[self.config.storage.keep_best :]:
+            _remove_tree(self.rd.weights_path(weights_slug(dropped)))
+
+    def _rank_best_from_records(self) -> None:
+        have = [k for k, r in self.records.items() if r["status"] != "failed" and self.rd.weights_path(weights_slug(k)).is_dir()]
+        have.sort(key=lambda k: self._rank(self.records[k]))
+        self.best_keys = have[: self.config.storage.keep_best]
+
+    # -- per generation -----------------------------------------------------------------------
+    def _generation_done(self, batch: Any, record: Any, started: float) -> None:
+        assert self.ga is not None
+        members = []
+        for m in self.ga.population:
+            rec = self.records.get(m.key, {})
+            members.append({
+                "key": m.key,
+                "genome": m.genome.to_str(),
+                "origin": m.origin,
+                "fitness": m.fitness,
+                "architecture": m.architecture.to_dict(),
+                "n_params": m.architecture.n_params,
+                "accuracy": rec.get("accuracy"),
+                "status": rec.get("status"),
+            })
+        self.populations.append({"generation": batch.generation, "members": members})
+        row = record.to_dict()
+        # Only figures that do not depend on interruptions, so that a resumed run's history
+        # equals the uninterrupted one's (time_s aside).
+        new_keys = {m["key"] for m in members if self.records.get(m["key"], {}).get("generation") == batch.generation}
+        stats = {
+            "generation": batch.generation,
+            "cache_hits": row["n_requested"] - row["n_new_keys"],
+            "failures": sum(self.records[k]["status"] == "failed" for k in new_keys),
+            "time_s": round(time.perf_counter() - started, 3),
+        }
+        self.stats.append(stats)
+        self._write_history()
+        atomic_write_json(self.rd.path / "generations.json", self.populations, indent=None)
+        self.checkpoints.save(self.ga.generation, self._payload())
+        self.progress.on_generation_end({**row, **stats})
+
+    def history_rows(self) -> list[dict[str, Any]]:
+        assert self.ga is not None
+        rows = []
+        for rec, stats in zip(self.ga.history, self.stats, strict=True):
+            d = {**rec.to_dict(), **stats}
+            rows.append({c: d.get(c) for c in HISTORY_COLUMNS})
+        return rows
+
+    def _write_history(self) -> None:
+        import csv
+        import io
+
+        buf = io.StringIO()
+        writer = csv.DictWriter(buf, fieldnames=list(HISTORY_COLUMNS), lineterminator="\n")
+        writer.writeheader()
+        for row in self.history_rows():
+            writer.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})
+        atomic_write_text(self.rd.history_path, buf.getvalue())
+
+    def _payload(self) -> dict[str, Any]:
+        assert self.ga is not None
+        return {
+            "schema": CHECKPOINT_SCHEMA,
+            "ga": self.ga.state_dict(),
+            "records": self.records,
+            "best_keys": self.best_keys,
+            "populations": self.populations,
+            "stats": self.stats,
+            "config_hash": config_hash(self.config),
+            "data_fingerprint": self.data.fingerprint,
+        }
+
+    def _summary(self, status: str) -> RunSummary:
+        assert self.ga is not None
+        best = None
+        if self.best_keys:
+            best = self.records[self.best_keys[0]]
+        elif self.records:
+            best = min(self.records.values(), key=self._rank)
+        return RunSummary(
+            run_dir=self.rd.path,
+            status=status,
+            stop_reason=self.ga.stop_reason,
+            generations=self.ga.generation,
+            evaluations=len(self.records),
+            best=best,
+            history=self.history_rows(),
+        )
+
+
+def weights_slug(key: str) -> str:
+    """The folder name (under ``weights/``) of a member's network."""
+    return hashlib.sha256(key.encode()).hexdigest()[:20]
+
+
+def _remove_tree(path: Path) -> None:
+    import shutil
+
+    shutil.rmtree(path, ignore_errors=True)
+
+
+# ---------------------------------------------------------------------------------------------
+# pools and signals
+# ---------------------------------------------------------------------------------------------
+def _pool_factory(config: RunConfig, context: EvaluationContext) -> Callable[[], Any]:
+    runner = config.runner
+
+    def make() -> Any:
+        if runner.backend == "loky":
+            return LokyPool(runner.workers, context, timeout_s=runner.eval_timeout_s, retries=runner.retries)
+        if runner.backend == "dask":
+            return DaskPool(
+                context, address=runner.scheduler, n_workers=runner.workers,
+                timeout_s=runner.eval_timeout_s, retries=runner.retries,
+            )
+        return InlinePool(context, retries=runner.retries)
+
+    return make
+
+
+@contextlib.contextmanager
+def _stop_on_signals(session: _Session, progress: Progress) -> Iterator[None]:
+    """SIGINT/SIGTERM -> stop at the next safe point; a second SIGINT aborts at once."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum: int, frame: Any) -> None:
+        if session.stop.requested and signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        session.stop.requested = True
+        session.stop.reason = signal.Signals(signum).name
+        progress.message(
+            f"{signal.Signals(signum).name}: stopping after the running evaluations "
+            "(press Ctrl-C again to abort them)"
+        )
+
+    old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+# ---------------------------------------------------------------------------------------------
+# public entry points
+# ---------------------------------------------------------------------------------------------
+def _resolve_paths(config: RunConfig, base: Path) -> RunConfig:
+    """Make the data path (and a generated dataset's .tir path) absolute, so the run directory's
+    config means the same thing from any working folder."""
+    data = config.data
+    update: dict[str, Any] = {}
+    if data.path is not None and not data.path.is_absolute():
+        update["path"] = (Path.cwd() / data.path).resolve()
+    if data.generate is not None:
+        tyre = data.generate.tyre
+        tir = getattr(tyre, "tir", None)
+        if isinstance(tir, str) and not tir.startswith("builtin:") and not Path(tir).is_absolute():
+            tyre = tyre.model_copy(update={"tir": str((base / tir).resolve())})
+            update["generate"] = data.generate.model_copy(update={"tyre": tyre})
+    if not update:
+        return config
+    return config.model_copy(update={"data": data.model_copy(update=update)})
+
+
+def default_run_dir(config: RunConfig, root: Path = Path("runs")) -> Path:
+    stamp = datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
+    path = root / f"{config.name}-{stamp}"
+    n = 1
+    while path.exists():
+        n += 1
+        path = root / f"{config.name}-{stamp}-{n}"
+    return path
+
+
+def start_run(
+    config: RunConfig,
+    run_dir: str | Path | None = None,
+    *,
+    config_path: str | Path | None = None,
+    progress: Progress | None = None,
+    trainer: Any = None,
+    handle_signals: bool = True,
+) -> RunSummary:
+    """Start a new run of ``config`` in ``run_dir`` (default ``runs/<name>-<time>``)."""
+    base = Path(config_path).parent if config_path else Path.cwd()
+    config = _resolve_paths(config, base)
+    # Everything that can be wrong with the inputs is found before the run directory exists.
+    data = load_run_data(config.data, seed=config.seed, config_dir=base)
+    layout = GenomeLayout.from_config(config.encoding, config.data.inputs, config.data.outputs)
+    rd = RunDirectory(run_dir if run_dir is not None else default_run_dir(config))
+    doc = config_document(config)
+    info = {
+        "name": config.name,
+        "created": datetime.now(UTC).isoformat(timespec="seconds"),
+        "config_hash": config_hash(config),
+        "config": doc,
+        "data_fingerprint": data.fingerprint,
+        "data_source": data.source,
+        "data_rows": data.n_rows,
+        "genome_length": layout.length,
+        "versions": _versions(),
+        "status": "running",
+    }
+    rd.create(yaml.safe_dump(doc, sort_keys=False), info)
+    session = _Session(config, rd, data, progress=progress, trainer=trainer)
+    session.fresh()
+    return _drive(session, rd, handle_signals=handle_signals)
+
+
+def load_run_config(run_dir: str | Path) -> RunConfig:
+    rd = RunDirectory(run_dir)
+    info = rd.read_info()
+    if not rd.config_path.is_file():
+        raise CheckpointError(f"{rd.config_path}: missing; the run directory is incomplete")
+    try:
+        doc = yaml.safe_load(rd.config_path.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        raise CheckpointError(f"{rd.config_path}: not valid YAML ({exc})") from None
+    config = validate(RunConfig, doc, str(rd.config_path))
+    saved = info.get("config")
+    if isinstance(saved, dict):
+        changed = [
+            k for k in _differences(_without(saved, RESUMABLE_CHANGES), _without(config_document(config), RESUMABLE_CHANGES))
+        ]
+        if changed:
+            raise ConfigError(
+                f"{rd.config_path}: {', '.join(changed)} changed since the run started; a resume may change only "
+                f"{', '.join(RESUMABLE_CHANGES)}"
+            )
+    return config
+
+
+def resume_run(
+    run_dir: str | Path,
+    *,
+    generations: int | None = None,
+    workers: int | None = None,
+    backend: str | None = None,
+    scheduler: str | None = None,
+    set_values: Mapping[str, Any] | None = None,
+    progress: Progress | None = None,
+    trainer: Any = None,
+    handle_signals: bool = True,
+) -> RunSummary:
+    """Continue the run in ``run_dir`` from its last complete checkpoint.
+
+    Only ``ga.generations``, ``runner.workers``, ``runner.backend`` and ``runner.scheduler`` may
+    change (``set_values`` takes dotted keys); anything else, or changed data, is refused.
+    """
+    rd = RunDirectory(run_dir)
+    info = rd.read_info()
+    config = load_run_config(rd.path)
+    changes: dict[str, Any] = dict(set_values or {})
+    if generations is not None:
+        changes["ga.generations"] = generations
+    if workers is not None:
+        changes["runner.workers"] = workers
+    if backend is not None:
+        changes["runner.backend"] = backend
+    if scheduler is not None:
+        changes["runner.scheduler"] = scheduler
+    refused = sorted(k for k in changes if k not in RESUMABLE_CHANGES)
+    if refused:
+        raise ConfigError(
+            f"resume: {', '.join(refused)} cannot change when a run is resumed; only "
+            f"{', '.join(RESUMABLE_CHANGES)} may"
+        )
+    if changes:
+        doc = config_document(config)
+        for dotted, value in changes.items():
+            section, key = dotted.split(".")
+            doc[section][key] = value
+        config = validate(RunConfig, doc, "resume")
+    if info.get("config_hash") != config_hash(config):
+        raise ConfigError(f"{rd.run_json}: the configuration differs from the one the run was started with")
+    data = load_run_data(config.data, seed=config.seed, config_dir=rd.path)
+    if data.fingerprint != info.get("data_fingerprint"):
+        raise ConfigError(
+            f"{data.source}: the data changed since the run started (fingerprint {data.fingerprint[:12]}..., "
+            f"the run has {str(info.get('data_fingerprint'))[:12]}...); a run resumes only on the same data"
+        )
+    with rd.lock():
+        session = _Session(config, rd, data, progress=progress, trainer=trainer)
+        checkpoint, problems = rd.checkpoints(keep=config.storage.keep_checkpoints).latest()
+        for problem in problems:
+            moved = rd.checkpoints().quarantine(Path(str(problem).split(":", 1)[0]))
+            session.progress.message(f"warning: {problem}; moved aside to {moved.name}")
+        if checkpoint is None and problems:
+            pass  # every checkpoint damaged: start over from generation 0, reusing the journal
+        removed = rd.journal().repair_torn_tail()
+        if removed:
+            session.progress.message(f"{rd.journal_path.name}: dropped a record cut short ({removed} bytes)")
+        journal = rd.journal().records()
+        if checkpoint is not None:
+            if checkpoint.payload.get("config_hash") != config_hash(config):
+                raise CheckpointError(f"{checkpoint.path}: written for another configuration")
+            if checkpoint.payload.get("data_fingerprint") != data.fingerprint:
+                raise CheckpointError(f"{checkpoint.path}: written for other data")
+            added = session.restore(checkpoint.payload, journal)
+            where = f"generation {checkpoint.generation} ({checkpoint.path.name})"
+        else:
+            session.fresh()
+            added = session.absorb_journal(journal)
+            where = "generation 0 (no checkpoint yet)"
+        session.progress.message(
+            f"resuming {rd.path} at {where}; {added} evaluation(s) of the interrupted generation are in the journal"
+        )
+    return _drive(session, rd, handle_signals=handle_signals, update_config=changes)
+
+
+def _drive(session: _Session, rd: RunDirectory, *, handle_signals: bool, update_config: Mapping[str, Any] | None = None) -> RunSummary:
+    with rd.lock():
+        if update_config:
+            info = rd.read_info()
+            info["config"] = config_document(session.config)
+            rd.write_info(info)
+            atomic_write_text(rd.config_path, yaml.safe_dump(config_document(session.config), sort_keys=False))
+        rd.update_info(status="running", pid=os.getpid())
+        signals = _stop_on_signals(session, session.progress) if handle_signals else contextlib.nullcontext()
+        try:
+            with signals:
+                summary = session.run(_pool_factory(session.config, session.context))
+        except BaseException:
+            rd.update_info(status="interrupted", pid=None)
+            raise
+        rd.update_info(
+            status=summary.status,
+            stop_reason=summary.stop_reason,
+            finished=datetime.now(UTC).isoformat(timespec="seconds") if summary.status == "finished" else None,
+            pid=None,
+            generations=summary.generations,
+            evaluations=summary.evaluations,
+            best=_best_brief(summary.best),
+        )
+    return summary
+
+
+def _best_brief(record: Mapping[str, Any] | None) -> dict[str, Any] | None:
+    if record is None:
+        return None
+    return {k: record.get(k) for k in ("key", "genome", "fitness", "accuracy", "n_params", "errors", "generation")}
+
+
+def _versions() -> dict[str, str]:
+    import deap
+    import numpy
+    import torch
+
+    return {"ga_nas": __version__, "torch": torch.__version__, "deap": deap.__version__, "numpy": numpy.__version__}
+
+
+def finite_or_none(value: float) -> float | None:
+    return value if math.isfinite(value) else None

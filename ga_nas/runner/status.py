@@ -1,0 +1,45 @@
+"""What a run directory says about its run: ``ga-nas status``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from ga_nas.storage import RunDirectory
+
+
+def run_status(run_dir: str | Path) -> dict[str, Any]:
+    """Generation, best so far, evaluations, and the state: ``running``, ``resumable`` or ``finished``.
+
+    Reads only; works on a run in progress (another process may be writing).
+    """
+    rd = RunDirectory(run_dir)
+    info = rd.read_info()
+    checkpoint, problems = rd.checkpoints().latest()
+    records = rd.journal().records()
+    done = checkpoint.generation if checkpoint else 0
+    lock = rd.lock()
+    alive = rd.lock_path.exists() and not lock.is_stale()
+    if alive:
+        state = "running"
+    elif info.get("status") == "finished":
+        state = "finished"
+    else:
+        state = "resumable"
+    ok = [r for r in records if r.get("status") != "failed"]
+    best = min(ok, key=lambda r: (-float(r["fitness"]), r["key"])) if ok else None
+    config = info.get("config", {})
+    return {
+        "run_dir": str(rd.path),
+        "name": info.get("name"),
+        "state": state,
+        "status": info.get("status"),
+        "stop_reason": info.get("stop_reason"),
+        "generations_done": done,
+        "generations": config.get("ga", {}).get("generations"),
+        "evaluations": len(records),
+        "failures": len(records) - len(ok),
+        "best": None if best is None else {k: best.get(k) for k in ("key", "genome", "fitness", "accuracy", "n_params", "generation")},
+        "checkpoint": None if checkpoint is None else checkpoint.path.name,
+        "damaged_checkpoints": [str(p) for p in problems],
+    }

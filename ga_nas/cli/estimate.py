@@ -1,0 +1,167 @@
+"""``ga-nas estimate``, ``ga-nas evaluate`` and ``ga-nas lookup build``: the friction estimator."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from ga_nas.cli.app import app
+
+lookup_app = typer.Typer(
+    name="lookup",
+    help="The table look-up estimator (Pasterkamp Sec. 4.2), the baseline of the networks.",
+    no_args_is_help=True,
+)
+app.add_typer(lookup_app, name="lookup")
+
+_MODEL_HELP = "A saved network (folder with model.json + model.safetensors) or a look-up table (.npz)."
+_FILTER_HELP = (
+    "Weighted moving-average filter of the friction estimate: buffer length N and |mu_u| threshold "
+    "(default 20,0.3)."
+)
+_SERIES_HELP = (
+    "Independent series the fallback and the filter restart for: auto (the manoeuvre and wheel "
+    "columns the data has), none, or comma-separated columns."
+)
+
+
+def _filter_option(filter_text: str | None, no_filter: bool) -> Any:
+    from ga_nas.errors import ConfigError
+    from ga_nas.estimator.settings import FilterSettings
+
+    if no_filter and filter_text is not None:
+        raise ConfigError("--filter and --no-filter exclude each other")
+    if no_filter:
+        return None
+    return FilterSettings.parse(filter_text) if filter_text is not None else FilterSettings()
+
+
+@app.command("estimate")
+def estimate(
+    model: Annotated[Path, typer.Argument(help=_MODEL_HELP)],
+    data: Annotated[Path, typer.Argument(help="Signals to estimate from (.csv, .parquet).")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="Output file (.csv or .parquet): the data and the estimates.")],
+    filter_text: Annotated[str | None, typer.Option("--filter", metavar="N,THRESHOLD", help=_FILTER_HELP)] = None,
+    no_filter: Annotated[bool, typer.Option("--no-filter", help="No filter (no mu_filtered, accepted columns).")] = False,
+    series: Annotated[str, typer.Option("--series", help=_SERIES_HELP)] = "auto",
+    force: Annotated[bool, typer.Option("--force", help="Overwrite an existing output file.")] = False,
+) -> None:
+    """Estimate alpha, mu_u and mu for every row; write the data with alpha_hat, mu_u_hat, mu_hat,
+    reliable (and mu_filtered, accepted)."""
+    from ga_nas.estimator.evaluation import estimate_file, parse_series
+
+    result = estimate_file(
+        model, data, out, filter=_filter_option(filter_text, no_filter), series=parse_series(series), force=force
+    )
+    accepted = "" if result.accepted is None else f", {result.accepted:,} accepted by the filter"
+    typer.echo(f"wrote {result.path}: {result.rows:,} rows, {result.reliable:,} reliable{accepted}")
+
+
+@app.command("evaluate")
+def evaluate(
+    model: Annotated[Path, typer.Argument(help=_MODEL_HELP)],
+    data: Annotated[Path, typer.Argument(help="Data with the true alpha and mu (.csv, .parquet).")],
+    baseline: Annotated[
+        str | None,
+        typer.Option("--baseline", help="Also evaluate a baseline: 'lookup' (built from --tyre or the data's "
+                                        "sidecar) or the path of a saved estimator."),
+    ] = None,
+    tyre: Annotated[
+        str | None, typer.Option("--tyre", help="Tyre of the look-up baseline, e.g. builtin:tvd3 or a .tir path.")
+    ] = None,
+    split: Annotated[str, typer.Option("--split", help="Rows to evaluate: test, val, train or all.")] = "test",
+    filter_text: Annotated[str | None, typer.Option("--filter", metavar="N,THRESHOLD", help=_FILTER_HELP)] = None,
+    no_filter: Annotated[bool, typer.Option("--no-filter", help="No filtered figures.")] = False,
+    series: Annotated[str, typer.Option("--series", help=_SERIES_HELP)] = "auto",
+    bins: Annotated[int, typer.Option("--bins", min=1, max=1000, help="Bins of |mu_u| over [0, 1].")] = 10,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the report as one JSON object.")] = False,
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="Folder for accuracy.csv and accuracy.png.")] = None,
+    force: Annotated[bool, typer.Option("--force", help="Overwrite existing files in --out.")] = False,
+) -> None:
+    """Accuracy by utilised friction (Fig. 5.33): per bin of the true |mu_u|, the count and the mean
+    and standard deviation of the absolute errors of alpha, mu_u and mu (filtered mu as well)."""
+    from ga_nas.estimator.evaluation import evaluate_files, parse_series
+
+    report = evaluate_files(
+        model, data, baseline=baseline, tyre=tyre, split=split, filter=_filter_option(filter_text, no_filter),
+        series=parse_series(series), n_bins=bins, out=out, force=force,
+    )
+    if as_json:
+        typer.echo(json.dumps(report, allow_nan=False))
+        return
+    typer.echo(_format_report(report))
+
+
+@lookup_app.command("build")
+def lookup_build(
+    tyre: Annotated[str, typer.Argument(help="Tyre: builtin:tvd3, builtin:pac2002_185_80R14 or a .tir path.")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="The table file (.npz).")],
+    nominal_load: Annotated[
+        float | None, typer.Option("--nominal-load", help="Nominal load Fz0 [N] (default: the file's FNOMIN).")
+    ] = None,
+    camber: Annotated[bool, typer.Option("--camber", help="Use the data's gamma column in the similarity method.")] = False,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the random table inputs.")] = 0,
+    force: Annotated[bool, typer.Option("--force", help="Overwrite an existing file.")] = False,
+) -> None:
+    """Fill the (Fy, Mz) -> (alpha, mu) table of a tyre at its nominal load and save it."""
+    from pydantic import ValidationError
+
+    from ga_nas.errors import ConfigError
+    from ga_nas.estimator.evaluation import build_lookup_file
+    from ga_nas.estimator.settings import LookupSettings
+
+    try:
+        settings = LookupSettings(nominal_load=nominal_load, camber=camber, seed=seed)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        raise ConfigError(f"lookup build: {'.'.join(map(str, err['loc']))}: {err['msg']}") from None
+    table = build_lookup_file(tyre, out, settings=settings, force=force)
+    nodes = table.header["nodes"]
+    typer.echo(
+        f"wrote {out}: {nodes['n_fy']} x {nodes['n_mz']} nodes at Fz0 = {table.Fz0:g} N, "
+        f"{nodes['filled']:,} filled from {table.header['samples']:,} samples, {nodes['domain']:,} in the domain"
+    )
+
+
+def _fmt(value: float | None, scale: float = 1.0, digits: int = 4) -> str:
+    return "-" if value is None else f"{value * scale:.{digits}f}"
+
+
+def _format_table(part: dict[str, Any]) -> list[str]:
+    filtered = any("filtered" in b for b in part["bins"])
+    head = ["|mu_u|", "count", "alpha [deg]", "(std)", "mu_u", "(std)", "mu", "(std)"]
+    if filtered:
+        head += ["mu filt.", "(std)"]
+    rows = [head]
+    deg = 180.0 / 3.141592653589793
+    for b in part["bins"]:
+        label = f"{b['lo']:.1f}-{b['hi']:.1f}" + ("+" if b.get("includes_above") else "")
+        row = [label, f"{b['count']:,}",
+               _fmt(b["alpha"]["mean"], deg, 3), _fmt(b["alpha"]["std"], deg, 3),
+               _fmt(b["mu_u"]["mean"]), _fmt(b["mu_u"]["std"]), _fmt(b["mu"]["mean"]), _fmt(b["mu"]["std"])]
+        if filtered:
+            f = b.get("filtered", {}).get("mu", {})
+            row += [_fmt(f.get("mean")), _fmt(f.get("std"))]
+        rows.append(row)
+    widths = [max(len(r[i]) for r in rows) for i in range(len(head))]
+    return ["  ".join(cell.rjust(w) if i else cell.ljust(w) for i, (cell, w) in enumerate(zip(r, widths, strict=True)))
+            for r in rows]
+
+
+def _format_report(report: dict[str, Any]) -> str:
+    est = report["estimator"]
+    lines = [
+        f"{report['model']} ({est['kind']}: {', '.join(est['inputs'])} -> {', '.join(est['gives'])})",
+        f"on {report['data']}, split {report['split']}: {report['rows']:,} rows, {report['reliable']:,} reliable",
+        f"mean absolute errors by true |mu_u| ({report['note']}):",
+        *_format_table(report),
+    ]
+    if "baseline" in report:
+        base = report["baseline"]
+        lines += ["", f"baseline {base['label']} ({base['estimator']['source']}): {base['reliable']:,} reliable", *_format_table(base)]
+    if "files" in report:
+        lines += ["", "wrote " + ", ".join(report["files"])]
+    return "\n".join(lines)

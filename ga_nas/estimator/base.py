@@ -1,0 +1,280 @@
+"""What every friction estimator shares: reading signals, deriving the estimates, the fallback
+of unreliable rows, the filter, and the on-line stream.
+
+A concrete estimator (the network, :class:`~ga_nas.estimator.FrictionEstimator`; the table,
+:class:`~ga_nas.estimator.LookupTableEstimator`) says which signals it reads (``inputs``) and
+what it estimates (``gives``: ``alpha`` and ``mu`` and/or ``mu_u``), and implements one method,
+:meth:`BaseFrictionEstimator.raw_estimates`; the base class does the rest, identically for all.
+
+Outputs (:meth:`~BaseFrictionEstimator.predict`, one row per input row, same index):
+
+============ ====== =============================================================================
+column       unit   meaning
+============ ====== =============================================================================
+alpha_hat    rad    estimated side slip angle
+mu_u_hat     \\-     estimated utilised friction (sign of ``Fy``)
+mu_hat       \\-     estimated friction coefficient (a fallback where not reliable, see below)
+reliable     bool   the row passes :class:`~ga_nas.estimator.settings.ReliabilitySettings`
+mu_filtered  \\-     with a filter: the weighted moving average of Sec. 5.4.4
+accepted     bool   with a filter: the row entered the filter's buffer
+============ ====== =============================================================================
+
+Series: rows are taken in their order within each series; with ``series="auto"`` the label
+columns ``manoeuvre`` and ``wheel`` that the frame has define the series (e.g. four wheels
+per time step, several manoeuvres one after another), and the fallback and the filter restart
+for each. ``series=()`` treats the frame as one series.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from collections.abc import Mapping, Sequence
+from typing import Any, NamedTuple
+
+import numpy as np
+import pandas as pd
+
+from ga_nas.datasets.columns import COLUMNS
+from ga_nas.errors import DataError
+from ga_nas.estimator.derive import candidates, derive_one, finish, last_where
+from ga_nas.estimator.filtering import MovingAverageFilter, filter_batch
+from ga_nas.estimator.settings import FilterSettings, ReliabilitySettings
+
+#: Output columns of every estimator, and the two a filter adds.
+ESTIMATE_COLUMNS: tuple[str, ...] = ("alpha_hat", "mu_u_hat", "mu_hat", "reliable")
+FILTER_COLUMNS: tuple[str, ...] = ("mu_filtered", "accepted")
+#: Label columns that define independent series when ``series="auto"``.
+SERIES_COLUMNS: tuple[str, ...] = ("manoeuvre", "wheel")
+#: Signals the derivation reads besides the estimator's inputs (Fx is 0 where absent).
+DERIVATION_SIGNALS: tuple[str, ...] = ("Fy", "Fz")
+
+
+class Estimate(NamedTuple):
+    """One sample's estimates (see the module docstring); without a filter ``mu_filtered`` is
+    ``mu_hat`` and ``accepted`` is false."""
+
+    alpha_hat: float
+    mu_u_hat: float
+    mu_hat: float
+    reliable: bool
+    mu_filtered: float
+    accepted: bool
+
+
+SeriesSpec = str | Sequence[str] | None
+
+
+class BaseFrictionEstimator(ABC):
+    """Base class of the friction estimators (see the module docstring).
+
+    Subclasses set ``inputs`` (signal columns, in the order :meth:`raw_estimates` receives
+    them), ``gives`` (a subset of ``alpha, mu, mu_u`` with ``alpha`` and at least one of the
+    others) and ``source`` (a path or name for messages), and implement :meth:`raw_estimates`;
+    :meth:`raw_estimate_one` may be overridden with a faster path that returns the same numbers.
+    """
+
+    inputs: tuple[str, ...]
+    gives: tuple[str, ...]
+    source: str
+    reliability: ReliabilitySettings
+
+    def __init__(self, *, reliability: ReliabilitySettings | None = None) -> None:
+        self.reliability = reliability or ReliabilitySettings()
+
+    # ------------------------------------------------------------------ for subclasses
+
+    @abstractmethod
+    def raw_estimates(self, signals: Sequence[np.ndarray]) -> dict[str, np.ndarray]:
+        """The estimator's own outputs for the signals ``inputs`` (one float64 vector of shape
+        (n,) each, finite): ``{"alpha": ..., "mu" and/or "mu_u": ...}``, and optionally
+        ``"valid"`` (bool, shape (n,)) where the estimator knows it is outside its range."""
+
+    def raw_estimate_one(self, values: Sequence[float]) -> tuple[dict[str, float], bool]:
+        """One sample: ``(outputs, valid)``; equal bit for bit to the batch row. This default
+        runs :meth:`raw_estimates` on vectors of length 1."""
+        raw = self.raw_estimates([np.array([v], dtype=np.float64) for v in values])
+        valid = raw.pop("valid", None)
+        return {k: float(v[0]) for k, v in raw.items()}, bool(True if valid is None else valid[0])
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-ready summary: kind, source, inputs, outputs."""
+        return {"kind": type(self).__name__, "source": self.source, "inputs": list(self.inputs),
+                "gives": list(self.gives)}
+
+    # ------------------------------------------------------------------ signals
+
+    @property
+    def required_columns(self) -> tuple[str, ...]:
+        """The columns a frame (or sample) must have: the inputs, then ``Fy`` and ``Fz``."""
+        return tuple(dict.fromkeys((*self.inputs, *DERIVATION_SIGNALS)))
+
+    def _signals(self, frame: pd.DataFrame, data_name: str) -> dict[str, np.ndarray]:
+        missing = [c for c in self.required_columns if c not in frame.columns]
+        if missing:
+            raise DataError(
+                f"{data_name}: missing column{'s' if len(missing) > 1 else ''} {', '.join(map(repr, missing))} "
+                f"that the estimator {self.source} needs (it reads {', '.join(self.required_columns)}); "
+                f"the data has {', '.join(map(str, frame.columns))}"
+            )
+        names = [*self.required_columns, *(["Fx"] if "Fx" in frame.columns else [])]
+        signals: dict[str, np.ndarray] = {}
+        for name in names:
+            col = frame[name]
+            if pd.api.types.is_bool_dtype(col) or not pd.api.types.is_numeric_dtype(col):
+                raise DataError(f"{data_name}: column {name!r} must be numeric; it holds {col.dtype} values")
+            arr = col.to_numpy(dtype=np.float64, na_value=np.nan)
+            bad = ~np.isfinite(arr)
+            if bad.any():
+                row = int(np.flatnonzero(bad)[0])
+                raise DataError(
+                    f"{data_name}: column {name!r} must hold finite numbers; {int(bad.sum())} are NaN or inf, "
+                    f"first at row {row}: {arr[row]}"
+                )
+            signals[name] = np.ascontiguousarray(arr)
+        if "Fx" not in signals:
+            signals["Fx"] = np.zeros(len(frame))
+        return signals
+
+    # ------------------------------------------------------------------ batch
+
+    def predict(
+        self,
+        frame: pd.DataFrame,
+        *,
+        filter: FilterSettings | None = None,
+        series: SeriesSpec = "auto",
+        data_name: str = "data",
+    ) -> pd.DataFrame:
+        """Estimates for every row of ``frame`` (columns of the module docstring; same index).
+
+        ``frame``: signals named as in :mod:`ga_nas.datasets.columns` (SI units), at least
+        :attr:`required_columns`; rows in time order within each series. ``filter``: run the
+        moving-average filter too (``None``: no filter columns). ``series``: ``"auto"``, a list
+        of label columns, or ``()``/``None`` for one series. ``data_name`` names the data in
+        error messages. Raises :class:`DataError` for a missing, non-numeric or non-finite column.
+        """
+        signals = self._signals(frame, data_name)
+        codes = series_codes(frame, series, data_name)
+        columns = self._estimate_arrays(signals, codes, filter)
+        return pd.DataFrame(columns, index=frame.index)
+
+    def _estimate_arrays(
+        self, signals: Mapping[str, np.ndarray], codes: np.ndarray | None, filter: FilterSettings | None
+    ) -> dict[str, np.ndarray]:
+        raw = self.raw_estimates([signals[name] for name in self.inputs])
+        valid = raw.pop("valid", None)
+        cand = candidates(raw, signals["Fx"], signals["Fy"], signals["Fz"], self.reliability, valid)
+        fallback = last_where(cand.reliable, cand.mu, self.reliability.initial_mu, codes)
+        out = finish(cand, fallback)
+        if filter is not None:
+            out["mu_filtered"], out["accepted"] = filter_batch(
+                out["mu_hat"], out["mu_u_hat"], out["reliable"], filter, codes=codes
+            )
+        return out
+
+    # ------------------------------------------------------------------ on-line
+
+    def stream(self, *, filter: FilterSettings | None = None) -> EstimateStream:
+        """An on-line estimator for one series: ``stream.update(sample) -> Estimate``."""
+        return EstimateStream(self, filter)
+
+
+class EstimateStream:
+    """One series of samples, estimated one at a time (see :meth:`update`).
+
+    ``update`` gives exactly the numbers that :meth:`BaseFrictionEstimator.predict` gives for
+    the same rows in the same order (with the same filter settings).
+    """
+
+    def __init__(self, estimator: BaseFrictionEstimator, filter: FilterSettings | None = None) -> None:
+        self.estimator = estimator
+        self.filter = MovingAverageFilter(filter) if filter is not None else None
+        self._inputs = estimator.inputs
+        self._limits = estimator.reliability
+        self._required = estimator.required_columns
+        self._last_reliable_mu = self._limits.initial_mu
+
+    def reset(self) -> None:
+        """Start a new series: forget the last reliable value and empty the filter."""
+        self._last_reliable_mu = self._limits.initial_mu
+        if self.filter is not None:
+            self.filter.reset()
+
+    def update(self, sample: Mapping[str, float]) -> Estimate:
+        """Estimate one sample: a mapping of signal names to values (SI units) holding at least
+        ``estimator.required_columns``; ``Fx`` is 0 if absent. Raises :class:`DataError` for a
+        missing or non-finite signal."""
+        try:
+            values = [float(sample[name]) for name in self._inputs]
+            Fy = float(sample["Fy"])
+            Fz = float(sample["Fz"])
+            Fx = float(sample.get("Fx", 0.0))
+        except KeyError as exc:
+            raise DataError(
+                f"sample: missing signal {exc.args[0]!r} (the estimator {self.estimator.source} reads "
+                f"{', '.join(self._required)})"
+            ) from None
+        except (TypeError, ValueError):
+            bad = {k: sample.get(k) for k in (*self._required, "Fx") if k in sample}
+            raise DataError(f"sample: signals must be numbers; got {bad}") from None
+        for name, v in zip(("Fx", "Fy", "Fz", *self._inputs), (Fx, Fy, Fz, *values), strict=True):
+            if not math.isfinite(v):
+                raise DataError(f"sample: signal {name!r} must be finite; got {v}")
+        raw, valid = self.estimator.raw_estimate_one(values)
+        alpha_hat, mu_u_hat, mu_hat, reliable = derive_one(
+            raw, Fx, Fy, Fz, self._limits, self._last_reliable_mu, valid
+        )
+        if reliable:
+            self._last_reliable_mu = mu_hat
+        if self.filter is None:
+            return Estimate(alpha_hat, mu_u_hat, mu_hat, reliable, mu_hat, False)
+        mu_filtered, accepted = self.filter.update(mu_hat, mu_u_hat, reliable)
+        return Estimate(alpha_hat, mu_u_hat, mu_hat, reliable, mu_filtered, accepted)
+
+
+def series_codes(frame: pd.DataFrame, series: SeriesSpec, data_name: str = "data") -> np.ndarray | None:
+    """An integer series label per row (``None``: one series); see :meth:`BaseFrictionEstimator.predict`."""
+    if series is None:
+        return None
+    if isinstance(series, str):
+        if series != "auto":
+            names = [series]
+        else:
+            names = [c for c in SERIES_COLUMNS if c in frame.columns]
+    else:
+        names = list(series)
+    if not names:
+        return None
+    missing = [c for c in names if c not in frame.columns]
+    if missing:
+        raise DataError(f"{data_name}: series column{'s' if len(missing) > 1 else ''} "
+                        f"{', '.join(map(repr, missing))} not in the data")
+    if len(names) == 1:
+        codes, _ = pd.factorize(frame[names[0]], use_na_sentinel=False)
+    else:
+        codes = frame.groupby(names, sort=False, dropna=False).ngroup().to_numpy()
+    return np.asarray(codes, dtype=np.intp)
+
+
+def check_signal_unit(name: str, unit: str, where: str) -> str | None:
+    """A message if ``name`` is not a known column or ``unit`` is not its unit (else ``None``)."""
+    col = COLUMNS.get(name)
+    if col is None:
+        return f"{where} {name!r} is not a known signal (known: {', '.join(COLUMNS)})"
+    if unit != col.unit:
+        return f"{where} {name!r} has unit {unit!r}, but ga-nas measures {name} in {col.unit!r}"
+    return None
+
+
+__all__ = [
+    "DERIVATION_SIGNALS",
+    "ESTIMATE_COLUMNS",
+    "FILTER_COLUMNS",
+    "SERIES_COLUMNS",
+    "BaseFrictionEstimator",
+    "Estimate",
+    "EstimateStream",
+    "check_signal_unit",
+    "series_codes",
+]

@@ -1,0 +1,314 @@
+"""Running an estimator over a data file: estimates to a file, accuracy by utilisation, the
+baseline. These are the public functions behind ``ga-nas estimate`` and ``ga-nas evaluate``.
+
+Every data file is read through :func:`ga_nas.datasets.io.read_dataset` (columns present,
+numeric, finite). Outputs are checked before anything is computed -- an existing output is
+refused unless ``force`` -- and written atomically, so a failed command writes nothing.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from ga_nas.datasets.columns import SPLITS
+from ga_nas.errors import ConfigError, DataError, ModelFileError, OutputExistsError
+from ga_nas.estimator.accuracy import AccuracyTable, accuracy_by_utilisation, plot_accuracy, write_csv
+from ga_nas.estimator.base import ESTIMATE_COLUMNS, FILTER_COLUMNS, BaseFrictionEstimator, SeriesSpec
+from ga_nas.estimator.settings import FilterSettings, LookupSettings, ReliabilitySettings
+
+#: Files that ``evaluate`` writes into its output folder.
+ACCURACY_CSV = "accuracy.csv"
+ACCURACY_PNG = "accuracy.png"
+SPLIT_ALL = "all"
+
+
+def load_estimator(path: str | os.PathLike[str], *, reliability: ReliabilitySettings | None = None) -> BaseFrictionEstimator:
+    """A model folder (``model.json`` + weights) -> :class:`~ga_nas.estimator.FrictionEstimator`;
+    a ``.npz`` file -> :class:`~ga_nas.estimator.LookupTableEstimator`."""
+    from ga_nas.estimator.lookup import LookupTableEstimator
+    from ga_nas.estimator.network import FrictionEstimator
+
+    path = Path(path)
+    if path.is_dir():
+        return FrictionEstimator.load(path, reliability=reliability)
+    if path.suffix.lower() == ".npz":
+        return LookupTableEstimator.load(path, reliability=reliability)
+    if not path.exists():
+        raise ModelFileError(f"{path}: no such model folder or look-up table file")
+    raise ModelFileError(
+        f"{path}: neither a model folder (model.json + model.safetensors) nor a look-up table (.npz)"
+    )
+
+
+def select_split(frame: pd.DataFrame, split: str | None, data_name: str = "data") -> pd.DataFrame:
+    """The rows of ``split`` (train, val, test); ``None`` or ``"all"``: every row."""
+    if split is None or split == SPLIT_ALL:
+        return frame
+    if split not in SPLITS:
+        raise ConfigError(f"--split {split!r}: allowed are {', '.join(SPLITS)} and {SPLIT_ALL}")
+    if "split" not in frame.columns:
+        raise DataError(f"{data_name}: has no 'split' column to take the {split!r} rows from; use --split all")
+    rows = frame[frame["split"] == split]
+    if rows.empty:
+        raise DataError(f"{data_name}: no rows labelled {split!r} in its 'split' column")
+    return rows
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One estimator's estimates and accuracy table on one selection of rows."""
+
+    label: str
+    estimator: BaseFrictionEstimator
+    split: str | None
+    filter: FilterSettings | None
+    estimates: pd.DataFrame
+    table: AccuracyTable
+    extra: Mapping[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "label": self.label,
+            "estimator": self.estimator.describe(),
+            "split": self.split or SPLIT_ALL,
+            "rows": len(self.estimates),
+            "reliable": int(self.estimates["reliable"].sum()),
+            "filter": None if self.filter is None else self.filter.model_dump(),
+            **self.table.to_dict(),
+            **dict(self.extra),
+        }
+
+
+def evaluate_estimator(
+    estimator: BaseFrictionEstimator,
+    frame: pd.DataFrame,
+    *,
+    split: str | None = "test",
+    filter: FilterSettings | None = None,
+    series: SeriesSpec = "auto",
+    n_bins: int = 10,
+    data_name: str = "data",
+    label: str = "estimator",
+) -> Evaluation:
+    """Estimate the rows of ``split`` (the filter runs over those rows only, series by series,
+    so that no estimate of another split leaks in) and tabulate the accuracy by utilisation."""
+    rows = select_split(frame, split, data_name)
+    estimates = estimator.predict(rows, filter=filter, series=series, data_name=data_name)
+    table = accuracy_by_utilisation(rows, estimates, n_bins=n_bins, data_name=data_name)
+    return Evaluation(label, estimator, split, filter, estimates, table)
+
+
+# --------------------------------------------------------------------------- files
+
+
+@dataclass(frozen=True)
+class EstimateResult:
+    """What :func:`estimate_file` wrote."""
+
+    path: Path
+    rows: int
+    reliable: int
+    accepted: int | None
+    estimator: BaseFrictionEstimator
+
+
+def estimate_file(
+    model: str | os.PathLike[str],
+    data: str | os.PathLike[str],
+    out: str | os.PathLike[str],
+    *,
+    filter: FilterSettings | None = FilterSettings(),  # noqa: B008 - frozen settings
+    series: SeriesSpec = "auto",
+    force: bool = False,
+) -> EstimateResult:
+    """Estimate every row of ``data`` with the estimator at ``model`` and write the data's
+    columns followed by the estimates (:data:`ESTIMATE_COLUMNS`, with a filter also
+    :data:`FILTER_COLUMNS`) to ``out`` (``.csv`` or ``.parquet``)."""
+    from ga_nas.datasets.io import format_of, read_dataset, write_atomic
+
+    out = Path(out)
+    fmt = _check_output_file(out, force, format_of)
+    estimator = load_estimator(model)
+    dataset = read_dataset(data, columns=list(estimator.required_columns))
+    frame = dataset.frame
+    added = [*ESTIMATE_COLUMNS, *(FILTER_COLUMNS if filter is not None else ())]
+    clash = [c for c in added if c in frame.columns]
+    if clash:
+        raise DataError(f"{dataset.path}: already has column{'s' if len(clash) > 1 else ''} "
+                        f"{', '.join(map(repr, clash))} that the estimates would overwrite")
+    estimates = estimator.predict(frame, filter=filter, series=series, data_name=str(dataset.path))
+    result = pd.concat([frame, estimates], axis=1)
+
+    def write(tmp: Path) -> None:
+        if fmt == "parquet":
+            result.to_parquet(tmp, index=False)
+        else:
+            result.to_csv(tmp, index=False)
+
+    write_atomic({out: write})
+    accepted = int(estimates["accepted"].sum()) if filter is not None else None
+    return EstimateResult(out, len(result), int(estimates["reliable"].sum()), accepted, estimator)
+
+
+def evaluate_files(
+    model: str | os.PathLike[str],
+    data: str | os.PathLike[str],
+    *,
+    baseline: str | None = None,
+    tyre: str | None = None,
+    split: str | None = "test",
+    filter: FilterSettings | None = FilterSettings(),  # noqa: B008 - frozen settings
+    series: SeriesSpec = "auto",
+    n_bins: int = 10,
+    out: str | os.PathLike[str] | None = None,
+    force: bool = False,
+) -> dict[str, Any]:
+    """The accuracy report of the estimator at ``model`` on ``data`` (JSON-ready).
+
+    ``baseline``: ``"lookup"`` (a look-up table built from ``tyre`` -- a .tir spec such as
+    ``builtin:tvd3`` -- or from the tyre named in the data's sidecar) or the path of a saved
+    estimator; its table goes under ``"baseline"``. ``out``: a folder to write
+    ``accuracy.csv`` (every table, an ``estimator`` column naming each) and ``accuracy.png``
+    into; existing files are refused unless ``force``.
+    """
+    from ga_nas.datasets.io import read_dataset
+
+    targets: list[Path] = []
+    if out is not None:
+        folder = Path(out)
+        if folder.exists() and not folder.is_dir():
+            raise ConfigError(f"--out {folder}: exists and is not a folder")
+        targets = [folder / ACCURACY_CSV, folder / ACCURACY_PNG]
+        existing = [str(p) for p in targets if p.exists()]
+        if existing and not force:
+            raise OutputExistsError(f"{' and '.join(existing)} already exist; use --force to overwrite")
+    if baseline is not None and baseline != "lookup" and not Path(baseline).exists():
+        raise ConfigError(f"--baseline {baseline!r}: give 'lookup' or the path of a saved estimator")
+    if tyre is not None and baseline != "lookup":
+        raise ConfigError("--tyre goes with --baseline lookup")
+
+    estimator = load_estimator(model)
+    needed = [*estimator.required_columns, "alpha", "mu"]
+    dataset = read_dataset(data, columns=list(dict.fromkeys(needed)))
+    name = str(dataset.path)
+    evaluations = {"estimator": evaluate_estimator(
+        estimator, dataset.frame, split=split, filter=filter, series=series, n_bins=n_bins, data_name=name,
+        label=str(model))}
+    if baseline is not None:
+        base = _baseline_estimator(baseline, tyre, dataset)
+        missing = [c for c in base.required_columns if c not in dataset.frame.columns]
+        if missing:
+            raise DataError(f"{name}: missing column(s) {', '.join(map(repr, missing))} that the baseline needs")
+        evaluations["baseline"] = evaluate_estimator(
+            base, dataset.frame, split=split, filter=filter, series=series, n_bins=n_bins, data_name=name,
+            label=baseline)
+
+    report: dict[str, Any] = {
+        "model": str(model),
+        "data": name,
+        "data_fingerprint": dataset.fingerprint,
+        **evaluations["estimator"].to_dict(),
+    }
+    if "baseline" in evaluations:
+        report["baseline"] = {"kind": baseline if baseline == "lookup" else "file",
+                              **evaluations["baseline"].to_dict()}
+    if targets:
+        tables = {ev.label if k == "estimator" else f"baseline: {ev.label}": ev.table for k, ev in evaluations.items()}
+        targets[0].parent.mkdir(parents=True, exist_ok=True)
+        write_csv(tables, targets[0])
+        plot_accuracy(tables, targets[1], title=f"{Path(name).name}, split {split or SPLIT_ALL}: absolute error "
+                                                  "by utilised friction (last bin includes |mu_u| >= 1)")
+        report["files"] = [str(p) for p in targets]
+    return report
+
+
+def build_lookup_file(
+    tyre: str,
+    out: str | os.PathLike[str],
+    *,
+    settings: LookupSettings | None = None,
+    force: bool = False,
+) -> Any:
+    """Build the look-up table of ``tyre`` (a .tir spec) and save it to ``out`` (``.npz``)."""
+    from ga_nas.estimator.lookup import LookupTableEstimator
+
+    out = Path(out)
+    if out.suffix != ".npz":
+        raise ConfigError(f"--out {out}: a look-up table is written as a .npz file")
+    if out.exists() and not force:
+        raise OutputExistsError(f"{out}: exists; use --force to overwrite")
+    table = LookupTableEstimator.build(tyre, settings)
+    table.save(out, overwrite=force)
+    return table
+
+
+def _baseline_estimator(baseline: str, tyre: str | None, dataset: Any) -> BaseFrictionEstimator:
+    if baseline != "lookup":
+        return load_estimator(baseline)
+    from ga_nas.estimator.lookup import LookupTableEstimator
+
+    frame = dataset.frame
+    camber = "gamma" in frame.columns and bool((frame["gamma"] != 0).any())
+    settings = LookupSettings(camber=camber)
+    if tyre is not None:
+        return LookupTableEstimator.build(tyre, settings)
+    spec = dataset.meta.get("spec", {}).get("tyre") if isinstance(dataset.meta, Mapping) else None
+    if not spec:
+        raise ConfigError(
+            f"--baseline lookup: {dataset.path} has no sidecar naming its tyre; give the tyre with --tyre, "
+            "e.g. --tyre builtin:tvd3"
+        )
+    from pydantic import TypeAdapter, ValidationError
+
+    from ga_nas.config.dataset import TyreSpec
+    from ga_nas.datasets.make import build_tyre
+
+    try:
+        tyre_spec = TypeAdapter(TyreSpec).validate_python(spec)
+    except ValidationError as exc:
+        raise ConfigError(f"{dataset.path}: the sidecar's spec.tyre is not a valid tyre spec ({exc.errors()[0]['msg']})") from None
+    return LookupTableEstimator.build(build_tyre(tyre_spec).model, settings)
+
+
+def _check_output_file(out: Path, force: bool, format_of: Any) -> str:
+    fmt = format_of(out)  # DataError for an unknown suffix
+    if out.is_dir():
+        raise ConfigError(f"--out {out}: is a folder; give a .csv or .parquet file")
+    if out.exists() and not force:
+        raise OutputExistsError(f"{out}: exists; use --force to overwrite")
+    if not out.parent.is_dir():
+        raise ConfigError(f"--out {out}: the folder {out.parent} does not exist")
+    return fmt
+
+
+def parse_series(text: str | None) -> SeriesSpec:
+    """``--series``: ``auto``, ``none`` or comma-separated label columns."""
+    if text is None or text == "auto":
+        return "auto"
+    if text == "none":
+        return None
+    names: Sequence[str] = [t.strip() for t in text.split(",") if t.strip()]
+    if not names:
+        raise ConfigError(f"--series {text!r}: give auto, none or column names such as manoeuvre,wheel")
+    return list(names)
+
+
+__all__ = [
+    "ACCURACY_CSV",
+    "ACCURACY_PNG",
+    "EstimateResult",
+    "Evaluation",
+    "build_lookup_file",
+    "estimate_file",
+    "evaluate_estimator",
+    "evaluate_files",
+    "load_estimator",
+    "parse_series",
+    "select_split",
+]

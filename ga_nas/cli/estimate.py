@@ -49,8 +49,11 @@ def estimate(
     series: Annotated[str, typer.Option("--series", help=_SERIES_HELP)] = "auto",
     force: Annotated[bool, typer.Option("--force", help="Overwrite an existing output file.")] = False,
 ) -> None:
-    """Estimate alpha, mu_u and mu for every row; write the data with alpha_hat, mu_u_hat, mu_hat,
-    reliable (and mu_filtered, accepted)."""
+    """Estimate alpha, mu_u and mu for every row of DATA.
+
+    Writes the data's columns followed by alpha_hat [rad], mu_u_hat, mu_hat, reliable and, with
+    the filter, mu_filtered and accepted. Rows are taken in order within each series.
+    """
     from ga_nas.estimator.evaluation import estimate_file, parse_series
 
     result = estimate_file(
@@ -81,8 +84,12 @@ def evaluate(
     out: Annotated[Path | None, typer.Option("--out", "-o", help="Folder for accuracy.csv and accuracy.png.")] = None,
     force: Annotated[bool, typer.Option("--force", help="Overwrite existing files in --out.")] = False,
 ) -> None:
-    """Accuracy by utilised friction (Fig. 5.33): per bin of the true |mu_u|, the count and the mean
-    and standard deviation of the absolute errors of alpha, mu_u and mu (filtered mu as well)."""
+    """Accuracy by utilised friction (Pasterkamp Fig. 5.33).
+
+    Per bin of the true |mu_u| (last bin includes |mu_u| >= 1): the count and the mean and
+    standard deviation of the absolute errors of alpha [rad], mu_u and mu, unfiltered; with the
+    filter also of mu_filtered, under "filtered" in each JSON bin (the filter acts on mu only).
+    """
     from ga_nas.estimator.evaluation import evaluate_files, parse_series
 
     report = evaluate_files(
@@ -106,7 +113,7 @@ def lookup_build(
     seed: Annotated[int, typer.Option("--seed", help="Seed of the random table inputs.")] = 0,
     force: Annotated[bool, typer.Option("--force", help="Overwrite an existing file.")] = False,
 ) -> None:
-    """Fill the (Fy, Mz) -> (alpha, mu) table of a tyre at its nominal load and save it."""
+    """Fill the (Fy, Mz) -> (alpha, mu) table of a tyre at its nominal load and save it (.npz)."""
     from pydantic import ValidationError
 
     from ga_nas.errors import ConfigError

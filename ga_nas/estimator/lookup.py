@@ -24,8 +24,9 @@ on every road), the stiffnesses ``C_Falpha(Fz)``, ``C_Malpha(Fz)`` and the cambe
 The table gives ``alpha_eq`` and ``mu_0`` at ``(Fy_0, Mz_0)``; then ``alpha = alpha_eq / k - rF
 gamma`` and ``mu = r mu_0``. The aligning moment is shifted by the camber differently from the
 side force (``alpha_Meq = alpha_eq + k (rM - rF) gamma``); the table stores ``dMz_0/dalpha``
-too, and with camber a first look-up gives that slope, ``Mz_0`` is moved to the side force's
-slip angle, ``Mz_0 += dMz_0/dalpha k (rF - rM) gamma``, and the table is read again.
+(and ``dFy_0/dalpha``) too, and with camber ``Mz_0`` is moved to the side force's slip angle,
+``Mz_0 += mean(dMz_0/dalpha) k (rF - rM) gamma`` (the mean slope over that step by Heun's rule,
+from look-ups at both ends), before the table is read for the estimate.
 
 The similarity method is exact for the brush model and approximate for real tyres (and the
 Magic Formula), as the thesis remarks. Stiffnesses and ``r`` are tabulated over a range of
@@ -53,7 +54,7 @@ from ga_nas.estimator.settings import LookupSettings, ReliabilitySettings
 TABLE_FORMAT = "ga-nas.lookup-table/1"
 DEFAULT_NOMINAL_LOAD = 4000.0
 
-_TABLE_ARRAYS = ("alpha", "mu", "slope", "count", "domain")
+_TABLE_ARRAYS = ("alpha", "mu", "slope_mz", "slope_fy", "count", "domain")
 _LOAD_ARRAYS = ("loads", "mu_ratio", "C_Falpha", "C_Malpha", "C_Fgamma", "C_Mgamma")
 
 
@@ -66,9 +67,9 @@ class LookupTableEstimator(BaseFrictionEstimator):
 
     Attributes:
         fy_axis, mz_axis: node coordinates [N], [N m] at nominal conditions, shapes (n_fy,), (n_mz,).
-        table: ``alpha`` [rad], ``mu`` [-], ``slope`` (dMz0/dalpha [N m/rad]) of shape
-            (n_fy, n_mz); ``count`` (samples per node) and ``domain`` (bool: inside the
-            reachable region).
+        table: ``alpha`` [rad], ``mu`` [-], ``slope_mz`` (dMz0/dalpha [N m/rad]), ``slope_fy``
+            (dFy0/dalpha [N/rad]) of shape (n_fy, n_mz); ``count`` (samples per node) and
+            ``domain`` (bool: inside the reachable region).
         load_table: ``loads`` [N] and at each ``mu_ratio``, ``C_Falpha``, ``C_Malpha``,
             ``C_Fgamma``, ``C_Mgamma``.
         nominal: ``Fz0`` [N], ``C_Falpha0``, ``C_Malpha0``.
@@ -104,7 +105,7 @@ class LookupTableEstimator(BaseFrictionEstimator):
         self._fy0, self._dfy = float(self.fy_axis[0]), float(self.fy_axis[1] - self.fy_axis[0])
         self._mz0, self._dmz = float(self.mz_axis[0]), float(self.mz_axis[1] - self.mz_axis[0])
         self._flat = {k: np.ascontiguousarray(self.table[k], dtype=np.float64).reshape(-1)
-                      for k in ("alpha", "mu", "slope")}
+                      for k in ("alpha", "mu", "slope_mz", "slope_fy")}
         self._domain = np.ascontiguousarray(self.table["domain"], dtype=bool).reshape(-1)
 
     # ------------------------------------------------------------------ building
@@ -132,10 +133,12 @@ class LookupTableEstimator(BaseFrictionEstimator):
         alpha = np.concatenate([grid_a.ravel(), rng.uniform(-a_max, a_max, settings.n_random)])
         friction = np.concatenate([grid_f.ravel(), rng.uniform(f_lo, f_hi, settings.n_random)])
         out = model.evaluate(alpha, Fz0, friction=friction)
-        h = 1e-4  # rad; central difference for dMz/dalpha
-        slope = (model.evaluate(alpha + h, Fz0, friction=friction)["Mz"]
-                 - model.evaluate(alpha - h, Fz0, friction=friction)["Mz"]) / (2 * h)
-        fy_axis, mz_axis, table = _fill_table(out["Fy"], out["Mz"], alpha, out["mu"], slope, settings)
+        h = 1e-4  # rad; central differences for dFy/dalpha, dMz/dalpha
+        up = model.evaluate(alpha + h, Fz0, friction=friction)
+        down = model.evaluate(alpha - h, Fz0, friction=friction)
+        channels = {"alpha": alpha, "mu": out["mu"], "slope_mz": (up["Mz"] - down["Mz"]) / (2 * h),
+                    "slope_fy": (up["Fy"] - down["Fy"]) / (2 * h)}
+        fy_axis, mz_axis, table = _fill_table(out["Fy"], out["Mz"], channels, settings)
 
         lo, hi = settings.load_range
         loads = np.linspace(lo * Fz0, hi * Fz0, settings.load_points)
@@ -174,7 +177,8 @@ class LookupTableEstimator(BaseFrictionEstimator):
     # ------------------------------------------------------------------ estimates
 
     def lookup(self, Fy0: np.ndarray, Mz0: np.ndarray) -> tuple[dict[str, np.ndarray], np.ndarray]:
-        """Bilinear look-up at nominal conditions: ``({"alpha", "mu", "slope"}, inside)`` for
+        """Bilinear look-up at nominal conditions: ``({"alpha", "mu", "slope_mz", "slope_fy"},
+        inside)`` for
         arrays ``Fy0`` [N], ``Mz0`` [N m] of shape (n,); ``inside``: within the grid and the
         nearest node in the domain."""
         n_fy, n_mz = self.fy_axis.size, self.mz_axis.size
@@ -220,11 +224,17 @@ class LookupTableEstimator(BaseFrictionEstimator):
             stiff = {"C_Falpha": c_fa, "C_Malpha": c_ma,
                      "C_Fgamma": np.interp(Fz_c, loads, lt["C_Fgamma"]),
                      "C_Mgamma": np.interp(Fz_c, loads, lt["C_Mgamma"])}
-            # shift of the side force's slip angle minus the moment's, at nominal conditions
+            # delta = alpha_Feq - alpha_Meq at nominal conditions; the measured Mz0 belongs to
+            # alpha_Meq, the table point to alpha_Feq: Mz0(alpha_Feq) = Mz0 + mean slope * delta
+            # (Heun: the slope at alpha_Meq, whose Fy0 is Fy0 - dFy0/dalpha delta, and at the
+            # predicted alpha_Feq)
             zero = np.zeros_like(gamma)
             shift_f, shift_m = camber_equivalent_slip(zero, gamma, stiff)
+            delta = k * (shift_f - shift_m)
             first, _ = self.lookup(Fy0, Mz0)
-            Mz0 = Mz0 + first["slope"] * (k * (shift_f - shift_m))
+            at_m, _ = self.lookup(Fy0 - first["slope_fy"] * delta, Mz0)
+            predicted, _ = self.lookup(Fy0, Mz0 + at_m["slope_mz"] * delta)
+            Mz0 = Mz0 + 0.5 * (at_m["slope_mz"] + predicted["slope_mz"]) * delta
             values, inside = self.lookup(Fy0, Mz0)
             alpha = camber_equivalent_slip(values["alpha"] / k, -gamma, stiff)[0]
         else:
@@ -336,7 +346,7 @@ class LookupTableEstimator(BaseFrictionEstimator):
 
 
 def _fill_table(
-    Fy: np.ndarray, Mz: np.ndarray, alpha: np.ndarray, mu: np.ndarray, slope: np.ndarray, settings: LookupSettings
+    Fy: np.ndarray, Mz: np.ndarray, channels: Mapping[str, np.ndarray], settings: LookupSettings
 ) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
     """Bin the samples onto the nearest nodes, fill gaps, extrapolate (see the module docstring)."""
     n_fy, n_mz = settings.n_fy, settings.n_mz
@@ -348,7 +358,7 @@ def _fill_table(
     size = n_fy * n_mz
     count = np.bincount(flat, minlength=size).reshape(n_fy, n_mz)
     values = np.stack([
-        np.bincount(flat, weights=w, minlength=size).reshape(n_fy, n_mz) for w in (alpha, mu, slope)
+        np.bincount(flat, weights=w, minlength=size).reshape(n_fy, n_mz) for w in channels.values()
     ])
     filled = count > 0
     values[:, filled] /= count[filled]
@@ -361,8 +371,8 @@ def _fill_table(
         values, filled, changed = _grow(values, filled, 1)
         if not changed:  # pragma: no cover - cannot happen with at least one filled node
             raise RuntimeError("look-up table: no node could be filled")
-    table = {"alpha": values[0], "mu": values[1], "slope": values[2], "count": count.astype(np.int64),
-             "domain": domain}
+    table = {name: values[c] for c, name in enumerate(channels)}
+    table.update(count=count.astype(np.int64), domain=domain)
     return fy_axis, mz_axis, table
 
 

@@ -51,8 +51,7 @@ def estimate(
 ) -> None:
     """Estimate alpha, mu_u and mu for every row of DATA.
 
-    Writes the data's columns followed by alpha_hat [rad], mu_u_hat, mu_hat, reliable and, with
-    the filter, mu_filtered and accepted. Rows are taken in order within each series.
+    Writes the data's columns followed by alpha_hat (rad), mu_u_hat, mu_hat, reliable and, with the filter, mu_filtered and accepted. Rows are taken in order within each series.
     """
     from ga_nas.estimator.evaluation import estimate_file, parse_series
 
@@ -79,16 +78,14 @@ def evaluate(
     filter_text: Annotated[str | None, typer.Option("--filter", metavar="N,THRESHOLD", help=_FILTER_HELP)] = None,
     no_filter: Annotated[bool, typer.Option("--no-filter", help="No filtered figures.")] = False,
     series: Annotated[str, typer.Option("--series", help=_SERIES_HELP)] = "auto",
-    bins: Annotated[int, typer.Option("--bins", min=1, max=1000, help="Bins of |mu_u| over [0, 1].")] = 10,
+    bins: Annotated[int, typer.Option("--bins", min=1, max=1000, help="Number of bins of |mu_u| from 0 to 1.")] = 10,
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as one JSON object.")] = False,
     out: Annotated[Path | None, typer.Option("--out", "-o", help="Folder for accuracy.csv and accuracy.png.")] = None,
     force: Annotated[bool, typer.Option("--force", help="Overwrite existing files in --out.")] = False,
 ) -> None:
     """Accuracy by utilised friction (Pasterkamp Fig. 5.33).
 
-    Per bin of the true |mu_u| (last bin includes |mu_u| >= 1): the count and the mean and
-    standard deviation of the absolute errors of alpha [rad], mu_u and mu, unfiltered; with the
-    filter also of mu_filtered, under "filtered" in each JSON bin (the filter acts on mu only).
+    Per bin of the true |mu_u| (the last bin includes |mu_u| >= 1): the count and the mean and standard deviation of the absolute errors of alpha (rad), mu_u and mu, unfiltered; with the filter also of the filtered mu, under "filtered" in each JSON bin (the filter acts on mu only).
     """
     from ga_nas.estimator.evaluation import evaluate_files, parse_series
 
@@ -107,7 +104,7 @@ def lookup_build(
     tyre: Annotated[str, typer.Argument(help="Tyre: builtin:tvd3, builtin:pac2002_185_80R14 or a .tir path.")],
     out: Annotated[Path, typer.Option("--out", "-o", help="The table file (.npz).")],
     nominal_load: Annotated[
-        float | None, typer.Option("--nominal-load", help="Nominal load Fz0 [N] (default: the file's FNOMIN).")
+        float | None, typer.Option("--nominal-load", help="Nominal load Fz0 in N (default: the file's FNOMIN, else 4000 N).")
     ] = None,
     camber: Annotated[bool, typer.Option("--camber", help="Use the data's gamma column in the similarity method.")] = False,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the random table inputs.")] = 0,

@@ -117,7 +117,7 @@ class BaseFrictionEstimator(ABC):
                 f"that the estimator {self.source} needs (it reads {', '.join(self.required_columns)}); "
                 f"the data has {', '.join(map(str, frame.columns))}"
             )
-        names = [*self.required_columns, *(["Fx"] if "Fx" in frame.columns else [])]
+        names = list(dict.fromkeys([*self.required_columns, *(["Fx"] if "Fx" in frame.columns else [])]))
         signals: dict[str, np.ndarray] = {}
         for name in names:
             col = frame[name]

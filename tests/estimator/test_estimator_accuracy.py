@@ -88,3 +88,18 @@ def test_csv_and_png(tmp_path):
     plot_accuracy(tables, tmp_path / "a.png")
     assert (tmp_path / "a.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.csv", "a.png"]  # no temporary files left
+
+
+def test_split_selection():
+    from ga_nas.errors import ConfigError
+    from ga_nas.estimator.evaluation import select_split
+
+    frame = pd.DataFrame({"x": [1, 2, 3], "split": ["train", "test", "test"]})
+    assert select_split(frame, "test")["x"].tolist() == [2, 3]
+    assert len(select_split(frame, "all")) == 3
+    with pytest.raises(DataError, match="no rows labelled 'val'"):
+        select_split(frame, "val")
+    with pytest.raises(DataError, match="use --split all"):
+        select_split(frame.drop(columns="split"), "test", "d.csv")
+    with pytest.raises(ConfigError, match="allowed are train, val, test"):
+        select_split(frame, "holdout")

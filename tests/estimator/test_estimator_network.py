@@ -196,3 +196,26 @@ def test_derived_mu_agrees_with_the_labels_within_the_network_accuracy(trained):
     rel_err_mu_u = mu_u_err / np.abs(clean["mu_u"].to_numpy()[train])
     assert np.mean(mu_err[high]) < 1.1 * np.mean(clean["mu"].to_numpy()[train][high] * rel_err_mu_u[high]) + 1e-3
     assert np.mean(mu_err[high]) < 0.05
+
+
+def test_networks_giving_mu_or_all_three_in_any_order(tmp_path):
+    frame = pd.DataFrame({"Fy": [-2000.0, 1500.0], "Mz": [10.0, -5.0], "Fz": [4000.0, 5000.0]})
+    # outputs (mu, alpha): mu = 0.8 + 0.1 h; mu_u is derived with the sign of Fy
+    two = FrictionEstimator.load(hand_model(
+        tmp_path / "two", weights=[np.array([[1.0, 0.0, 0.0]]), np.array([[0.1], [-0.5]])],
+        biases=[np.zeros(1), np.array([0.8, 0.0])], outputs=[("mu", "-"), ("alpha", "rad")],
+        out_range=([-1.0, -0.2], [1.0, 0.2])))
+    out = two.predict(frame)
+    h = np.tanh(frame["Fy"].to_numpy() / 4000.0)
+    np.testing.assert_allclose(out["mu_hat"], 0.8 + 0.1 * h, rtol=1e-14)
+    np.testing.assert_allclose(out["alpha_hat"], -0.1 * h, rtol=1e-14)
+    np.testing.assert_allclose(out["mu_u_hat"], [-0.5 / (0.8 + 0.1 * h[0]), 0.3 / (0.8 + 0.1 * h[1])], rtol=1e-14)
+    # all three: both friction outputs are the network's own
+    three = FrictionEstimator.load(hand_model(
+        tmp_path / "three", weights=[np.array([[1.0, 0.0, 0.0]]), np.array([[-0.5], [0.3], [0.1]])],
+        biases=[np.zeros(1), np.array([0.0, 0.5, 0.8])],
+        outputs=[("alpha", "rad"), ("mu_u", "-"), ("mu", "-")], out_range=([-0.2, -1.0, -1.0], [0.2, 1.0, 1.0])))
+    out = three.predict(frame)
+    np.testing.assert_allclose(out["mu_u_hat"], 0.5 + 0.3 * h, rtol=1e-14)
+    np.testing.assert_allclose(out["mu_hat"], 0.8 + 0.1 * h, rtol=1e-14)
+    assert three.gives == ("alpha", "mu_u", "mu")

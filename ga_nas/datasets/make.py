@@ -23,7 +23,7 @@ from __future__ import annotations
 import datetime as _dt
 import functools
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -38,7 +38,8 @@ from ga_nas.config.dataset import (
     TyreSpec,
     format_of_suffix,
 )
-from ga_nas.config.loading import load_config
+from ga_nas.config.loading import apply_overrides, read_yaml, validate
+from ga_nas.config.vehicle import ManoeuvreDatasetSpec
 from ga_nas.datasets.columns import TYRE_COLUMNS
 from ga_nas.datasets.io import (
     SIDECAR_SCHEMA,
@@ -66,12 +67,33 @@ class Tyre:
 
     ``evaluate(alpha, Fz, *, gamma, kappa, friction)`` returns the ``TYRE_COLUMNS`` dict
     (the model's ``evaluate`` with the spec's fixed settings, e.g. the inflation pressure,
-    bound); ``description`` is JSON-ready and goes into the sidecar.
+    bound); ``description`` is JSON-ready and goes into the sidecar; ``limits`` are the input
+    ranges the model is valid for (``{variable: (low, high)}``, from the .tir file).
     """
 
     model: Any
     evaluate: Callable[..., dict[str, np.ndarray]]
     description: dict[str, Any]
+    limits: dict[str, tuple[float, float]] = field(default_factory=dict)
+
+    def check_inputs(self, values: dict[str, np.ndarray]) -> None:
+        """:class:`ConfigError` if an input leaves the model's valid range: a Magic Formula
+        with limit checks clips such inputs, which would label forces with inputs that did
+        not produce them."""
+        source = self.description.get("tir", "the tyre file")
+        for name, (low, high) in self.limits.items():
+            if name not in values or not len(values[name]):
+                continue
+            arr = np.asarray(values[name], dtype=np.float64)
+            below, above = arr < low, arr > high
+            if below.any() or above.any():
+                bad = float(arr[below][0] if below.any() else arr[above][0])
+                count = int(below.sum() + above.sum())
+                raise ConfigError(
+                    f"{name} = {bad:g} ({count} points) lies outside the range of {source}, "
+                    f"[{low:g}, {high:g}]; the Magic Formula is fitted for that range only "
+                    "(tyre.limit_checks: false evaluates it anyway)"
+                )
 
 
 def resolve_tir(tir: str, base_dir: Path | None) -> str:
@@ -92,7 +114,7 @@ def build_tyre(spec: TyreSpec, *, base_dir: Path | None = None) -> Tyre:
         from ga_nas.datasets.tyres import MagicFormula
 
         tir = resolve_tir(spec.tir, base_dir)
-        model = MagicFormula.from_tir(tir)
+        model = MagicFormula.from_tir(tir, limit_checks=spec.limit_checks, scale_lmux=spec.scale_lmux)
         evaluate = model.evaluate
         if spec.pressure is not None:
             evaluate = functools.partial(model.evaluate, pressure=spec.pressure)
@@ -104,7 +126,10 @@ def build_tyre(spec: TyreSpec, *, base_dir: Path | None = None) -> Tyre:
             "fittyp": model.fittyp,
             "pressure": spec.pressure if spec.pressure is not None else model.default_pressure,
         }
-        return Tyre(model, evaluate, description)
+        tyre = Tyre(model, evaluate, description, dict(model.limits) if spec.limit_checks else {})
+        if spec.pressure is not None:
+            tyre.check_inputs({"pressure": np.array([spec.pressure])})
+        return tyre
     if isinstance(spec, BrushTyreSpec):
         from ga_nas.datasets.tyres import BrushTyre
 
@@ -133,6 +158,7 @@ def tyre_design_frame(part: PartBase, tyre: Tyre, seed: np.random.SeedSequence) 
     """Rows of a tyre design part (random, grid, sweep): its operating points and the tyre
     model's outputs, columns ``TYRE_COLUMNS``."""
     points = operating_points(part, seed)
+    tyre.check_inputs(points.as_dict())
     out = tyre.evaluate(points.alpha, points.Fz, gamma=points.gamma, kappa=points.kappa, friction=points.friction)
     return pd.DataFrame({name: np.asarray(out[name], dtype=np.float64) for name in TYRE_COLUMNS})
 
@@ -178,8 +204,11 @@ def _resolved_spec(spec: DatasetSpec, tyre: Tyre) -> dict[str, Any]:
     return data
 
 
-def make_dataset(spec: DatasetSpec, *, spec_path: str | Path | None = None) -> tuple[pd.DataFrame, dict[str, Any]]:
-    """Generate the dataset of ``spec``.
+def make_dataset(
+    spec: DatasetSpec | ManoeuvreDatasetSpec, *, spec_path: str | Path | None = None
+) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Generate the dataset of ``spec`` (a manoeuvre spec goes to
+    :func:`ga_nas.datasets.vehicle.make_manoeuvre_dataset`).
 
     ``spec_path``: the spec file, if any; relative .tir paths resolve against its folder and
     messages name it. Returns ``(frame, sidecar)``: the rows (see the module docstring) and a
@@ -190,6 +219,10 @@ def make_dataset(spec: DatasetSpec, *, spec_path: str | Path | None = None) -> t
     """
     from ga_nas import __version__
 
+    if isinstance(spec, ManoeuvreDatasetSpec):
+        from ga_nas.datasets.vehicle import make_manoeuvre_dataset
+
+        return make_manoeuvre_dataset(spec, spec_path=spec_path)
     source = str(spec_path) if spec_path is not None else f"dataset {spec.name!r}"
     base_dir = Path(spec_path).resolve().parent if spec_path is not None else None
     try:
@@ -326,16 +359,27 @@ def write_dataset(
     text = json_text(record)  # serialise before anything is written
 
     def write_data(tmp: Path) -> None:
+        import pyarrow as pa
+        import pyarrow.csv as pa_csv
+
+        table = pa.Table.from_pandas(frame, preserve_index=False)
         if fmt == "parquet":
-            frame.to_parquet(tmp, index=False)
+            import pyarrow.parquet as pq
+
+            pq.write_table(table, tmp)
         else:
-            frame.to_csv(tmp, index=False)
+            # Arrow writes the shortest text that reads back to the same float, ten times
+            # faster than pandas.
+            pa_csv.write_csv(table, tmp)
 
     def write_meta(tmp: Path) -> None:
         tmp.write_text(text, encoding="utf-8")
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    write_atomic({path: write_data, meta_path: write_meta})
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_atomic({path: write_data, meta_path: write_meta})
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot write the dataset there ({exc.strerror or exc})") from exc
     return path, meta_path
 
 
@@ -352,9 +396,23 @@ class MadeDataset:
     sidecar: dict[str, Any]
 
 
-def load_dataset_spec(path: str | Path, overrides: Iterable[str] = ()) -> DatasetSpec:
-    """Read and validate a dataset spec (YAML), with ``key.sub=value`` overrides."""
-    return load_config(path, DatasetSpec, overrides)
+#: Top-level ``kind`` of a spec -> its model; a spec without ``kind`` is a tyre design spec.
+SPEC_KINDS: dict[str, type] = {"manoeuvres": ManoeuvreDatasetSpec}
+
+
+def load_dataset_spec(path: str | Path, overrides: Iterable[str] = ()) -> DatasetSpec | ManoeuvreDatasetSpec:
+    """Read and validate a dataset spec (YAML), with ``key.sub=value`` overrides: a tyre
+    design spec, or with ``kind: manoeuvres`` a vehicle manoeuvre spec."""
+    data = apply_overrides(read_yaml(path), overrides)
+    kind = data.get("kind")
+    if kind is None:
+        return validate(DatasetSpec, data, str(path))
+    if kind not in SPEC_KINDS:
+        raise ConfigError(
+            f"{path}: kind: unknown dataset kind {kind!r}; allowed: {', '.join(SPEC_KINDS)} "
+            "(or no kind for a tyre design spec)"
+        )
+    return validate(SPEC_KINDS[kind], data, str(path))
 
 
 def output_target(spec: DatasetSpec, out: str | Path | None = None) -> tuple[Path, str]:

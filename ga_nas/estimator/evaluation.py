@@ -258,22 +258,39 @@ def _baseline_estimator(baseline: str, tyre: str | None, dataset: Any) -> BaseFr
     settings = LookupSettings(camber=camber)
     if tyre is not None:
         return LookupTableEstimator.build(tyre, settings)
-    spec = dataset.meta.get("spec", {}).get("tyre") if isinstance(dataset.meta, Mapping) else None
-    if not spec:
-        raise ConfigError(
-            f"--baseline lookup: {dataset.path} has no sidecar naming its tyre; give the tyre with --tyre, "
-            "e.g. --tyre builtin:tvd3"
+    return LookupTableEstimator.build(_sidecar_tyre(dataset), settings)
+
+
+def _sidecar_tyre(dataset: Any) -> Any:
+    """The tyre model a dataset was made with, from its sidecar: the spec's ``tyre`` section
+    (tyre datasets) or the tyre description (manoeuvre datasets record the vehicle's tyre)."""
+    meta = dataset.meta if isinstance(dataset.meta, Mapping) else {}
+    spec = meta.get("spec", {}).get("tyre") if isinstance(meta.get("spec"), Mapping) else None
+    if spec:
+        from pydantic import TypeAdapter, ValidationError
+
+        from ga_nas.config.dataset import TyreSpec
+        from ga_nas.datasets.make import build_tyre
+
+        try:
+            return build_tyre(TypeAdapter(TyreSpec).validate_python(spec)).model
+        except ValidationError as exc:
+            raise ConfigError(
+                f"{dataset.path}: the sidecar's spec.tyre is not a valid tyre spec ({exc.errors()[0]['msg']})"
+            ) from None
+    described = meta.get("tyre")
+    if isinstance(described, Mapping) and described.get("kind") == "magic_formula" and described.get("tir"):
+        from ga_nas.datasets.tyres import MagicFormula
+
+        return MagicFormula.from_tir(
+            described["tir"],
+            limit_checks=bool(described.get("limit_checks", True)),
+            scale_lmux=bool(described.get("scale_lmux", False)),
         )
-    from pydantic import TypeAdapter, ValidationError
-
-    from ga_nas.config.dataset import TyreSpec
-    from ga_nas.datasets.make import build_tyre
-
-    try:
-        tyre_spec = TypeAdapter(TyreSpec).validate_python(spec)
-    except ValidationError as exc:
-        raise ConfigError(f"{dataset.path}: the sidecar's spec.tyre is not a valid tyre spec ({exc.errors()[0]['msg']})") from None
-    return LookupTableEstimator.build(build_tyre(tyre_spec).model, settings)
+    raise ConfigError(
+        f"--baseline lookup: {dataset.path} has no sidecar naming its tyre; give the tyre with --tyre, "
+        "e.g. --tyre builtin:tvd3"
+    )
 
 
 def _check_output_file(out: Path, force: bool, format_of: Any) -> str:

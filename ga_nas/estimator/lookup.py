@@ -141,7 +141,11 @@ class LookupTableEstimator(BaseFrictionEstimator):
         fy_axis, mz_axis, table = _fill_table(out["Fy"], out["Mz"], channels, settings)
 
         lo, hi = settings.load_range
-        loads = np.linspace(lo * Fz0, hi * Fz0, settings.load_points)
+        load_lo, load_hi = lo * Fz0, hi * Fz0
+        limits = getattr(model, "limits", None)
+        if isinstance(limits, Mapping) and "Fz" in limits:  # stay inside the .tir file's load range
+            load_lo, load_hi = max(load_lo, float(limits["Fz"][0])), min(load_hi, float(limits["Fz"][1]))
+        loads = np.linspace(load_lo, load_hi, settings.load_points)
         stiff = model.stiffnesses(loads)
         stiff0 = model.stiffnesses(np.array([Fz0]))
         mu_at = model.evaluate(0.0, loads)["mu"]
@@ -350,6 +354,8 @@ def _fill_table(
 ) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
     """Bin the samples onto the nearest nodes, fill gaps, extrapolate (see the module docstring)."""
     n_fy, n_mz = settings.n_fy, settings.n_mz
+    if not (Fy.max() > Fy.min() and Mz.max() > Mz.min()):
+        raise ConfigError("look-up table: the tyre's Fy and Mz do not vary over the inputs; widen alpha_max")
     fy_axis = np.linspace(Fy.min(), Fy.max(), n_fy)
     mz_axis = np.linspace(Mz.min(), Mz.max(), n_mz)
     i = np.rint((Fy - fy_axis[0]) / (fy_axis[1] - fy_axis[0])).astype(np.intp)

@@ -107,9 +107,9 @@ class LookupSettings(StrictModel):
     stays empty is outside the table's domain (a look-up there is not reliable).
 
     ``nominal_load`` [N]: default the FNOMIN of a Magic Formula file, else 4000 N.
-    ``load_range``: the loads (as multiples of the nominal load) at which the similarity
-    method's stiffnesses are tabulated (``load_points`` of them); a measurement outside is
-    clamped and flagged. ``camber``: use the camber angle ``gamma`` (a column of the data) in
+    ``load_range``: the loads (as multiples of the nominal load, within the .tir file's load
+    range) at which the similarity method's stiffnesses are tabulated (``load_points`` of
+    them); a measurement outside is clamped and flagged. ``camber``: use the camber angle ``gamma`` (a column of the data) in
     the similarity method; otherwise camber is taken as zero. ``seed``: of the random inputs.
     """
 

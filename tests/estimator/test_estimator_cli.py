@@ -175,3 +175,18 @@ def test_evaluate_builds_the_baseline_from_the_datasets_sidecar(cli, files, tmp_
     assert code == 0, err
     report = json.loads(stdout)
     assert "builtin:tvd3" in report["baseline"]["estimator"]["source"]
+
+
+def test_the_baseline_tyre_of_a_manoeuvre_datasets_sidecar():
+    # manoeuvre datasets record the vehicle's tyre as a description rather than a tyre spec
+    from types import SimpleNamespace
+
+    from ga_nas.datasets.tyres import MagicFormula
+    from ga_nas.errors import ConfigError
+    from ga_nas.estimator.evaluation import _sidecar_tyre
+
+    meta = {"spec": {"kind": "manoeuvres"}, "tyre": {"kind": "magic_formula", "tir": "builtin:tvd3", "scale_lmux": True}}
+    tyre = _sidecar_tyre(SimpleNamespace(meta=meta, path="man.parquet"))
+    assert isinstance(tyre, MagicFormula) and tyre.scale_lmux and tyre.limit_checks
+    with pytest.raises(ConfigError, match="man.parquet has no sidecar naming its tyre"):
+        _sidecar_tyre(SimpleNamespace(meta={}, path="man.parquet"))

@@ -90,7 +90,7 @@ def main() -> None:
     network = est.network
     x = frame[["Fy", "Mz", "Fz"]].to_numpy()
     columns = [np.ascontiguousarray(frame[c].to_numpy()) for c in ("Fy", "Mz", "Fz")]
-    lean = est._mlp  # the estimator's own forward pass
+    lean = est.forward_pass
     est.predict(frame.iloc[:1000], filter=cfg)  # warm up
 
     results: dict[str, tuple[float, float]] = {}

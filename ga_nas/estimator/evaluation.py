@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -70,7 +70,6 @@ class Evaluation:
     filter: FilterSettings | None
     estimates: pd.DataFrame
     table: AccuracyTable
-    extra: Mapping[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -81,7 +80,6 @@ class Evaluation:
             "reliable": int(self.estimates["reliable"].sum()),
             "filter": None if self.filter is None else self.filter.model_dump(),
             **self.table.to_dict(),
-            **dict(self.extra),
         }
 
 
@@ -258,10 +256,10 @@ def _baseline_estimator(baseline: str, tyre: str | None, dataset: Any) -> BaseFr
     settings = LookupSettings(camber=camber)
     if tyre is not None:
         return LookupTableEstimator.build(tyre, settings)
-    return LookupTableEstimator.build(_sidecar_tyre(dataset), settings)
+    return LookupTableEstimator.build(sidecar_tyre(dataset), settings)
 
 
-def _sidecar_tyre(dataset: Any) -> Any:
+def sidecar_tyre(dataset: Any) -> Any:
     """The tyre model a dataset was made with, from its sidecar: the spec's ``tyre`` section
     (tyre datasets) or the tyre description (manoeuvre datasets record the vehicle's tyre)."""
     meta = dataset.meta if isinstance(dataset.meta, Mapping) else {}
@@ -328,4 +326,5 @@ __all__ = [
     "load_estimator",
     "parse_series",
     "select_split",
+    "sidecar_tyre",
 ]

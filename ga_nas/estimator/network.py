@@ -99,6 +99,11 @@ class FrictionEstimator(BaseFrictionEstimator):
         _check_version(doc, json_path)
         return cls(network, reliability=reliability, source=str(json_path), metadata=doc)
 
+    @property
+    def forward_pass(self) -> LeanMLP:
+        """The network as :class:`~ga_nas.estimator.forward.LeanMLP` (what the estimates run on)."""
+        return self._mlp
+
     # ------------------------------------------------------------------ estimates
 
     def raw_estimates(self, signals: Sequence[np.ndarray]) -> dict[str, np.ndarray]:

@@ -183,10 +183,10 @@ def test_the_baseline_tyre_of_a_manoeuvre_datasets_sidecar():
 
     from ga_nas.datasets.tyres import MagicFormula
     from ga_nas.errors import ConfigError
-    from ga_nas.estimator.evaluation import _sidecar_tyre
+    from ga_nas.estimator.evaluation import sidecar_tyre
 
     meta = {"spec": {"kind": "manoeuvres"}, "tyre": {"kind": "magic_formula", "tir": "builtin:tvd3", "scale_lmux": True}}
-    tyre = _sidecar_tyre(SimpleNamespace(meta=meta, path="man.parquet"))
+    tyre = sidecar_tyre(SimpleNamespace(meta=meta, path="man.parquet"))
     assert isinstance(tyre, MagicFormula) and tyre.scale_lmux and tyre.limit_checks
     with pytest.raises(ConfigError, match="man.parquet has no sidecar naming its tyre"):
-        _sidecar_tyre(SimpleNamespace(meta={}, path="man.parquet"))
+        sidecar_tyre(SimpleNamespace(meta={}, path="man.parquet"))

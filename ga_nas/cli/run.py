@@ -6,7 +6,7 @@ import json
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import typer
 
@@ -99,18 +99,18 @@ def _print_summary(summary: Any) -> None:
 
 @app.command("run")
 def run_command(
-    config: Path = typer.Argument(..., help="run config (YAML)"),
-    run_dir: Path | None = typer.Option(None, "--run-dir", help="run directory (default: runs/<name>-<time>)"),
-    workers: int | None = typer.Option(None, "--workers", min=1, help="worker processes (runner.workers)"),
-    set_: list[str] = typer.Option([], "--set", help="override a config value: KEY=VALUE (repeatable)"),
-    quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress display"),
+    config: Annotated[Path, typer.Argument(help="run config (YAML)")],
+    run_dir: Annotated[Path | None, typer.Option("--run-dir", help="run directory (default: runs/<name>-<time>)")] = None,
+    workers: Annotated[int | None, typer.Option("--workers", min=1, help="worker processes (runner.workers)")] = None,
+    set_: Annotated[list[str] | None, typer.Option("--set", help="override a config value: KEY=VALUE (repeatable)")] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress display")] = False,
 ) -> None:
     """Run the GA architecture search of CONFIG."""
     from ga_nas.config import load_config
     from ga_nas.config.run import RunConfig
     from ga_nas.runner import start_run
 
-    overrides = list(set_)
+    overrides = list(set_ or ())
     if workers is not None:
         overrides.append(f"runner.workers={workers}")
     cfg = load_config(config, RunConfig, overrides)
@@ -121,12 +121,12 @@ def run_command(
 
 @app.command("resume")
 def resume_command(
-    run_dir: Path = typer.Argument(..., help="run directory"),
-    generations: int | None = typer.Option(None, "--generations", min=1, help="new total number of generations"),
-    workers: int | None = typer.Option(None, "--workers", min=1, help="worker processes"),
-    backend: str | None = typer.Option(None, "--backend", help="loky, dask or inline"),
-    scheduler: str | None = typer.Option(None, "--scheduler", help="Dask scheduler address, or local"),
-    quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress display"),
+    run_dir: Annotated[Path, typer.Argument(help="run directory")],
+    generations: Annotated[int | None, typer.Option("--generations", min=1, help="new total number of generations")] = None,
+    workers: Annotated[int | None, typer.Option("--workers", min=1, help="worker processes")] = None,
+    backend: Annotated[str | None, typer.Option("--backend", help="loky, dask or inline")] = None,
+    scheduler: Annotated[str | None, typer.Option("--scheduler", help="Dask scheduler address, or local")] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress display")] = False,
 ) -> None:
     """Continue a stopped or crashed run from its last checkpoint."""
     from ga_nas.runner import resume_run
@@ -139,8 +139,8 @@ def resume_command(
 
 @app.command("status")
 def status_command(
-    run_dir: Path = typer.Argument(..., help="run directory"),
-    as_json: bool = typer.Option(False, "--json", help="print one JSON object"),
+    run_dir: Annotated[Path, typer.Argument(help="run directory")],
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
     """Generation, best so far, evaluations, and whether the run is running, resumable or finished."""
     from ga_nas.runner import run_status

@@ -36,7 +36,7 @@ def same_weights(a, b):
     import numpy as np
 
     return a.keys() == b.keys() and all(
-        x.keys() == y.keys() and all(np.array_equal(x[t], y[t]) for t in x) for x, y in zip(a.values(), b.values())
+        x.keys() == y.keys() and all(np.array_equal(x[t], y[t]) for t in x) for x, y in zip(a.values(), b.values(), strict=True)
     )
 
 

@@ -18,7 +18,9 @@ The schema is a contract with users' files (keys may be added, never renamed)::
 ``data`` takes ``generate: <dataset spec>`` (see :mod:`ga_nas.config.dataset`) instead of
 ``path``, so that a config carries its own data; ``split`` also takes
 ``{fractions: [0.7, 0.15, 0.15]}`` (seeded by ``seed``) or ``{kind: by_value, column: Fz, test: [4000]}``;
-``where: {wheel: FR}`` keeps only the rows whose column has (one of) the given value(s).
+``where: {wheel: FR}`` keeps only the rows whose column has (one of) the given value(s), and
+``every: 10`` every tenth of those (a 100 Hz time series at 10 Hz). ``generate`` also takes a
+vehicle manoeuvre spec (``kind: manoeuvres``) or the path of a spec file, which is inlined.
 A relative ``data.path`` is relative to the folder the command runs in.
 """
 
@@ -27,12 +29,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import BeforeValidator, Field, field_validator, model_validator
+from pydantic import BeforeValidator, Discriminator, Field, Tag, field_validator, model_validator
 
 from ga_nas.config.base import StrictModel
 from ga_nas.config.dataset import ByValueSplit, DatasetSpec
 from ga_nas.config.ga import EncodingConfig, FitnessConfig, GaConfig
 from ga_nas.config.training import LMConfig, TrainingConfig
+from ga_nas.config.vehicle import ManoeuvreDatasetSpec
 
 _Name = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")]
 _Column = Annotated[str, Field(min_length=1, max_length=100)]
@@ -83,11 +86,52 @@ DataSplit = Annotated[
 _Scalar = Union[str, int, float, bool]  # noqa: UP007
 
 
+def _spec_file(value: Any) -> Any:
+    # ``generate: configs/datasets/x.yaml`` inlines that spec file (read relative to the working
+    # folder), so that the run directory's config carries the whole spec.
+    if isinstance(value, (str, Path)):
+        from ga_nas.config.loading import read_yaml
+
+        folder = Path(value).resolve().parent
+        spec = read_yaml(value)
+        # file references inside the spec are relative to the spec file
+        tyre = spec.get("tyre")
+        if isinstance(tyre, dict) and isinstance(tyre.get("tir"), str):
+            tyre["tir"] = _absolute(tyre["tir"], folder)
+        if isinstance(spec.get("vehicle"), str):
+            spec["vehicle"] = _absolute(spec["vehicle"], folder)
+        return spec
+    return value
+
+
+def _absolute(ref: str, folder: Path) -> str:
+    if ref.startswith("builtin:") or Path(ref).is_absolute():
+        return ref
+    return str((folder / ref).resolve())
+
+
+def _spec_kind(value: Any) -> str:
+    kind = value.get("kind") if isinstance(value, dict) else getattr(value, "kind", None)
+    return "manoeuvres" if kind == "manoeuvres" else "tyre"
+
+
+GenerateSpec = Annotated[
+    Union[  # noqa: UP007
+        Annotated[DatasetSpec, Tag("tyre")],
+        Annotated[ManoeuvreDatasetSpec, Tag("manoeuvres")],
+    ],
+    Discriminator(_spec_kind),
+    BeforeValidator(_spec_file),
+]
+
+
 class DataConfig(StrictModel):
     """Where the data comes from, and which columns the networks read and estimate."""
 
     path: Path | None = Field(None, description="a CSV or Parquet file (relative to the working folder)")
-    generate: DatasetSpec | None = Field(None, description="a dataset spec to generate the data from")
+    generate: GenerateSpec | None = Field(
+        None, description="a dataset spec (tyre designs or vehicle manoeuvres), inline or a spec file, to generate the data from"
+    )
     inputs: list[_Column] = Field(min_length=1, description="the candidate input signals")
     outputs: list[_Column] = Field(min_length=1, description="the estimated quantities")
     split: DataSplit = Field(default_factory=ColumnSplit)
@@ -95,6 +139,7 @@ class DataConfig(StrictModel):
     where: dict[_Column, _Scalar | list[_Scalar]] = Field(
         default_factory=dict, description="keep only rows whose column equals (one of) the value(s)"
     )
+    every: int = Field(1, ge=1, le=10000, description="keep every n-th of those rows (thin out time series)")
 
     @model_validator(mode="after")
     def _one_source(self) -> DataConfig:

@@ -59,9 +59,11 @@ def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = No
         bad = [c for c in numeric if not np.isfinite(frame[c].to_numpy(dtype=np.float64)).all()]
         if bad:
             raise DataError(f"data.generate: column(s) {bad} of the generated data hold NaN or inf")
-        fingerprint, source = frame_fingerprint(frame), f"generated:{config.generate.name}"
+        fingerprint, source = frame_fingerprint(frame), f"data.generate ({config.generate.name})"
 
     frame = _where(frame, config.where, source)
+    if config.every > 1:
+        frame = frame.iloc[:: config.every].reset_index(drop=True)
     if isinstance(split, ColumnSplit):
         labels = check_split_column(frame[split.column])
     elif isinstance(split, FractionsSplit):

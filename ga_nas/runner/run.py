@@ -447,12 +447,20 @@ def _resolve_paths(config: RunConfig, base: Path) -> RunConfig:
     update: dict[str, Any] = {}
     if data.path is not None and not data.path.is_absolute():
         update["path"] = (Path.cwd() / data.path).resolve()
-    if data.generate is not None:
-        tyre = data.generate.tyre
+    spec = data.generate
+    if spec is not None:
+        def absolute(ref: str) -> str:
+            return ref if ref.startswith("builtin:") or Path(ref).is_absolute() else str((base / ref).resolve())
+
+        tyre = getattr(spec, "tyre", None)
         tir = getattr(tyre, "tir", None)
-        if isinstance(tir, str) and not tir.startswith("builtin:") and not Path(tir).is_absolute():
-            tyre = tyre.model_copy(update={"tir": str((base / tir).resolve())})
-            update["generate"] = data.generate.model_copy(update={"tyre": tyre})
+        if isinstance(tir, str) and absolute(tir) != tir:
+            spec = spec.model_copy(update={"tyre": tyre.model_copy(update={"tir": absolute(tir)})})
+        vehicle = getattr(spec, "vehicle", None)
+        if isinstance(vehicle, str) and absolute(vehicle) != vehicle:
+            spec = spec.model_copy(update={"vehicle": absolute(vehicle)})
+        if spec is not data.generate:
+            update["generate"] = spec
     if not update:
         return config
     return config.model_copy(update={"data": data.model_copy(update=update)})

@@ -78,7 +78,7 @@ def derivative_from_output_torch(name: str, a: torch.Tensor) -> torch.Tensor | N
     if name == "linear":
         return None
     if name == "tanh":
-        return torch.addcmul(torch.ones_like(a), a, a, value=-1.0)
+        return torch.addcmul(a.new_ones(()), a, a, value=-1.0)  # 1 - a^2, one pass
     if name == "logistic":
         return a - a * a
     raise ValueError(f"unknown activation {name!r}")

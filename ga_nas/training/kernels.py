@@ -47,6 +47,9 @@ from ga_nas.models.functional import baddbmm_, bmm
 from ga_nas.models.layout import LayerSlot, ParameterLayout
 from ga_nas.training.problem import TensorSplit
 
+#: Largest forward pass (all layers' inputs, all chunks) that :meth:`BatchedMLP.sse` keeps for reuse.
+REMEMBER_BYTES = 64 * 2**20
+
 
 class _Workspace:
     """Named scratch tensors, reused while their size, dtype and device allow."""
@@ -129,37 +132,55 @@ class BatchedMLP:
         self.p_early = layout.hidden[-1].start if self.kron else self.p_hidden
         self.p_last = self.p_hidden - self.p_early
         self.ws = _Workspace()
+        self._remembered: tuple[torch.Tensor, int, list] | None = None
 
     # -- forward ------------------------------------------------------------------------
-    def _forward(self, theta: torch.Tensor, x_aug: torch.Tensor, keep: bool):
-        """Layer inputs ``a~_l`` and derivatives ``f'`` per layer (if ``keep``), and outputs.
+    def _forward(self, theta: torch.Tensor, x_aug: torch.Tensor) -> tuple[list[torch.Tensor], torch.Tensor]:
+        """Layer inputs ``a~_l`` (``(R, C, I_l)``) and outputs ``(R, C, K)``.
 
         ``x_aug``: ``(C, I)`` shared by the networks, or ``(R, C, I)``."""
         r = theta.shape[0]
         a_aug = x_aug if x_aug.dim() == 3 else x_aug.unsqueeze(0).expand(r, *x_aug.shape)
-        inputs, derivs = [], []
+        inputs = []
         a = a_aug
         last = len(self.layout.layers) - 1
         for slot in self.layout.layers:
+            inputs.append(a_aug)
             a = activations.apply_torch_(slot.activation, bmm(a_aug, self.layout.block(theta, slot)))
-            if keep:
-                inputs.append(a_aug)
-                derivs.append(activations.derivative_from_output_torch(slot.activation, a))
             if slot.index < last:
                 a_aug = torch.cat([a, torch.ones_like(a[..., :1])], dim=2)
-        return inputs, derivs, a
+        return inputs, a
+
+    def _activation_bytes(self, theta: torch.Tensor) -> int:
+        width = sum(slot.n_in + 1 for slot in self.layout.layers) + self.n_out
+        return theta.shape[0] * self.split.n * width * theta.element_size()
+
+    def _derivatives(self, inputs: list[torch.Tensor], out: torch.Tensor) -> list[torch.Tensor | None]:
+        """``f'(z)`` of every layer from its output (the next layer's input, without the ones)."""
+        layers = self.layout.layers
+        outputs = [inputs[slot.index + 1][..., :-1] for slot in layers[:-1]] + [out]
+        return [activations.derivative_from_output_torch(slot.activation, a) for slot, a in zip(layers, outputs, strict=True)]
 
     def outputs(self, theta: torch.Tensor) -> torch.Tensor:
         """Scaled outputs ``(R, N, K)``."""
-        return torch.cat([self._forward(theta, xa, False)[2] for xa, _ in self.chunks], dim=1)
+        return torch.cat([self._forward(theta, xa)[1] for xa, _ in self.chunks], dim=1)
 
-    def sse(self, theta: torch.Tensor) -> torch.Tensor:
-        """Sum of squared errors of each network, shape ``(R,)``."""
+    def sse(self, theta: torch.Tensor, remember: bool = False) -> torch.Tensor:
+        """Sum of squared errors of each network, shape ``(R,)``.
+
+        ``remember``: keep this forward pass, so that a following :meth:`system` at the same
+        (unchanged) ``theta`` tensor reuses it (the LM trial step that gets accepted)."""
         total = None
+        states = []
+        remember = remember and self._activation_bytes(theta) <= REMEMBER_BYTES
         for xa, y in self.chunks:
-            e = self._forward(theta, xa, False)[2] - y
+            inputs, out = self._forward(theta, xa)
+            e = out - y
             part = (e * e).sum(dim=(1, 2))
             total = part if total is None else total + part
+            if remember:
+                states.append((inputs, out))
+        self._remembered = (theta, theta._version, states) if remember else None
         assert total is not None
         return total
 
@@ -177,7 +198,8 @@ class BatchedMLP:
         sse = torch.zeros(r, dtype=theta.dtype, device=theta.device)
         grad = torch.zeros(r, self.n_params, dtype=theta.dtype, device=theta.device)
         for xa, yc in chunks:
-            inputs, derivs, out = self._forward(theta, xa, True)
+            inputs, out = self._forward(theta, xa)
+            derivs = self._derivatives(inputs, out)
             e = out - yc
             sse.add_((e * e).sum(dim=(1, 2)))
             delta = e if derivs[-1] is None else e * derivs[-1]  # (R, C, out)
@@ -214,15 +236,21 @@ class BatchedMLP:
                 acc["ee"] = _LowerGram(ws, "ee", r, pe, pe + 1, theta)
                 acc["oe"] = ws.get("oe", (r * k, w + 1, pe + 1), theta, True)  # [U_k | e_k]^T [J_e | e]
         sse = torch.zeros(r, dtype=theta.dtype, device=theta.device)
-        for xa, y in self.chunks:
-            self._accumulate(theta, xa, y, acc, sse)
+        remembered = self._remembered
+        self._remembered = None
+        reuse = remembered is not None and remembered[0] is theta and remembered[1] == theta._version
+        for i, (xa, y) in enumerate(self.chunks):
+            state = remembered[2][i] if reuse else self._forward(theta, xa)
+            self._accumulate(theta, xa, y, state, acc, sse)
         return self._assemble(theta, acc), self._gradient(theta, acc), sse
 
-    def _accumulate(self, theta: torch.Tensor, xa: torch.Tensor, y: torch.Tensor, acc: dict, sse: torch.Tensor):
+    def _accumulate(self, theta: torch.Tensor, xa: torch.Tensor, y: torch.Tensor, state, acc: dict,
+                    sse: torch.Tensor) -> None:
         layout, ws = self.layout, self.ws
         r, c = theta.shape[0], xa.shape[0]
         k, w, pe, ps = self.n_out, self.out_width, self.p_early, self.p_last
-        inputs, derivs, out = self._forward(theta, xa, True)
+        inputs, out = state
+        derivs = self._derivatives(inputs, out)
         e = out - y  # (R, C, K)
         sse.add_((e * e).sum(dim=(1, 2)))
         a_o = inputs[-1]  # (R, C, w): input of the output layer

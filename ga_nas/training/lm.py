@@ -55,8 +55,10 @@ class LMTrainer(BatchedTrainer):
 
         theta = theta0.clone()  # the active restarts' parameters (rows follow `ids`)
         ids = list(range(n_rest))
-        sse = gn.sse(theta)
-        perf = (sse / n_err).cpu().numpy().astype(np.float64)
+        # SSEs are kept on the host (in the training dtype) for the accept test and bookkeeping
+        np_dtype = np.float32 if dt == torch.float32 else np.float64
+        sse = gn.sse(theta).cpu().numpy().astype(np_dtype)
+        perf = sse.astype(np.float64) / n_err
         vperf = (gn_val.sse(theta) / n_err_val).cpu().numpy().astype(np.float64) if gn_val else None
         mu = np.full(n_rest, cfg.mu)
         epoch = np.zeros(n_rest, dtype=np.int64)
@@ -69,15 +71,11 @@ class LMTrainer(BatchedTrainer):
         hist_val = [[float(v)] for v in vperf] if vperf is not None else [[] for _ in range(n_rest)]
         hist_mu = [[cfg.mu] for _ in range(n_rest)]
         reason: list[str | None] = [None] * n_rest
+        sse_all = np.zeros(n_rest, dtype=np_dtype)  # by restart index
+        sse_all[:] = sse
 
-        def keep_only(stopped: dict[int, str], *tensors: torch.Tensor) -> list[torch.Tensor]:
-            nonlocal ids
-            for r, why in stopped.items():
-                reason[r] = why
-            keep = [j for j, r in enumerate(ids) if r not in stopped]
-            ids = [ids[j] for j in keep]
-            index = torch.tensor(keep, dtype=torch.long, device=dev)
-            return [t.index_select(0, index) for t in tensors]
+        def rows(positions) -> torch.Tensor:
+            return torch.as_tensor(np.asarray(positions, dtype=np.int64), device=dev)
 
         while ids:
             # -- 1. stopping criteria that need no Jacobian (trainlm order) ---------------
@@ -93,16 +91,21 @@ class LMTrainer(BatchedTrainer):
                 elif expired:
                     stopped[r] = "time"
             if stopped:
-                theta, sse = keep_only(stopped, theta, sse)
+                keep = [j for j, r in enumerate(ids) if r not in stopped]
+                for r, why in stopped.items():
+                    reason[r] = why
+                ids = [ids[j] for j in keep]
                 if not ids:
                     break
+                theta = theta.index_select(0, rows(keep))
             # -- 2. the Gauss-Newton system, once per epoch --------------------------------
             jtj, jte, _ = gn.system(theta)
             # A non-finite Jacobian entry makes its column's diagonal entry (a sum of squares)
-            # non-finite, so the diagonal and J^T e are enough to check.
-            diagonal = jtj.diagonal(dim1=1, dim2=2)
-            finite = (torch.isfinite(diagonal).all(dim=1) & torch.isfinite(jte).all(dim=1)).cpu().numpy()
-            gradient = (2.0 * torch.linalg.vector_norm(jte, dim=1) / n_err).cpu().numpy()
+            # non-finite, so the diagonal's sum and |J^T e| are enough to check.
+            checks = torch.stack([torch.linalg.vector_norm(jte, dim=1), jtj.diagonal(dim1=1, dim2=2).sum(dim=1)])
+            checks = checks.cpu().numpy().astype(np.float64)
+            finite = np.isfinite(checks).all(axis=0)
+            gradient = 2.0 * checks[0] / n_err
             for j, r in enumerate(ids):
                 if not finite[j]:
                     stopped[r] = "diverged"
@@ -112,40 +115,50 @@ class LMTrainer(BatchedTrainer):
                     stopped[r] = "mu_max"
                 elif gn_val is not None and val_fail[r] >= cfg.max_fail:
                     stopped[r] = "max_fail"
-            stopped = {r: why for r, why in stopped.items() if r in ids}
-            if stopped:
-                theta, sse, jtj, jte = keep_only(stopped, theta, sse, jtj, jte)
+            if any(r in stopped for r in ids):
+                keep = [j for j, r in enumerate(ids) if r not in stopped]
+                for r in ids:
+                    if r in stopped:
+                        reason[r] = stopped[r]
+                ids = [ids[j] for j in keep]
                 if not ids:
                     break
+                index = rows(keep)
+                theta, jtj, jte = theta.index_select(0, index), jtj.index_select(0, index), jte.index_select(0, index)
             # -- 3. damped steps: raise mu until the SSE falls ------------------------------
             active = np.asarray(ids)
-            accepted = np.zeros(len(ids), dtype=bool)
-            pending = np.arange(len(ids))
+            n_act = len(ids)
+            accepted = np.zeros(n_act, dtype=bool)
+            pending = np.arange(n_act)
             while pending.size:
-                index = torch.as_tensor(pending, dtype=torch.long, device=dev)
-                damped = jtj.index_select(0, index)
+                whole = pending.size == n_act
+                index = None if whole else rows(pending)
+                damped = jtj.clone() if whole else jtj.index_select(0, index)
                 damped.diagonal(dim1=1, dim2=2).add_(torch.as_tensor(mu[active[pending]], dtype=dt, device=dev)[:, None])
                 factor, info = torch.linalg.cholesky_ex(damped)
-                step = torch.cholesky_solve(jte.index_select(0, index).unsqueeze(-1), factor).squeeze(-1)
-                trial = theta.index_select(0, index) - step
-                trial_sse = gn.sse(trial)
-                ok = ((info == 0) & torch.isfinite(trial_sse) & (trial_sse < sse.index_select(0, index))).cpu().numpy()
-                if ok.any():
-                    take = torch.as_tensor(pending[ok], dtype=torch.long, device=dev)
-                    src = torch.as_tensor(np.nonzero(ok)[0], dtype=torch.long, device=dev)
-                    theta.index_copy_(0, take, trial.index_select(0, src))
-                    sse.index_copy_(0, take, trial_sse.index_select(0, src))
-                    accepted[pending[ok]] = True
+                rhs = (jte if whole else jte.index_select(0, index)).unsqueeze(-1)
+                step = torch.cholesky_solve(rhs, factor).squeeze(-1)
+                trial = (theta if whole else theta.index_select(0, index)) - step
+                trial_sse = gn.sse(trial, remember=True)
+                host = torch.stack([trial_sse, info.to(trial_sse.dtype)]).cpu().numpy()
+                new_sse = host[0].astype(np_dtype)
+                ok = (host[1] == 0) & np.isfinite(new_sse) & (new_sse < sse_all[active[pending]])
+                if ok.all() and whole:
+                    theta = trial
+                elif ok.any():
+                    theta.index_copy_(0, rows(pending[ok]), trial.index_select(0, rows(np.nonzero(ok)[0])))
+                sse_all[active[pending[ok]]] = new_sse[ok]
+                accepted[pending[ok]] = True
                 rs = active[pending]
                 mu[rs] = np.where(ok, np.maximum(mu[rs] * cfg.mu_dec, MU_FLOOR), mu[rs] * cfg.mu_inc)
                 pending = pending[~ok & (mu[active[pending]] <= cfg.mu_max)]
             # -- 4. bookkeeping: validation checks and the best weights ---------------------
             epoch[active] += 1
-            perf[active] = (sse / n_err).cpu().numpy()
+            perf[active] = sse_all[active].astype(np.float64) / n_err
             if gn_val is not None and accepted.any():
                 moved = np.nonzero(accepted)[0]
-                moved_t = torch.as_tensor(moved, dtype=torch.long, device=dev)
-                vperf[active[moved]] = (gn_val.sse(theta.index_select(0, moved_t)) / n_err_val).cpu().numpy()
+                moved_theta = theta if moved.size == n_act else theta.index_select(0, rows(moved))
+                vperf[active[moved]] = (gn_val.sse(moved_theta) / n_err_val).cpu().numpy()
             improved = []
             for j, r in enumerate(ids):
                 if gn_val is not None:
@@ -160,9 +173,8 @@ class LMTrainer(BatchedTrainer):
                 hist_train[r].append(float(perf[r]))
                 hist_mu[r].append(float(mu[r]))
             if improved:
-                rows = torch.as_tensor(improved, dtype=torch.long, device=dev)
-                targets = torch.as_tensor(active[improved], dtype=torch.long, device=dev)
-                best_theta.index_copy_(0, targets, theta.index_select(0, rows))
+                source = theta if len(improved) == n_act else theta.index_select(0, rows(improved))
+                best_theta.index_copy_(0, rows(active[improved]), source)
                 for j in improved:
                     r = ids[j]
                     best_perf[r] = perf[r]

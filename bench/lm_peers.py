@@ -1,0 +1,291 @@
+"""Levenberg-Marquardt of ga-nas against its peers on the reference problem.
+
+Reference problem: the brush tyre model (``ga_nas.datasets.tyres.BrushTyre``, Pasterkamp
+Sec. 3.2, pure side slip), inputs Fy, Mz, Fz, outputs alpha and mu, 2000 training rows
+(+ 500 validation rows), a 3-30-2 tanh/linear network (182 parameters), float64, min-max
+scaled signals, the same initial weights (Nguyen-Widrow, seed 0) for every contender.
+
+Contenders, in one process, each on ONE thread (torch.set_num_threads(1); OpenBLAS/MKL/OMP
+thread counts set to 1 before numpy is imported):
+
+* ga-nas ``LMTrainer`` (analytic block Gauss-Newton, Cholesky, trainlm's damping),
+* torch-levenberg-marquardt 1.2.x (``LevenbergMarquardtModule``, cholesky solver, its default
+  damping 1e-3 / 0.1 / 10 on the normalised J^T J / N),
+* scipy ``least_squares(method="lm")`` (MINPACK lmder, QR of J every iteration) with the
+  analytic Jacobian written in numpy,
+
+plus the floor: one J^T J product of the same size, (4000 x 182)^T (4000 x 182), in torch
+(gemm) and numpy (syrk); and LM against Adam in time to reach a validation MSE.
+
+Run: ``python bench/lm_peers.py [--epochs 100] [--repeats 5]``; prints a table and ends with
+one JSON line of the figures. Timings are medians over repeats (per-epoch wall time); on a
+shared machine they are noisy, so compare the ratios.
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = "1"
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import statistics  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+import torch  # noqa: E402
+
+from ga_nas.config.training import AdamConfig, LMConfig  # noqa: E402
+from ga_nas.datasets.tyres import BrushTyre  # noqa: E402
+from ga_nas.encoding import Architecture  # noqa: E402
+from ga_nas.models import ParameterLayout  # noqa: E402
+from ga_nas.training import AdamTrainer, LMTrainer, TrainingData, initial_parameters_batch  # noqa: E402
+
+ARCH = Architecture(("Fy", "Mz", "Fz"), ("alpha", "mu"), (30,), ("tanh",), "linear")
+
+
+def brush_data(n_train: int = 2000, n_val: int = 500, seed: int = 0) -> TrainingData:
+    """Pure side slip of the brush tyre: alpha in [-0.15, 0.15] rad, Fz in [2, 6] kN, mu in [0.2, 1.2]."""
+    tyre = BrushTyre.from_stiffness(cornering_stiffness=60_000.0, half_length=0.07, Fz_nominal=4000.0)
+    rng = np.random.default_rng(seed)
+
+    def part(n):
+        alpha = rng.uniform(-0.15, 0.15, n)
+        fz = rng.uniform(2000.0, 6000.0, n)
+        mu = rng.uniform(0.2, 1.2, n)
+        out = tyre.evaluate(alpha, fz, friction=mu)
+        return np.column_stack([out["Fy"], out["Mz"], out["Fz"]]), np.column_stack([alpha, mu])
+
+    return TrainingData.from_arrays(ARCH.inputs, ARCH.outputs, part(n_train), part(n_val))
+
+
+def median_time(fn, repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+# ------------------------------------------------------------------------------ contenders
+def _train_only(data: TrainingData) -> TrainingData:
+    return TrainingData(data.input_names, data.output_names, data.train, data.test, data.test)
+
+
+def run_ga_nas(data, theta0, epochs, repeats):
+    trainer = LMTrainer(LMConfig(epochs=epochs, min_grad=0.0, goal=0.0))
+    per_epoch, result = [], None
+    for _ in range(repeats):
+        result = trainer.train_from(ARCH, _train_only(data), theta0)
+        per_epoch.append(result.time_per_epoch_s)
+    return {
+        "per_epoch_s": statistics.median(per_epoch),
+        "epochs": result.epochs,
+        "final_mse": result.history.train_mse[-1],
+        "stop_reason": result.stop_reason,
+    }
+
+
+def time_to_loss(data, theta0, per_epoch_s: float, targets: dict[str, float], max_epochs: int = 2000):
+    """Epochs (and time, at ``per_epoch_s``) ga-nas LM needs to reach each target training MSE."""
+    result = LMTrainer(LMConfig(epochs=max_epochs, min_grad=0.0)).train_from(ARCH, _train_only(data), theta0)
+    out = {}
+    for name, target in targets.items():
+        epoch = next((i for i, v in enumerate(result.history.train_mse) if v <= target), None)
+        out[name] = {"target_mse": target, "epochs": epoch, "time_s": None if epoch is None else epoch * per_epoch_s}
+    return out
+
+
+def _torch_model(theta0: np.ndarray) -> torch.nn.Module:
+    layout = ParameterLayout.of(ARCH)
+    (w1, b1), (w2, b2) = layout.split(theta0)
+    model = torch.nn.Sequential(
+        torch.nn.Linear(3, 30, dtype=torch.float64), torch.nn.Tanh(), torch.nn.Linear(30, 2, dtype=torch.float64)
+    )
+    with torch.no_grad():
+        for lin, w, b in ((model[0], w1, b1), (model[2], w2, b2)):
+            lin.weight.copy_(torch.tensor(np.array(w)))
+            lin.bias.copy_(torch.tensor(np.array(b)))
+    return model
+
+
+def run_torch_lm(x, y, theta0, epochs, repeats):
+    import torch_levenberg_marquardt as tlm
+    from torch_levenberg_marquardt.damping import StandardDampingStrategy
+    from torch_levenberg_marquardt.loss import MSELoss
+    from torch_levenberg_marquardt.training import LevenbergMarquardtModule
+
+    xt, yt = torch.as_tensor(x), torch.as_tensor(y)
+    per_epoch, final = [], None
+    for _ in range(repeats):
+        module = LevenbergMarquardtModule(
+            model=_torch_model(theta0),
+            loss_fn=MSELoss(),
+            damping_strategy=StandardDampingStrategy(starting_value=1e-3, dec_factor=0.1, inc_factor=10.0),
+            solve_method="cholesky",
+        )
+        t0 = time.perf_counter()
+        for _ in range(epochs):
+            _, loss, stop, _ = module.training_step(xt, yt)
+            if stop:
+                break
+        per_epoch.append((time.perf_counter() - t0) / epochs)
+        with torch.no_grad():
+            final = float(((module.model(xt) - yt) ** 2).mean())
+    return {"per_epoch_s": statistics.median(per_epoch), "epochs": epochs, "final_mse": final,
+            "version": tlm.__version__}
+
+
+def _numpy_net(theta: np.ndarray, x: np.ndarray):
+    layout = ParameterLayout.of(ARCH)
+    (w1, b1), (w2, b2) = layout.split(theta)
+    h = np.tanh(x @ w1.T + b1)
+    return h, h @ w2.T + b2, w2
+
+
+def run_scipy(x, y, theta0, epochs, repeats):
+    from scipy.optimize import least_squares
+
+    layout = ParameterLayout.of(ARCH)
+    n, k = y.shape
+    s1, s2 = layout.layers
+    x_aug = np.column_stack([x, np.ones(n)])
+
+    def residuals(theta):
+        return (_numpy_net(theta, x)[1] - y).ravel()  # rows (n, k)
+
+    def jacobian(theta):
+        h, _, w2 = _numpy_net(theta, x)
+        d = 1.0 - h**2  # (n, H)
+        jac = np.zeros((n, k, theta.size))
+        # hidden block (in+1, H): d y_k / d B1[m, i] = x~[n, m] * W2[k, i] * d[n, i]
+        jac[:, :, s1.start : s1.stop] = (
+            x_aug[:, None, :, None] * (w2[None, :, None, :] * d[:, None, None, :])
+        ).reshape(n, k, -1)
+        # output block (H+1, K): d y_k / d B2[m, k'] = h~[n, m] [k == k']
+        h_aug = np.column_stack([h, np.ones(n)])
+        out = np.zeros((n, k, s2.n_in + 1, k))
+        for kk in range(k):
+            out[:, kk, :, kk] = h_aug
+        jac[:, :, s2.start : s2.stop] = out.reshape(n, k, -1)
+        return jac.reshape(n * k, -1)
+
+    times, res = [], None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        res = least_squares(residuals, theta0, jac=jacobian, method="lm", max_nfev=epochs,
+                            xtol=1e-15, ftol=1e-15, gtol=1e-15)
+        times.append(time.perf_counter() - t0)
+    iterations = int(res.njev)
+    return {"per_iteration_s": statistics.median(times) / iterations, "iterations": iterations,
+            "nfev": int(res.nfev), "final_mse": float(np.mean(res.fun**2)), "status": int(res.status)}
+
+
+def jtj_floor(repeats: int):
+    j = torch.randn(4000, 182, dtype=torch.float64, generator=torch.Generator().manual_seed(0))
+    jn = j.numpy()
+    torch_s = median_time(lambda: j.T @ j, repeats)
+    numpy_s = median_time(lambda: jn.T @ jn, repeats)  # numpy spots A.T @ A and calls syrk
+    return {"torch_gemm_s": torch_s, "numpy_syrk_s": numpy_s, "floor_s": min(torch_s, numpy_s)}
+
+
+def lm_vs_adam(data, seed: int = 0):
+    """Time for LM and Adam (same initial weights) to reach a validation MSE both reach.
+
+    Time to an epoch = epoch index x the run's mean time per epoch."""
+    lm = LMTrainer(LMConfig(epochs=300, max_fail=20)).train(ARCH, data, seed=seed)
+    adam = AdamTrainer(AdamConfig(epochs=3000, learning_rate=0.01, patience=200)).train(ARCH, data, seed=seed)
+    target = 1.25 * max(min(lm.history.val_mse), min(adam.history.val_mse))
+
+    def time_to(result):
+        epoch = next(i for i, v in enumerate(result.history.val_mse) if v <= target)
+        return epoch, epoch * result.time_per_epoch_s
+
+    (lm_epoch, lm_s), (adam_epoch, adam_s) = time_to(lm), time_to(adam)
+    return {
+        "target_val_mse": target,
+        "lm": {"epochs": lm_epoch, "time_s": lm_s, "best_val_mse": min(lm.history.val_mse)},
+        "adam": {"epochs": adam_epoch, "time_s": adam_s, "best_val_mse": min(adam.history.val_mse)},
+        "adam_over_lm": adam_s / lm_s if lm_s > 0 else float("inf"),
+    }
+
+
+def _ratio(a: float, b: float | None) -> float | None:
+    return None if not b else a / b
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--epochs", type=int, default=100)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--peer-repeats", type=int, default=3)
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+
+    data = brush_data()
+    layout = ParameterLayout.of(ARCH)
+    theta0 = initial_parameters_batch(layout, "nguyen_widrow", 0, 1)[0].numpy()
+    problem = LMTrainer().prepare(ARCH, data)  # the scaled signals every contender trains on
+    x = problem.train.x.numpy().copy()
+    y = problem.train.y.numpy().copy()
+
+    ours = run_ga_nas(data, theta0, args.epochs, args.repeats)
+    peer = run_torch_lm(x, y, theta0, args.epochs, args.peer_repeats)
+    minpack = run_scipy(x, y, theta0, args.epochs, args.peer_repeats)
+    floor = jtj_floor(max(20, args.repeats))
+    same_loss = time_to_loss(data, theta0, ours["per_epoch_s"],
+                             {"torch_lm": peer["final_mse"], "scipy_lm": minpack["final_mse"]})
+    race = lm_vs_adam(data)
+    peer_total = peer["per_epoch_s"] * peer["epochs"]
+    minpack_total = minpack["per_iteration_s"] * minpack["iterations"]
+
+    figures = {
+        "problem": {"rows": problem.train.n, "network": ARCH.describe(), "n_params": layout.n_params,
+                    "dtype": "float64", "torch_threads": torch.get_num_threads()},
+        "ga_nas_lm": ours,
+        "torch_lm": peer,
+        "scipy_lm": minpack,
+        "jtj_floor": floor,
+        "ratios": {
+            "torch_lm_per_epoch_over_ours": peer["per_epoch_s"] / ours["per_epoch_s"],
+            "scipy_per_iteration_over_ours": minpack["per_iteration_s"] / ours["per_epoch_s"],
+            "ours_over_floor": ours["per_epoch_s"] / floor["floor_s"],
+            "ours_over_torch_gemm": ours["per_epoch_s"] / floor["torch_gemm_s"],
+            "torch_lm_time_over_ours_at_its_final_loss": _ratio(peer_total, same_loss["torch_lm"]["time_s"]),
+            "scipy_time_over_ours_at_its_final_loss": _ratio(minpack_total, same_loss["scipy_lm"]["time_s"]),
+        },
+        "same_loss": same_loss,
+        "lm_vs_adam": race,
+    }
+
+    ms = 1e3
+    print(f"reference problem: brush tyre, {problem.train.n} training rows, {ARCH.describe()}, "
+          f"{layout.n_params} parameters, float64, 1 torch thread (BLAS threads 1)")
+    print(f"{'contender':<34}{'ms/epoch':>10}{'epochs':>8}{'final train MSE':>18}")
+    print(f"{'ga-nas LM':<34}{ours['per_epoch_s'] * ms:>10.3f}{ours['epochs']:>8}{ours['final_mse']:>18.4e}")
+    print(f"{'torch-levenberg-marquardt ' + peer['version']:<34}{peer['per_epoch_s'] * ms:>10.3f}"
+          f"{peer['epochs']:>8}{peer['final_mse']:>18.4e}")
+    print(f"{'scipy least_squares(lm) per iter':<34}{minpack['per_iteration_s'] * ms:>10.3f}"
+          f"{minpack['iterations']:>8}{minpack['final_mse']:>18.4e}   (nfev {minpack['nfev']})")
+    print(f"J^T J floor (4000x182)^T(4000x182): torch gemm {floor['torch_gemm_s'] * ms:.3f} ms, "
+          f"numpy syrk {floor['numpy_syrk_s'] * ms:.3f} ms")
+    r = figures["ratios"]
+    print(f"ratios: torch-LM / ours {r['torch_lm_per_epoch_over_ours']:.1f}x per epoch, "
+          f"scipy / ours {r['scipy_per_iteration_over_ours']:.1f}x per iteration, "
+          f"ours / floor {r['ours_over_floor']:.2f}x")
+    for name, total in (("torch-LM", peer_total), ("scipy", minpack_total)):
+        key = "torch_lm" if name == "torch-LM" else "scipy_lm"
+        hit = same_loss[key]
+        reached = "not reached" if hit["epochs"] is None else f"{hit['epochs']} epochs, {hit['time_s']:.3f} s"
+        print(f"to {name}'s final MSE {hit['target_mse']:.4e}: {name} {total:.3f} s, ga-nas LM {reached}")
+    print(f"LM vs Adam to val MSE {race['target_val_mse']:.3e}: LM {race['lm']['time_s']:.3f} s "
+          f"({race['lm']['epochs']} epochs), Adam {race['adam']['time_s']:.3f} s ({race['adam']['epochs']} epochs), "
+          f"Adam/LM {race['adam_over_lm']:.1f}x")
+    print(json.dumps(figures))
+
+
+if __name__ == "__main__":
+    main()

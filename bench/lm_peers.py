@@ -173,6 +173,7 @@ def run_scipy(x, y, theta0, epochs, repeats):
         jac[:, :, s2.start : s2.stop] = out.reshape(n, k, -1)
         return jac.reshape(n * k, -1)
 
+    jac_s = median_time(lambda: jacobian(theta0), 5)  # the analytic Jacobian alone (numpy)
     times, res = [], None
     for _ in range(repeats):
         t0 = time.perf_counter()
@@ -181,7 +182,8 @@ def run_scipy(x, y, theta0, epochs, repeats):
         times.append(time.perf_counter() - t0)
     iterations = int(res.njev)
     return {"per_iteration_s": statistics.median(times) / iterations, "iterations": iterations,
-            "nfev": int(res.nfev), "final_mse": float(np.mean(res.fun**2)), "status": int(res.status)}
+            "nfev": int(res.nfev), "final_mse": float(np.mean(res.fun**2)), "status": int(res.status),
+            "jacobian_s": jac_s}
 
 
 def jtj_floor(repeats: int):
@@ -269,7 +271,8 @@ def main() -> None:
     print(f"{'torch-levenberg-marquardt ' + peer['version']:<34}{peer['per_epoch_s'] * ms:>10.3f}"
           f"{peer['epochs']:>8}{peer['final_mse']:>18.4e}")
     print(f"{'scipy least_squares(lm) per iter':<34}{minpack['per_iteration_s'] * ms:>10.3f}"
-          f"{minpack['iterations']:>8}{minpack['final_mse']:>18.4e}   (nfev {minpack['nfev']})")
+          f"{minpack['iterations']:>8}{minpack['final_mse']:>18.4e}   (nfev {minpack['nfev']}; "
+          f"of which the numpy Jacobian {minpack['jacobian_s'] * ms:.1f} ms)")
     print(f"J^T J floor (4000x182)^T(4000x182): torch gemm {floor['torch_gemm_s'] * ms:.3f} ms, "
           f"numpy syrk {floor['numpy_syrk_s'] * ms:.3f} ms")
     r = figures["ratios"]

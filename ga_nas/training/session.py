@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from ga_nas.config.loading import apply_overrides, read_yaml
-from ga_nas.config.training import TRAINER_KINDS, AdamConfig, LMConfig, parse_training_config
+from ga_nas.config.training import TRAINER_KINDS, AdamConfig, LMConfig, TrainerSettings, parse_training_config
 from ga_nas.encoding import ACTIVATIONS, Architecture
 from ga_nas.errors import ConfigError, OutputExistsError
 from ga_nas.training.data import TrainingData
@@ -86,24 +86,26 @@ def config_from_options(
     **settings: Any,
 ) -> LMConfig | AdamConfig:
     """The trainer configuration: the ``training`` section of ``config_file`` (or the whole
-    file if it has none), then the ``--set`` ``overrides``, then ``trainer`` (the kind) and
-    the explicit ``settings`` (``epochs=...``; ``None`` values are skipped)."""
+    file if it has none; only its shared settings if ``trainer`` names another kind), then
+    the ``--set`` ``overrides``, then the explicit ``settings`` (``epochs=...``; ``None``
+    values are skipped)."""
     data: dict[str, Any] = {}
     source = None
     if config_file is not None:
         source = str(config_file)
-        raw = read_yaml(config_file)
-        data = dict(raw.get("training", raw)) if isinstance(raw.get("training", raw), Mapping) else {}
-    data = apply_overrides(data, overrides)
+        section = read_yaml(config_file)
+        section = section.get("training", section)
+        if not isinstance(section, Mapping):
+            raise ConfigError(f"{config_file}: training: expected a mapping of trainer settings, got {section!r}")
+        data = dict(section)
     if trainer is not None and trainer not in TRAINER_KINDS:
         raise ConfigError(f"--trainer {trainer!r}: allowed: {', '.join(TRAINER_KINDS)}")
     if trainer is not None:
         if data.get("kind", trainer) != trainer:
-            # the kind changes: keep only the shared settings of the file
-            from ga_nas.config.training import TrainerSettings
-
+            # the file is for another trainer: keep only its shared settings
             data = {k: v for k, v in data.items() if k in TrainerSettings.model_fields}
         data["kind"] = trainer
+    data = apply_overrides(data, overrides)
     data.update({k: v for k, v in settings.items() if v is not None})
     return parse_training_config(data, source)
 

@@ -114,3 +114,29 @@ def test_bad_input_gives_a_clear_error_and_writes_nothing(cli, data_file, tmp_pa
     assert code == 2, (out, err)
     assert message in err and err.startswith("ga-nas: error:")
     assert not (tmp_path / "out").exists()
+
+
+def test_config_file_then_set_then_flags(tmp_path):
+    from ga_nas.config.training import AdamConfig, LMConfig
+    from ga_nas.training.session import config_from_options
+
+    path = tmp_path / "run.yaml"
+    path.write_text("training:\n  kind: lm\n  mu_max: 1.0e+8\n  restarts: 4\n  epochs: 50\n")
+    cfg = config_from_options(None, path, ["max_fail=9"], epochs=7)
+    assert isinstance(cfg, LMConfig) and (cfg.mu_max, cfg.restarts, cfg.max_fail, cfg.epochs) == (1e8, 4, 9, 7)
+    # switching the kind keeps the shared settings and drops LM's damping factors
+    cfg = config_from_options("adam", path, ["learning_rate=0.05"])
+    assert isinstance(cfg, AdamConfig) and (cfg.restarts, cfg.epochs, cfg.learning_rate) == (4, 50, 0.05)
+
+
+def test_cli_reads_a_config_file(cli, data_file, tmp_path):
+    path = tmp_path / "adam.yaml"
+    path.write_text("kind: adam\nepochs: 4\nbatch_size: 16\n")
+    code, out, err = cli("train", "--data", data_file(), "--inputs", "Fy,Mz", "--outputs", "mu", "--hidden", "3",
+                         "--config", path, "--json")
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["trainer"] == "adam" and doc["epochs"] == 4 and doc["config"]["batch_size"] == 16
+    path.write_text("kind: adam\nmomentum: 0.9\n")
+    code, _, err = cli("train", "--data", data_file(), "--inputs", "Fy", "--outputs", "mu", "--config", path)
+    assert code == 2 and "adam.yaml" in err and "training.momentum: unknown key" in err

@@ -229,7 +229,11 @@ class BatchedMLP:
                 acc["ee"] = _LowerGram(ws, "ee", r, pe, pe + 1, theta)  # [J_e | e]^T [J_e | e]
                 acc["oe"] = ws.get("oe", (r, k, w, pe + 1), theta, True)  # a~_o^T [J_e | e] per output
                 if self.kron:
-                    acc["se"] = ws.get("se", (r, ps, pe + 1), theta, True)  # J_s^T [J_e | e]
+                    last = self.layout.hidden[-1]
+                    for slot in self.layout.hidden[:-1]:  # J_s^T J_l, factorised (see _accumulate)
+                        acc[f"se{slot.index}"] = ws.get(
+                            f"se{slot.index}", (r, (last.n_in + 1) * (slot.n_in + 1), last.n_out * slot.n_out), theta,
+                            True)
         else:
             acc["uu"] = ws.get("uu", (r * k, w + 1, w + 1), theta, True)  # [U_k | e_k]^T [U_k | e_k]
             if pe:
@@ -296,13 +300,20 @@ class BatchedMLP:
         jac = ws.get("jac", (r, k, c, pe + 1), theta)
         jac[..., pe] = e.transpose(1, 2)
         if self.kron:
-            js = ws.get("js", (r, k, c, last.size), theta)
-            torch.mul(inputs[last.index].unsqueeze(1).unsqueeze(-1), delta.unsqueeze(3),
-                      out=js.view(r, k, c, last.n_in + 1, last.n_out))
+            a_s, w_out_t = inputs[last.index], self._weights_t(theta, layout.output)  # (R, C, I_s), (R, H, K)
             delta = self._backprop(theta, delta, last, derivs, r, k, c)
         for slot in reversed(layout.hidden[:-1] if self.kron else layout.hidden):
+            a_l = inputs[slot.index]
             block = jac[..., slot.start : slot.stop].view(r, k, c, slot.n_in + 1, slot.n_out)
-            torch.mul(inputs[slot.index].unsqueeze(1).unsqueeze(-1), delta.unsqueeze(3), out=block)
+            torch.mul(a_l.unsqueeze(1).unsqueeze(-1), delta.unsqueeze(3), out=block)
+            if self.kron:
+                # J_s^T J_l without J_s: with U[n, i, i'] = sum_k W_o[k, i] delta_l[k, n, i'],
+                # (J_s^T J_l)[(m, i), (m', i')] = sum_n (a~_s[n, m] a~_l[n, m']) (d_s[n, i] U[n, i, i'])
+                # : one product over (I_s I_l) x (H H_l), K times fewer than J_s^T J_l.
+                u = bmm(w_out_t, delta.reshape(r, k, c * slot.n_out)).view(r, last.n_out, c, slot.n_out)
+                q = u.transpose(1, 2) if d_last is None else u.transpose(1, 2) * d_last.unsqueeze(-1)
+                pairs = (a_s.unsqueeze(-1) * a_l.unsqueeze(2)).reshape(r, c, -1)
+                baddbmm_(acc[f"se{slot.index}"], pairs.transpose(1, 2), q.reshape(r, c, -1))
             if slot.index > 0:
                 delta = self._backprop(theta, delta, slot, derivs, r, k, c)
         jac_rows = jac.view(r, k * c, pe + 1)
@@ -311,9 +322,6 @@ class BatchedMLP:
             acc["oe"].add_(torch.matmul(a_o.transpose(1, 2).unsqueeze(1), jac))
         else:
             baddbmm_(acc["oe"], u_aug.view(r * k, c, w + 1).transpose(1, 2), jac.view(r * k, c, pe + 1))
-        if self.kron:
-            js_rows = js.view(r, k * c, last.size)
-            baddbmm_(acc["se"], js_rows.transpose(1, 2), jac_rows)
 
     def _backprop(self, theta, delta, slot, derivs, r, k, c):
         """Sensitivities ``(R, K, C, n_in)`` to the net inputs of the layer below ``slot``."""
@@ -348,9 +356,11 @@ class BatchedMLP:
             os_ = os_.reshape(r, w * k, ps)
             jtj[:, ph:, pe:ph] = os_
             jtj[:, pe:ph, ph:] = os_.transpose(1, 2)
-            if pe:
-                jtj[:, pe:ph, :pe] = acc["se"][..., :pe]
-                jtj[:, :pe, pe:ph] = acc["se"][..., :pe].transpose(1, 2)
+            for slot in self.layout.hidden[:-1]:
+                cross = acc[f"se{slot.index}"].view(r, i_w, slot.n_in + 1, h, slot.n_out)
+                cross = cross.permute(0, 1, 3, 2, 4).reshape(r, ps, slot.size)
+                jtj[:, pe:ph, slot.start : slot.stop] = cross
+                jtj[:, slot.start : slot.stop, pe:ph] = cross.transpose(1, 2)
             oo = acc["oo"].unsqueeze(1)
         elif self.linear_out:
             oo = acc["ae"][:, :w, :w].unsqueeze(1)

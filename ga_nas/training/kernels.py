@@ -22,8 +22,11 @@ output weights, ``(K, H)``):
   ``k``, so that block of ``J^T J`` is ``(Z^T Z) * (W_o^T W_o)[i, j]`` and its cross block with
   the output layer ``(a~_o^T Z) * W_o[k, i]``: ``K`` times fewer products, and no Jacobian
   is formed at all for a single hidden layer.
-* **other hidden layers**: a dense Jacobian chunk ``(R, K*C, P_e)`` built by broadcasting
-  outer products into a reused buffer, and batched products.
+* **earlier hidden layers** ``l``: a dense Jacobian chunk ``(R, K*C, P_e)`` built by
+  broadcasting outer products into a reused buffer, and batched products; their cross block
+  with the last hidden layer (linear output) factorises as
+  ``sum_n (a~_s[n, m] a~_l[n, m']) (f'_s[n, i] U[n, i, i'])``, ``U = sum_k W_o[k, i] delta_l[k]``:
+  one product over ``(I_s I_l) x (H H_l)``, ``K`` times fewer than ``J_s^T J_l``.
 * the symmetric grams are accumulated from block columns of their lower triangle
   (:class:`_LowerGram`): about 5/8 of the products of a full gram.
 

@@ -108,7 +108,13 @@ class BatchedTrainer(ABC):
         start = time.perf_counter()
         problem = self.prepare(architecture, data)
         theta = torch.as_tensor(np.asarray(theta0) if not isinstance(theta0, torch.Tensor) else theta0)
-        theta = theta.to(torch.float64).reshape(-1, problem.layout.n_params)
+        n_params = problem.layout.n_params
+        if theta.numel() == 0 or theta.numel() % n_params or theta.dim() > 2 or theta.shape[-1] != n_params:
+            raise TrainingError(
+                f"train_from: initial parameters of shape {tuple(theta.shape)}; expected (R, {n_params}) "
+                f"for {architecture.describe()}"
+            )
+        theta = theta.to(torch.float64).reshape(-1, n_params)
         ids = list(range(theta.shape[0])) if restart_ids is None else list(restart_ids)
         if len(ids) != theta.shape[0]:
             raise TrainingError(f"train_from: {theta.shape[0]} initial parameter rows but {len(ids)} restart ids")

@@ -57,8 +57,8 @@ class LMTrainer(BatchedTrainer):
         ids = list(range(n_rest))
         # SSEs are kept on the host (in the training dtype) for the accept test and bookkeeping
         np_dtype = np.float32 if dt == torch.float32 else np.float64
-        sse = gn.sse(theta).cpu().numpy().astype(np_dtype)
-        perf = sse.astype(np.float64) / n_err
+        sse_all = gn.sse(theta).cpu().numpy().astype(np_dtype)  # indexed by restart
+        perf = sse_all.astype(np.float64) / n_err
         vperf = (gn_val.sse(theta) / n_err_val).cpu().numpy().astype(np.float64) if gn_val else None
         mu = np.full(n_rest, cfg.mu)
         epoch = np.zeros(n_rest, dtype=np.int64)
@@ -71,8 +71,6 @@ class LMTrainer(BatchedTrainer):
         hist_val = [[float(v)] for v in vperf] if vperf is not None else [[] for _ in range(n_rest)]
         hist_mu = [[cfg.mu] for _ in range(n_rest)]
         reason: list[str | None] = [None] * n_rest
-        sse_all = np.zeros(n_rest, dtype=np_dtype)  # by restart index
-        sse_all[:] = sse
 
         def rows(positions) -> torch.Tensor:
             return torch.as_tensor(np.asarray(positions, dtype=np.int64), device=dev)

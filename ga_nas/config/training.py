@@ -44,7 +44,12 @@ class TrainerSettings(StrictModel):
         None, gt=0.0, description="wall-clock limit of one training call [s]; none by default (breaks bitwise repeatability)"
     )
     chunk_rows: int | None = Field(
-        None, ge=1, description="samples per chunk of the batched forward/Jacobian passes; default: from a 64 MiB budget"
+        None, ge=1, description="samples per chunk of the forward/Jacobian passes; default: 16 MiB of Jacobian per network"
+    )
+    restart_batch: int | None = Field(
+        None, ge=1,
+        description="restarts trained together in one batch; default: all on a GPU, on the CPU as many as fit 16 MiB "
+        "of workspace (results do not depend on it)",
     )
 
     @field_validator("device")

@@ -24,8 +24,12 @@ from ga_nas.errors import TrainingError
 from ga_nas.models.network import Network
 from ga_nas.training.data import TrainingData
 from ga_nas.training.init import check_seed, initial_parameters_batch
+from ga_nas.training.kernels import workspace_bytes
 from ga_nas.training.problem import Problem
 from ga_nas.training.result import History, RestartSummary, SplitErrors, TrainResult
+
+#: CPU workspace for one batch of restarts (see :meth:`BatchedTrainer.restart_batch`).
+RESTART_BATCH_BYTES = 16 * 2**20
 
 
 @runtime_checkable
@@ -130,6 +134,19 @@ class BatchedTrainer(ABC):
             architecture, data, scaling=cfg.scaling, device=cfg.device, dtype=cfg.dtype, chunk_rows=cfg.chunk_rows
         )
 
+    def restart_batch(self, problem: Problem, n_restarts: int) -> int:
+        """How many restarts train together: ``config.restart_batch``, else all on a GPU and on
+        the CPU as many as fit :data:`RESTART_BATCH_BYTES` of workspace (a batch of large
+        networks only thrashes the cache). Each restart's arithmetic is the same in any batch,
+        so this changes the speed, never the result."""
+        if self.config.restart_batch is not None:
+            return min(self.config.restart_batch, n_restarts)
+        if problem.device.type != "cpu":
+            return n_restarts
+        rows = min(problem.train.n, problem.chunk_rows)
+        per_network = workspace_bytes(problem.layout, rows, torch.finfo(problem.dtype).bits // 8)
+        return max(1, min(n_restarts, RESTART_BATCH_BYTES // per_network))
+
     # -- for subclasses -----------------------------------------------------------------
     @abstractmethod
     def fit_batch(
@@ -141,8 +158,12 @@ class BatchedTrainer(ABC):
     def _run(self, problem: Problem, theta0: torch.Tensor, seed: int, ids: list[int], start: float) -> TrainResult:
         deadline = Deadline(start, self.config.max_time_s)
         theta0 = theta0.to(device=problem.device, dtype=problem.dtype)
+        group = self.restart_batch(problem, len(ids))
         loop_start = time.perf_counter()
-        outcomes = self.fit_batch(problem, theta0, seed=seed, restart_ids=ids, deadline=deadline)
+        outcomes: list[RestartOutcome] = []
+        for first in range(0, len(ids), group):
+            outcomes += self.fit_batch(problem, theta0[first : first + group], seed=seed,
+                                       restart_ids=ids[first : first + group], deadline=deadline)
         train_time = time.perf_counter() - loop_start
         best = _pick_winner(outcomes, has_val=problem.val is not None)
         won = outcomes[best]

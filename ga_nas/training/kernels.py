@@ -54,6 +54,16 @@ from ga_nas.training.problem import TensorSplit
 REMEMBER_BYTES = 64 * 2**20
 
 
+def workspace_bytes(layout: ParameterLayout, rows: int, itemsize: int) -> int:
+    """About the scratch memory :meth:`BatchedMLP.system` needs per network for ``rows`` rows."""
+    out = layout.output
+    k, w, p = out.n_out, out.n_in + 1, layout.n_params
+    p_hidden = out.start
+    p_last = layout.hidden[-1].size if layout.hidden else 0
+    width = k * (p_hidden - p_last + 1) + (p_last + k) + sum(s.n_in + 1 for s in layout.layers) + k * (w + 1)
+    return itemsize * (rows * width + 3 * p * p)
+
+
 class _Workspace:
     """Named scratch tensors, reused while their size, dtype and device allow."""
 

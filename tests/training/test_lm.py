@@ -170,13 +170,13 @@ def test_1e5_rows_fit_in_memory_by_chunks(smooth_data):
     assert torch.get_num_threads() >= 1
 
 
-@pytest.mark.parametrize("trainer_cls, config", [(LMTrainer, LMConfig(epochs=30, restarts=4, max_fail=3))])
-def test_restart_groups_change_speed_not_results(smooth_data, trainer_cls, config):
+def test_restart_groups_change_speed_not_results(smooth_data):
     from ga_nas.config.training import AdamConfig
     from ga_nas.training import AdamTrainer
 
     data = smooth_data(n_train=100, noise=0.2)
-    for cls, cfg in ((trainer_cls, config), (AdamTrainer, AdamConfig(epochs=20, restarts=4, batch_size=16))):
+    for cls, cfg in ((LMTrainer, LMConfig(epochs=30, restarts=4, max_fail=3)),
+                     (AdamTrainer, AdamConfig(epochs=20, restarts=4, batch_size=16))):
         results = [cls(cfg.model_copy(update={"restart_batch": g})).train(ARCH, data, seed=6) for g in (1, 3, 4)]
         for other in results[1:]:
             assert other.network.same_as(results[0].network)

@@ -22,8 +22,11 @@ output weights, ``(K, H)``):
   ``k``, so that block of ``J^T J`` is ``(Z^T Z) * (W_o^T W_o)[i, j]`` and its cross block with
   the output layer ``(a~_o^T Z) * W_o[k, i]``: ``K`` times fewer products, and no Jacobian
   is formed at all for a single hidden layer.
-* **other hidden layers**: a dense Jacobian chunk ``(R, K*C, P_e)`` built by broadcasting
-  outer products into a reused buffer, and batched products.
+* **earlier hidden layers** ``l``: a dense Jacobian chunk ``(R, K*C, P_e)`` built by
+  broadcasting outer products into a reused buffer, and batched products; their cross block
+  with the last hidden layer (linear output) factorises as
+  ``sum_n (a~_s[n, m] a~_l[n, m']) (f'_s[n, i] U[n, i, i'])``, ``U = sum_k W_o[k, i] delta_l[k]``:
+  one product over ``(I_s I_l) x (H H_l)``, ``K`` times fewer than ``J_s^T J_l``.
 * the symmetric grams are accumulated from block columns of their lower triangle
   (:class:`_LowerGram`): about 5/8 of the products of a full gram.
 
@@ -46,6 +49,19 @@ from ga_nas.models import activations
 from ga_nas.models.functional import baddbmm_, bmm
 from ga_nas.models.layout import LayerSlot, ParameterLayout
 from ga_nas.training.problem import TensorSplit
+
+#: Largest forward pass (all layers' inputs, all chunks) that :meth:`BatchedMLP.sse` keeps for reuse.
+REMEMBER_BYTES = 64 * 2**20
+
+
+def workspace_bytes(layout: ParameterLayout, rows: int, itemsize: int) -> int:
+    """About the scratch memory :meth:`BatchedMLP.system` needs per network for ``rows`` rows."""
+    out = layout.output
+    k, w, p = out.n_out, out.n_in + 1, layout.n_params
+    p_hidden = out.start
+    p_last = layout.hidden[-1].size if layout.hidden else 0
+    width = k * (p_hidden - p_last + 1) + (p_last + k) + sum(s.n_in + 1 for s in layout.layers) + k * (w + 1)
+    return itemsize * (rows * width + 3 * p * p)
 
 
 class _Workspace:
@@ -129,37 +145,55 @@ class BatchedMLP:
         self.p_early = layout.hidden[-1].start if self.kron else self.p_hidden
         self.p_last = self.p_hidden - self.p_early
         self.ws = _Workspace()
+        self._remembered: tuple[torch.Tensor, int, list] | None = None
 
     # -- forward ------------------------------------------------------------------------
-    def _forward(self, theta: torch.Tensor, x_aug: torch.Tensor, keep: bool):
-        """Layer inputs ``a~_l`` and derivatives ``f'`` per layer (if ``keep``), and outputs.
+    def _forward(self, theta: torch.Tensor, x_aug: torch.Tensor) -> tuple[list[torch.Tensor], torch.Tensor]:
+        """Layer inputs ``a~_l`` (``(R, C, I_l)``) and outputs ``(R, C, K)``.
 
         ``x_aug``: ``(C, I)`` shared by the networks, or ``(R, C, I)``."""
         r = theta.shape[0]
         a_aug = x_aug if x_aug.dim() == 3 else x_aug.unsqueeze(0).expand(r, *x_aug.shape)
-        inputs, derivs = [], []
+        inputs = []
         a = a_aug
         last = len(self.layout.layers) - 1
         for slot in self.layout.layers:
+            inputs.append(a_aug)
             a = activations.apply_torch_(slot.activation, bmm(a_aug, self.layout.block(theta, slot)))
-            if keep:
-                inputs.append(a_aug)
-                derivs.append(activations.derivative_from_output_torch(slot.activation, a))
             if slot.index < last:
                 a_aug = torch.cat([a, torch.ones_like(a[..., :1])], dim=2)
-        return inputs, derivs, a
+        return inputs, a
+
+    def _activation_bytes(self, theta: torch.Tensor) -> int:
+        width = sum(slot.n_in + 1 for slot in self.layout.layers) + self.n_out
+        return theta.shape[0] * self.split.n * width * theta.element_size()
+
+    def _derivatives(self, inputs: list[torch.Tensor], out: torch.Tensor) -> list[torch.Tensor | None]:
+        """``f'(z)`` of every layer from its output (the next layer's input, without the ones)."""
+        layers = self.layout.layers
+        outputs = [inputs[slot.index + 1][..., :-1] for slot in layers[:-1]] + [out]
+        return [activations.derivative_from_output_torch(slot.activation, a) for slot, a in zip(layers, outputs, strict=True)]
 
     def outputs(self, theta: torch.Tensor) -> torch.Tensor:
         """Scaled outputs ``(R, N, K)``."""
-        return torch.cat([self._forward(theta, xa, False)[2] for xa, _ in self.chunks], dim=1)
+        return torch.cat([self._forward(theta, xa)[1] for xa, _ in self.chunks], dim=1)
 
-    def sse(self, theta: torch.Tensor) -> torch.Tensor:
-        """Sum of squared errors of each network, shape ``(R,)``."""
+    def sse(self, theta: torch.Tensor, remember: bool = False) -> torch.Tensor:
+        """Sum of squared errors of each network, shape ``(R,)``.
+
+        ``remember``: keep this forward pass, so that a following :meth:`system` at the same
+        (unchanged) ``theta`` tensor reuses it (the LM trial step that gets accepted)."""
         total = None
+        states = []
+        remember = remember and self._activation_bytes(theta) <= REMEMBER_BYTES
         for xa, y in self.chunks:
-            e = self._forward(theta, xa, False)[2] - y
+            inputs, out = self._forward(theta, xa)
+            e = out - y
             part = (e * e).sum(dim=(1, 2))
             total = part if total is None else total + part
+            if remember:
+                states.append((inputs, out))
+        self._remembered = (theta, theta._version, states) if remember else None
         assert total is not None
         return total
 
@@ -177,7 +211,8 @@ class BatchedMLP:
         sse = torch.zeros(r, dtype=theta.dtype, device=theta.device)
         grad = torch.zeros(r, self.n_params, dtype=theta.dtype, device=theta.device)
         for xa, yc in chunks:
-            inputs, derivs, out = self._forward(theta, xa, True)
+            inputs, out = self._forward(theta, xa)
+            derivs = self._derivatives(inputs, out)
             e = out - yc
             sse.add_((e * e).sum(dim=(1, 2)))
             delta = e if derivs[-1] is None else e * derivs[-1]  # (R, C, out)
@@ -207,22 +242,32 @@ class BatchedMLP:
                 acc["ee"] = _LowerGram(ws, "ee", r, pe, pe + 1, theta)  # [J_e | e]^T [J_e | e]
                 acc["oe"] = ws.get("oe", (r, k, w, pe + 1), theta, True)  # a~_o^T [J_e | e] per output
                 if self.kron:
-                    acc["se"] = ws.get("se", (r, ps, pe + 1), theta, True)  # J_s^T [J_e | e]
+                    last = self.layout.hidden[-1]
+                    for slot in self.layout.hidden[:-1]:  # J_s^T J_l, factorised (see _accumulate)
+                        acc[f"se{slot.index}"] = ws.get(
+                            f"se{slot.index}", (r, (last.n_in + 1) * (slot.n_in + 1), last.n_out * slot.n_out), theta,
+                            True)
         else:
             acc["uu"] = ws.get("uu", (r * k, w + 1, w + 1), theta, True)  # [U_k | e_k]^T [U_k | e_k]
             if pe:
                 acc["ee"] = _LowerGram(ws, "ee", r, pe, pe + 1, theta)
                 acc["oe"] = ws.get("oe", (r * k, w + 1, pe + 1), theta, True)  # [U_k | e_k]^T [J_e | e]
         sse = torch.zeros(r, dtype=theta.dtype, device=theta.device)
-        for xa, y in self.chunks:
-            self._accumulate(theta, xa, y, acc, sse)
+        remembered = self._remembered
+        self._remembered = None
+        reuse = remembered is not None and remembered[0] is theta and remembered[1] == theta._version
+        for i, (xa, y) in enumerate(self.chunks):
+            state = remembered[2][i] if reuse else self._forward(theta, xa)
+            self._accumulate(theta, xa, y, state, acc, sse)
         return self._assemble(theta, acc), self._gradient(theta, acc), sse
 
-    def _accumulate(self, theta: torch.Tensor, xa: torch.Tensor, y: torch.Tensor, acc: dict, sse: torch.Tensor):
+    def _accumulate(self, theta: torch.Tensor, xa: torch.Tensor, y: torch.Tensor, state, acc: dict,
+                    sse: torch.Tensor) -> None:
         layout, ws = self.layout, self.ws
         r, c = theta.shape[0], xa.shape[0]
         k, w, pe, ps = self.n_out, self.out_width, self.p_early, self.p_last
-        inputs, derivs, out = self._forward(theta, xa, True)
+        inputs, out = state
+        derivs = self._derivatives(inputs, out)
         e = out - y  # (R, C, K)
         sse.add_((e * e).sum(dim=(1, 2)))
         a_o = inputs[-1]  # (R, C, w): input of the output layer
@@ -268,13 +313,20 @@ class BatchedMLP:
         jac = ws.get("jac", (r, k, c, pe + 1), theta)
         jac[..., pe] = e.transpose(1, 2)
         if self.kron:
-            js = ws.get("js", (r, k, c, last.size), theta)
-            torch.mul(inputs[last.index].unsqueeze(1).unsqueeze(-1), delta.unsqueeze(3),
-                      out=js.view(r, k, c, last.n_in + 1, last.n_out))
+            a_s, w_out_t = inputs[last.index], self._weights_t(theta, layout.output)  # (R, C, I_s), (R, H, K)
             delta = self._backprop(theta, delta, last, derivs, r, k, c)
         for slot in reversed(layout.hidden[:-1] if self.kron else layout.hidden):
+            a_l = inputs[slot.index]
             block = jac[..., slot.start : slot.stop].view(r, k, c, slot.n_in + 1, slot.n_out)
-            torch.mul(inputs[slot.index].unsqueeze(1).unsqueeze(-1), delta.unsqueeze(3), out=block)
+            torch.mul(a_l.unsqueeze(1).unsqueeze(-1), delta.unsqueeze(3), out=block)
+            if self.kron:
+                # J_s^T J_l without J_s: with U[n, i, i'] = sum_k W_o[k, i] delta_l[k, n, i'],
+                # (J_s^T J_l)[(m, i), (m', i')] = sum_n (a~_s[n, m] a~_l[n, m']) (d_s[n, i] U[n, i, i'])
+                # : one product over (I_s I_l) x (H H_l), K times fewer than J_s^T J_l.
+                u = bmm(w_out_t, delta.reshape(r, k, c * slot.n_out)).view(r, last.n_out, c, slot.n_out)
+                q = u.transpose(1, 2) if d_last is None else u.transpose(1, 2) * d_last.unsqueeze(-1)
+                pairs = (a_s.unsqueeze(-1) * a_l.unsqueeze(2)).reshape(r, c, -1)
+                baddbmm_(acc[f"se{slot.index}"], pairs.transpose(1, 2), q.reshape(r, c, -1))
             if slot.index > 0:
                 delta = self._backprop(theta, delta, slot, derivs, r, k, c)
         jac_rows = jac.view(r, k * c, pe + 1)
@@ -283,9 +335,6 @@ class BatchedMLP:
             acc["oe"].add_(torch.matmul(a_o.transpose(1, 2).unsqueeze(1), jac))
         else:
             baddbmm_(acc["oe"], u_aug.view(r * k, c, w + 1).transpose(1, 2), jac.view(r * k, c, pe + 1))
-        if self.kron:
-            js_rows = js.view(r, k * c, last.size)
-            baddbmm_(acc["se"], js_rows.transpose(1, 2), jac_rows)
 
     def _backprop(self, theta, delta, slot, derivs, r, k, c):
         """Sensitivities ``(R, K, C, n_in)`` to the net inputs of the layer below ``slot``."""
@@ -320,9 +369,11 @@ class BatchedMLP:
             os_ = os_.reshape(r, w * k, ps)
             jtj[:, ph:, pe:ph] = os_
             jtj[:, pe:ph, ph:] = os_.transpose(1, 2)
-            if pe:
-                jtj[:, pe:ph, :pe] = acc["se"][..., :pe]
-                jtj[:, :pe, pe:ph] = acc["se"][..., :pe].transpose(1, 2)
+            for slot in self.layout.hidden[:-1]:
+                cross = acc[f"se{slot.index}"].view(r, i_w, slot.n_in + 1, h, slot.n_out)
+                cross = cross.permute(0, 1, 3, 2, 4).reshape(r, ps, slot.size)
+                jtj[:, pe:ph, slot.start : slot.stop] = cross
+                jtj[:, slot.start : slot.stop, pe:ph] = cross.transpose(1, 2)
             oo = acc["oo"].unsqueeze(1)
         elif self.linear_out:
             oo = acc["ae"][:, :w, :w].unsqueeze(1)

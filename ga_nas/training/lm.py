@@ -14,6 +14,11 @@ Each epoch, for every network still training:
    ``mu *= mu_inc`` and only the solve and the forward pass are repeated, while
    ``mu <= mu_max``. An uphill step is never taken.
 
+The damping acts on the SSE-level ``J^T J`` as in the classic trainlm; MATLAB since R2012
+normalises ``J^T J`` and ``J^T e`` by the number of errors for ``mse`` (its ``perfNorm``), which
+makes the same ``mu`` ``N K`` times stronger there. ``goal`` and ``min_grad`` are on the training
+MSE and its gradient, as MATLAB's ``tr.perf`` and ``tr.gradient``.
+
 The returned weights are those of the best validation MSE (of the last accepted step
 without a validation split). Restarts train as one batch: a batched Cholesky, batched
 forward passes, each restart with its own ``mu`` and stopping state; finished restarts leave

@@ -517,6 +517,9 @@ class SweepPart(PartBase):
     ``friction`` (slowest), ``Fz``, ``gamma`` and ``kappa``, ``alpha`` runs from ``alpha[0]`` to
     ``alpha[1]`` in ``n`` evenly spaced steps (both ends included) and, with
     ``direction: there_and_back``, back again (``2 n - 1`` points: the turning point once).
+    With ``load_variation`` v the load of point i of a sweep of m points is
+    ``Fz (1 + v sin(2 pi load_cycles i / m))``, as the load of a test trailer's wheel varies
+    about its set value; a split by ``Fz`` then needs a ``tolerance`` of about ``v Fz``.
     """
 
     kind: Literal["sweep"]
@@ -527,6 +530,12 @@ class SweepPart(PartBase):
     friction: Values = Field(default_factory=lambda: Values(values=[1.0]))
     gamma: Values = Field(default_factory=lambda: Values(values=[0.0]))
     kappa: Values = Field(default_factory=lambda: Values(values=[0.0]))
+    load_variation: float = Field(
+        0.0, ge=0.0, lt=1.0,
+        description="relative amplitude of a slow sinusoidal load variation about each Fz during a sweep "
+        "(a test trailer's load is not constant); 0: constant load",
+    )
+    load_cycles: float = Field(2.5, gt=0.0, le=1000.0, description="periods of that variation per sweep")
 
     _domains = field_validator(*OPERATING_VARIABLES)(_inside_domain)
 

@@ -7,7 +7,11 @@ angle gives a negative side force and a positive (restoring) aligning moment.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from typing import Any
+
+from ga_nas.errors import DataError
 
 
 @dataclass(frozen=True)
@@ -38,6 +42,10 @@ _COLUMNS = [
     Column("yaw_rate", "rad/s", "vehicle yaw rate"),
     Column("ay", "m/s^2", "vehicle lateral acceleration"),
     Column("steer", "rad", "road-wheel steering angle"),
+    # load-normalised signals (thesis Eq. 3.26), derived from the measured ones on demand
+    Column("Fx_Fz", "-", "Fx / Fz, the load-normalised longitudinal force"),
+    Column("Fy_Fz", "-", "Fy / Fz, the load-normalised side force (Eq. 3.26a)"),
+    Column("Mz_Fz", "m", "Mz / Fz, the load-normalised aligning moment (Eq. 3.26b without the contact length)"),
 ]
 
 #: name -> Column
@@ -52,6 +60,47 @@ TYRE_COLUMNS: tuple[str, ...] = (
 LABEL_COLUMNS: frozenset[str] = frozenset({"split", "manoeuvre", "wheel"})
 
 SPLITS: tuple[str, ...] = ("train", "val", "test")
+
+
+#: Derived signal -> the measured signals it is computed from (numerator, load).
+DERIVED: dict[str, tuple[str, str]] = {"Fx_Fz": ("Fx", "Fz"), "Fy_Fz": ("Fy", "Fz"), "Mz_Fz": ("Mz", "Fz")}
+
+
+def base_columns(names: Iterable[str]) -> list[str]:
+    """``names`` with every derived signal replaced by the measured signals it needs (in order, once)."""
+    out: list[str] = []
+    for name in names:
+        out.extend(DERIVED.get(name, (name,)))
+    return list(dict.fromkeys(out))
+
+
+def derive(name: str, values: Mapping[str, Any]) -> Any:
+    """The derived signal ``name`` from ``values`` (a mapping or DataFrame of its base signals).
+
+    The load-normalised signals divide by Fz, which must be positive (a lifted wheel has no
+    normalised force): :class:`~ga_nas.errors.DataError` otherwise.
+    """
+    import numpy as np
+
+    numerator, load = DERIVED[name]
+    Fz = np.asarray(values[load], dtype=np.float64)
+    if np.any(~(Fz > 0)):
+        raise DataError(f"{name} = {numerator} / {load} needs {load} > 0; {int(np.sum(~(Fz > 0)))} value(s) are not")
+    return np.asarray(values[numerator], dtype=np.float64) / Fz
+
+
+def with_derived(frame: Any, names: Iterable[str]) -> Any:
+    """A copy of the DataFrame ``frame`` with the derived signals among ``names`` added (if absent)."""
+    todo = [n for n in dict.fromkeys(names) if n in DERIVED and n not in frame.columns]
+    if not todo:
+        return frame
+    missing = sorted({b for n in todo for b in DERIVED[n] if b not in frame.columns})
+    if missing:
+        raise DataError(f"the derived signal(s) {', '.join(todo)} need the column(s) {', '.join(missing)}")
+    frame = frame.copy()
+    for name in todo:
+        frame[name] = derive(name, frame)
+    return frame
 
 
 def unit_of(name: str) -> str:

@@ -152,7 +152,13 @@ def sweep_points(part: SweepPart, seed: np.random.SeedSequence | None = None) ->
     """The sweeps of ``part``, one after the other (``seed`` is not used)."""
     axes = {name: axis_values(getattr(part, name)) for name in ("friction", "Fz", "gamma", "kappa")}
     axes["alpha"] = sweep_angles(part.alpha[0], part.alpha[1], part.n, part.direction)
-    return _full_grid(axes)
+    points = _full_grid(axes)
+    if part.load_variation:
+        m = part.points_per_sweep
+        phase = np.sin(2.0 * np.pi * part.load_cycles * np.arange(m) / m)
+        factor = 1.0 + part.load_variation * np.tile(phase, part.n_sweeps)
+        points = OperatingPoints(**{**{n: getattr(points, n) for n in OPERATING_VARIABLES}, "Fz": points.Fz * factor})
+    return points
 
 
 #: Design kind -> function(part, seed) -> OperatingPoints.

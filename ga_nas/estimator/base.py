@@ -35,7 +35,8 @@ from typing import Any, NamedTuple
 import numpy as np
 import pandas as pd
 
-from ga_nas.datasets.columns import COLUMNS
+from ga_nas.datasets.columns import COLUMNS, DERIVED, base_columns
+from ga_nas.datasets.columns import derive as derive_signal
 from ga_nas.errors import DataError
 from ga_nas.estimator.derive import candidates, derive_one, finish, last_where
 from ga_nas.estimator.filtering import MovingAverageFilter, filter_batch
@@ -106,10 +107,21 @@ class BaseFrictionEstimator(ABC):
 
     @property
     def required_columns(self) -> tuple[str, ...]:
-        """The columns a frame (or sample) must have: the inputs, then ``Fy`` and ``Fz``."""
-        return tuple(dict.fromkeys((*self.inputs, *DERIVATION_SIGNALS)))
+        """The columns a frame (or sample) must have: the inputs (the measured signals a derived
+        input such as ``Fy_Fz`` is computed from), then ``Fy`` and ``Fz``."""
+        return tuple(dict.fromkeys((*base_columns(self.inputs), *DERIVATION_SIGNALS)))
 
     def _signals(self, frame: pd.DataFrame, data_name: str) -> dict[str, np.ndarray]:
+        signals = self._measured(frame, data_name)
+        for name in self.inputs:
+            if name in DERIVED:
+                try:
+                    signals[name] = derive_signal(name, signals)
+                except DataError as exc:
+                    raise DataError(f"{data_name}: {exc}") from None
+        return signals
+
+    def _measured(self, frame: pd.DataFrame, data_name: str) -> dict[str, np.ndarray]:
         missing = [c for c in self.required_columns if c not in frame.columns]
         if missing:
             raise DataError(
@@ -206,7 +218,9 @@ class EstimateStream:
         ``estimator.required_columns``; ``Fx`` is 0 if absent. Raises :class:`DataError` for a
         missing or non-finite signal."""
         try:
-            values = [float(sample[name]) for name in self._inputs]
+            values = [
+                float(sample[name]) if name not in DERIVED else _derive_one(name, sample) for name in self._inputs
+            ]
             Fy = float(sample["Fy"])
             Fz = float(sample["Fz"])
             Fx = float(sample.get("Fx", 0.0))
@@ -231,6 +245,14 @@ class EstimateStream:
             return Estimate(alpha_hat, mu_u_hat, mu_hat, reliable, mu_hat, False)
         mu_filtered, accepted = self.filter.update(mu_hat, mu_u_hat, reliable)
         return Estimate(alpha_hat, mu_u_hat, mu_hat, reliable, mu_filtered, accepted)
+
+
+def _derive_one(name: str, sample: Mapping[str, float]) -> float:
+    numerator, load = DERIVED[name]
+    Fz = float(sample[load])
+    if not Fz > 0:
+        raise DataError(f"sample: {name} = {numerator} / {load} needs {load} > 0; got {Fz}")
+    return float(sample[numerator]) / Fz
 
 
 def series_codes(frame: pd.DataFrame, series: SeriesSpec, data_name: str = "data") -> np.ndarray | None:

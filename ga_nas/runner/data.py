@@ -30,12 +30,13 @@ class RunData:
 
 def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = None) -> RunData:
     """Read or generate the data of ``config``, keep the rows ``where`` selects, label the splits."""
+    from ga_nas.datasets.columns import base_columns, with_derived
     from ga_nas.datasets.io import fingerprint as frame_fingerprint
     from ga_nas.datasets.io import read_dataset
     from ga_nas.datasets.splits import check_split_column, split_labels
     from ga_nas.training import TrainingData
 
-    needed = [*config.inputs, *config.outputs, *config.where]
+    needed = base_columns([*config.inputs, *config.outputs, *config.where])
     split = config.split
     if isinstance(split, ColumnSplit):
         needed.append(split.column)
@@ -61,7 +62,7 @@ def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = No
             raise DataError(f"data.generate: column(s) {bad} of the generated data hold NaN or inf")
         fingerprint, source = frame_fingerprint(frame), f"data.generate ({config.generate.name})"
 
-    frame = _where(frame, config.where, source)
+    frame = with_derived(_where(frame, config.where, source), config.inputs)
     if config.every > 1:
         frame = frame.iloc[:: config.every].reset_index(drop=True)
     if isinstance(split, ColumnSplit):

@@ -287,7 +287,9 @@ class _Session:
             "key": record["key"],
             "data_fingerprint": self.data.fingerprint,
         }
-        save_network(network, self.rd.weights_path(slug), extra=extra)
+        # overwrite: a run killed between saving these weights and journaling the member
+        # trains it again on resume, to the same weights
+        save_network(network, self.rd.weights_path(slug), extra=extra, overwrite=True)
         keys = [*self.best_keys, record["key"]]
         keys.sort(key=lambda k: self._rank(record if k == record["key"] else self.records[k]))
         self.best_keys = keys[: self.config.storage.keep_best]

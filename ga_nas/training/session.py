@@ -154,10 +154,13 @@ def train_file(
         if save_dir.exists() and not save_dir.is_dir():
             raise OutputExistsError(f"{save_dir}: exists and is not a folder")
     trainer = make_trainer(config)  # a bad device is refused here, before reading data
-    columns = [*architecture.inputs, *architecture.outputs]
+    from ga_nas.datasets.columns import base_columns, with_derived
+
+    columns = base_columns([*architecture.inputs, *architecture.outputs])
     dataset = read_dataset(data_path, columns=columns)
     data = TrainingData.from_frame(
-        dataset.frame, architecture.inputs, architecture.outputs, split_column=split_column,
+        with_derived(dataset.frame, architecture.inputs), architecture.inputs, architecture.outputs,
+        split_column=split_column,
         fingerprint=dataset.fingerprint,
     )
     result = trainer.train(architecture, data, seed=seed)

@@ -55,6 +55,10 @@ def test_tvd3_sweeps_is_section_5_3_1():
     design_Fz = np.tile(np.repeat([2000.0, 4000.0, 6000.0], per_sweep), 2)
     assert np.array_equal(frame["split"] == "test", design_Fz == 4000.0)
     assert set(design_Fz[frame["split"] != "test"]) == {2000.0, 6000.0}
+    # the load varies about its set value during a sweep, as on a test trailer
+    variation = spec["load_variation"]
+    assert variation > 0
+    assert np.all(np.abs(frame["Fz"] - design_Fz) <= variation * design_Fz + 200)  # + measurement noise
     assert 0.1 < meta["splits"]["val"] / (meta["splits"]["train"] + meta["splits"]["val"]) < 0.2
     assert sorted(set(frame["friction"])) == [0.35, 1.0]
     # a sweep goes from -max to +max and back

@@ -145,6 +145,22 @@ def test_sweeps_at_every_load_and_friction_level(direction, per_sweep):
     assert np.all(points.kappa == 0) and np.all(points.gamma == 0)
 
 
+def test_sweep_load_variation_is_a_slow_sinusoid_about_each_set_value():
+    part = validate(
+        SweepPart,
+        {"kind": "sweep", "alpha": [-0.2, 0.2], "n": 41, "Fz": [2000, 6000], "friction": [1.0],
+         "load_variation": 0.15, "load_cycles": 2},
+    )
+    points = sweep_points(part)
+    m = part.points_per_sweep
+    for k, Fz in enumerate([2000.0, 6000.0]):
+        load = points.Fz[k * m:(k + 1) * m]
+        expect = Fz * (1 + 0.15 * np.sin(2 * np.pi * 2 * np.arange(m) / m))
+        assert np.allclose(load, expect, rtol=1e-15)
+        assert load.min() >= 0.85 * Fz - 1e-9 and load.max() <= 1.15 * Fz + 1e-9
+    assert np.array_equal(points.alpha, sweep_points(part.model_copy(update={"load_variation": 0.0})).alpha)
+
+
 # --------------------------------------------------------------------------- seeds
 
 

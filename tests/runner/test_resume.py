@@ -178,3 +178,23 @@ def test_resume_refuses_changed_data(tmp_path, make_config):
     frame.to_csv(path, index=False)
     with pytest.raises(ConfigError, match="data changed"):
         resume_run(run, generations=2, handle_signals=False)
+
+
+def test_a_kill_between_saving_weights_and_journaling_is_resumed(tmp_path, make_config):
+    """Weights are saved before the journal line; a kill in between leaves weights of a member
+    that is not journaled. The resumed run trains it again (to the same weights) and goes on."""
+    straight = tmp_path / "straight"
+    start_run(make_config(**{"runner.workers": 1}), straight, handle_signals=False)
+    run = tmp_path / "run"
+    start_run(make_config(**{"runner.workers": 1, "ga.generations": 2}), run, handle_signals=False)
+    from ga_nas.runner.run import weights_slug
+
+    lines = (run / "evaluations.jsonl").read_text().splitlines()
+    last_gen = [json.loads(x) for x in lines if json.loads(x)["generation"] == 1]
+    with_weights = [r for r in last_gen if (run / "weights" / weights_slug(r["key"])).is_dir()]
+    assert with_weights, "a member of generation 1 is among the best"
+    victim = with_weights[-1]["key"]
+    (run / "evaluations.jsonl").write_text("\n".join(x for x in lines if json.loads(x)["key"] != victim) + "\n")
+    (run / "checkpoints" / "gen-000002.json").unlink()  # the kill came before generation 1 ended
+    resume_run(run, generations=4, handle_signals=False)
+    assert outcome(run) == outcome(straight)

@@ -49,8 +49,13 @@ def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = No
         frame, fingerprint, source = dataset.frame, dataset.fingerprint, str(config.path)
     else:
         from ga_nas.datasets.make import make_dataset
+        from ga_nas.errors import GaNasError
 
-        frame, _sidecar = make_dataset(config.generate, spec_path=config_dir / "config.yaml" if config_dir else None)
+        try:
+            # paths inside the spec were made absolute when the run started
+            frame, _sidecar = make_dataset(config.generate)
+        except GaNasError as exc:
+            raise type(exc)(f"data.generate ({config.generate.name}): {exc}") from None
         missing = [c for c in needed if c not in frame.columns]
         if missing:
             raise DataError(

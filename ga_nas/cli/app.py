@@ -68,4 +68,4 @@ def _register_commands() -> None:
 
 
 # One module per command group; add new modules here.
-COMMAND_MODULES: tuple[str, ...] = ("dataset", "train", "run", "estimate")
+COMMAND_MODULES: tuple[str, ...] = ("dataset", "train", "run", "estimate", "export")

@@ -1,128 +1,304 @@
-"""Plots of a GA run (matplotlib, Agg backend; PNG files).
+"""Plots of a GA run, as PNG bytes (matplotlib's object API: no pyplot, no global backend).
 
-- :func:`plot_fitness`: maximum and mean fitness per generation (thesis Fig. 5.24).
-- :func:`plot_parameter_evolution`: how the architecture parameters of the population evolve
-  over the generations: inputs used, hidden-1 and hidden-2 sizes, activations (Fig. 5.23).
-- :func:`plot_accuracy_vs_size`: accuracy of the members against network size.
+- :func:`fitness_figure`: maximum and mean fitness per generation (thesis Fig. 5.24).
+- :func:`parameter_figure`: the evolution of the architecture parameters over the generations:
+  inputs used (count and per input), hidden-1 and hidden-2 sizes, activations (Fig. 5.23).
+- :func:`accuracy_size_figure`: accuracy of the final population against network size.
+- :func:`run_plots`: the three PNGs of a run (what the report and the export write).
+
+The figures are built on :class:`matplotlib.figure.Figure` directly, so that drawing them never
+switches the backend of the process that imports this module (a notebook keeps its own).
 """
 
 from __future__ import annotations
 
+import io
+import math
 from collections.abc import Mapping, Sequence
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")  # files only; never needs a display
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
+from ga_nas.report.evolution import Distribution, ParameterEvolution, parameter_evolution, search_space_of
+
+if TYPE_CHECKING:  # pragma: no cover
+    from matplotlib.figure import Figure
+
+    from ga_nas.report.snapshot import RunSnapshot
+
+#: File names of the plots of a run.
+FITNESS_PNG = "fitness.png"
+PARAMETERS_PNG = "parameters.png"
+ACCURACY_PNG = "accuracy_vs_size.png"
+PLOT_FILES: tuple[str, ...] = (FITNESS_PNG, PARAMETERS_PNG, ACCURACY_PNG)
+
+_BEST = "#c0392b"
+_DPI = 110
 
 
-def plot_fitness(history: pd.DataFrame, path: str | Path, *, title: str = "") -> Path:
-    """``history`` has columns ``generation``, ``max_fitness``, ``mean_fitness`` (and ``min_fitness``)."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=110)
-    if len(history):
-        g = history["generation"].to_numpy()
-        ax.plot(g, history["max_fitness"], "o-", label="maximum")
-        ax.plot(g, history["mean_fitness"], "s--", label="mean")
-        if "min_fitness" in history:
-            ax.plot(g, history["min_fitness"], ":", color="0.6", label="minimum")
+def render_png(fig: Figure) -> bytes:
+    """The figure as PNG bytes (the figure is not kept anywhere: no pyplot registry)."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=_DPI, metadata={"Software": "ga-nas"})
+    return buf.getvalue()
+
+
+def _figure(width: float, height: float) -> Figure:
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(width, height), dpi=_DPI, layout="constrained")
+
+
+def _empty(ax, text: str) -> None:
+    ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes, color="0.35")
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+# ---------------------------------------------------------------------------------------------
+# Fig. 5.24: fitness per generation
+# ---------------------------------------------------------------------------------------------
+def fitness_figure(
+    history: Sequence[Mapping[str, Any]], *, n_generations: int | None = None, title: str = ""
+) -> Figure:
+    """Maximum and mean fitness per generation (and the min-max band).
+
+    ``history``: ``history.csv`` rows with ``generation``, ``max_fitness``, ``mean_fitness``,
+    ``min_fitness``. ``n_generations``: the planned count; the axis then shows the whole run.
+    """
+    fig = _figure(6.4, 4.0)
+    ax = fig.add_subplot()
+    rows = [r for r in history if _finite(r.get("max_fitness")) and _finite(r.get("mean_fitness"))]
+    if rows:
+        g = np.array([r["generation"] for r in rows], dtype=float)
+        high = np.array([r["max_fitness"] for r in rows], dtype=float)
+        mean = np.array([r["mean_fitness"] for r in rows], dtype=float)
+        low = np.array([r.get("min_fitness") if _finite(r.get("min_fitness")) else np.nan for r in rows], dtype=float)
+        if np.isfinite(low).all():
+            ax.fill_between(g, low, high, color="C0", alpha=0.12, lw=0, label="range of the population")
+        ax.plot(g, high, "o-", color="C0", label="maximum")
+        ax.plot(g, mean, "s--", color="C1", label="mean")
         ax.legend(loc="lower right")
+        if n_generations and n_generations > len(rows):
+            ax.set_xlim(-0.5, n_generations - 0.5)
+            ax.text(0.02, 0.97, f"{len(rows)} of {n_generations} generations done", transform=ax.transAxes,
+                    va="top", color="0.35")
+        ax.xaxis.get_major_locator().set_params(integer=True)
+        ax.grid(True, alpha=0.3)
     else:
-        ax.text(0.5, 0.5, "no finished generation yet", ha="center", va="center", transform=ax.transAxes)
+        _empty(ax, "no finished generation yet")
     ax.set_xlabel("generation")
     ax.set_ylabel("fitness")
-    ax.set_title(title or "Fitness of the successive populations")
-    ax.grid(True, alpha=0.3)
-    return _save(fig, path)
+    ax.set_title(title or "Maximum and mean fitness of the successive populations")
+    return fig
 
 
-def plot_parameter_evolution(
-    populations: Sequence[Mapping[str, Any]],
-    path: str | Path,
-    *,
-    candidate_inputs: Sequence[str],
-    activation_names: Sequence[str] = ("linear", "logistic", "tanh"),
-) -> Path:
-    """One panel per architecture parameter, every member of every generation as a dot.
+def _finite(value: Any) -> bool:
+    return isinstance(value, (int, float)) and math.isfinite(value)
 
-    ``populations``: ``[{"generation": g, "members": [{"architecture": {...}, "fitness": f}, ...]}]``,
-    ``architecture`` as :meth:`ga_nas.encoding.Architecture.to_dict` writes it.
-    """
-    fig, axes = plt.subplots(2, 3, figsize=(11, 6.2), dpi=110, sharex=True)
-    ax_in, ax_use, ax_h1, ax_h2, ax_act_h, ax_act_o = axes.ravel()
-    rng = np.random.default_rng(0)  # jitter only, so overlapping members stay visible
-    usage = {name: [] for name in candidate_inputs}
-    gens: list[int] = []
-    for pop in populations:
-        g = int(pop["generation"])
-        members = pop.get("members", [])
-        if not members:
-            continue
-        gens.append(g)
-        archs = [m["architecture"] for m in members]
-        jitter = rng.uniform(-0.15, 0.15, size=len(archs))
-        hidden = [list(a.get("hidden", [])) + [0, 0] for a in archs]
-        ax_in.scatter(g + jitter, [len(a["inputs"]) for a in archs], s=12, alpha=0.6)
-        ax_h1.scatter(g + jitter, [h[0] for h in hidden], s=12, alpha=0.6)
-        ax_h2.scatter(g + jitter, [h[1] for h in hidden], s=12, alpha=0.6)
-        for name in candidate_inputs:
-            usage[name].append(np.mean([name in a["inputs"] for a in archs]))
-        index = {n: i for i, n in enumerate(activation_names)}
-        act_h = [index.get(a["activations"][0], -1) if a.get("activations") else -1 for a in archs]
-        act_o = [index.get(a.get("output_activation", "linear"), -1) for a in archs]
-        ax_act_h.scatter(g + jitter, act_h, s=12, alpha=0.6)
-        ax_act_o.scatter(g + jitter, act_o, s=12, alpha=0.6)
-    for name, frac in usage.items():
-        if frac:
-            ax_use.plot(gens, frac, "o-", ms=3, label=name)
-    if any(usage.values()):
-        ax_use.legend(fontsize=7, loc="lower right")
-    ax_in.set_ylabel("inputs used")
-    ax_use.set_ylabel("fraction of members using the input")
-    ax_use.set_ylim(-0.05, 1.05)
-    ax_h1.set_ylabel("hidden layer 1 nodes")
-    ax_h2.set_ylabel("hidden layer 2 nodes")
-    ticks = list(range(-1, len(activation_names)))
-    labels = ["(none)", *activation_names]
-    for ax, label in ((ax_act_h, "hidden activation (layer 1)"), (ax_act_o, "output activation")):
-        ax.set_yticks(ticks, labels)
-        ax.set_ylabel(label)
-    for ax in axes.ravel():
-        ax.grid(True, alpha=0.3)
+
+# ---------------------------------------------------------------------------------------------
+# Fig. 5.23: parameter evolution
+# ---------------------------------------------------------------------------------------------
+def parameter_figure(
+    evolution: ParameterEvolution, *, hidden_max: Sequence[int] = (), title: str = ""
+) -> Figure:
+    """Six panels: number of inputs, use of each input, hidden-1 and hidden-2 sizes, hidden and
+    output activations. Sizes are drawn as bubbles (area: share of the population), shares as
+    heat maps; the red line / marks follow each generation's best member."""
+    fig = _figure(12.0, 7.0)
+    axes = fig.subplots(2, 3)
+    fig.suptitle(title or "Evolution of the architecture parameters (population of each generation)")
+    ax_n, ax_use, ax_h1, ax_h2, ax_act, ax_out = axes.ravel()
+    g = np.asarray(evolution.generations, dtype=float)
+    if not len(g):
+        for ax in axes.ravel():
+            _empty(ax, "no finished generation yet")
+        return fig
+    sizes = np.asarray(evolution.n_members, dtype=float)
+
+    _bubbles(ax_n, g, sizes, evolution.n_inputs, "inputs used")
+    ax_n.set_ylim(-0.3, len(evolution.candidate_inputs) + 0.3)
+
+    names = list(evolution.candidate_inputs)
+    _heat(ax_use, g, names, [evolution.input_use[n] for n in names],
+          [evolution.best_inputs[n] for n in names], "share of members using each input")
+
+    for i, (ax, label) in enumerate(((ax_h1, "hidden layer 1 nodes"), (ax_h2, "hidden layer 2 nodes"))):
+        if i < len(evolution.hidden):
+            _bubbles(ax, g, sizes, evolution.hidden[i], label + " (0: no layer)")
+            if i < len(hidden_max):
+                ax.set_ylim(-0.5, hidden_max[i] + 0.5)
+        else:
+            _empty(ax, f"the search space has no hidden layer {i + 1}")
+            ax.set_title(label, fontsize=10)
+
+    hidden_layers = [layer for layer in evolution.layer_names if layer != "output"]
+    rows, values, best = [], [], []
+    for layer in hidden_layers:
+        for act in evolution.activation_names[layer]:
+            rows.append(f"{layer}: {act}")
+            values.append(evolution.activations[layer][act])
+            best.append(tuple(b == act for b in evolution.best_activations[layer]))
+    if rows:
+        _heat(ax_act, g, rows, values, best, "hidden activations (share of members with the layer)")
+    else:
+        _empty(ax_act, "no hidden layer in the search space")
+    outs = evolution.activation_names["output"]
+    _heat(ax_out, g, list(outs), [evolution.activations["output"][a] for a in outs],
+          [tuple(b == a for b in evolution.best_activations["output"]) for a in outs], "output activation")
     for ax in axes[1]:
         ax.set_xlabel("generation")
-    fig.suptitle("Evolution of the architecture parameters")
-    fig.tight_layout()
-    return _save(fig, path)
+    return fig
 
 
-def plot_accuracy_vs_size(members: Sequence[Mapping[str, Any]], path: str | Path, *, title: str = "") -> Path:
-    """Accuracy (and fitness) of members against their number of parameters."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=110)
-    ok = [m for m in members if m.get("status") in ("ok", "diverged") and m.get("n_params")]
-    if ok:
-        n = np.array([m["n_params"] for m in ok], dtype=float)
-        acc = np.array([m.get("accuracy", np.nan) for m in ok], dtype=float)
-        fit = np.array([m.get("fitness", np.nan) for m in ok], dtype=float)
-        ax.scatter(n, acc, s=18, label="validation accuracy")
-        ax.scatter(n, fit, s=10, marker="x", label="fitness (Eq. 4.14)")
-        ax.set_xscale("log")
-        ax.legend(loc="lower right")
+def _bubbles(ax, g: np.ndarray, sizes: np.ndarray, dist: Distribution, label: str) -> None:
+    for x, n, counts in zip(g, sizes, dist.counts, strict=True):
+        values = np.fromiter(counts, dtype=float)
+        share = np.fromiter(counts.values(), dtype=float) / n
+        ax.scatter(np.full_like(values, x), values, s=20 + 260 * share, color="C0", alpha=0.35, lw=0)
+    ax.plot(g, dist.mean, "--", color="0.4", lw=1, label="mean")
+    ax.plot(g, dist.best, "o-", color=_BEST, ms=3.5, lw=1.4, label="best member")
+    ax.set_title(label, fontsize=10)
+    ax.legend(fontsize=7, loc="best")
+    ax.xaxis.get_major_locator().set_params(integer=True)
+    ax.yaxis.get_major_locator().set_params(integer=True)
+    ax.grid(True, alpha=0.3)
+
+
+def _heat(ax, g: np.ndarray, rows: Sequence[str], values: Sequence[Sequence[float]],
+          best: Sequence[Sequence[bool]], label: str) -> None:
+    data = np.asarray(values, dtype=float).reshape(len(rows), len(g))
+    masked = np.ma.masked_invalid(data)
+    extent = (g[0] - 0.5, g[-1] + 0.5, len(rows) - 0.5, -0.5)
+    image = ax.imshow(masked, aspect="auto", cmap="Blues", vmin=0.0, vmax=1.0, extent=extent, interpolation="nearest")
+    marks = np.asarray(best, dtype=bool).reshape(len(rows), len(g))
+    yy, xx = np.nonzero(marks)
+    ax.scatter(g[xx], yy, marker="o", s=14, color=_BEST, label="best member")
+    ax.set_yticks(range(len(rows)), rows, fontsize=8)
+    ax.set_title(label, fontsize=10)
+    ax.xaxis.get_major_locator().set_params(integer=True)
+    ax.figure.colorbar(image, ax=ax, fraction=0.05, pad=0.02)
+
+
+# ---------------------------------------------------------------------------------------------
+# accuracy against size
+# ---------------------------------------------------------------------------------------------
+def accuracy_size_figure(
+    members: Sequence[Mapping[str, Any]],
+    *,
+    evaluated: Sequence[Mapping[str, Any]] = (),
+    best_key: str | None = None,
+    title: str = "",
+) -> Figure:
+    """Validation accuracy against the number of parameters.
+
+    ``members``: the population to show (the final one), with ``n_params``, ``accuracy`` and
+    ``status``; ``evaluated``: every evaluated network (drawn in grey, with the front of the
+    most accurate network at each size or smaller); ``best_key``: marked with a star.
+    """
+    fig = _figure(6.4, 4.2)
+    ax = fig.add_subplot()
+    shown = _trained(members)
+    everything = _trained(evaluated)
+    if not shown and not everything:
+        _empty(ax, "no trained network yet")
     else:
-        ax.text(0.5, 0.5, "no evaluated member yet", ha="center", va="center", transform=ax.transAxes)
-    ax.set_xlabel("number of parameters")
-    ax.set_ylabel("accuracy / fitness")
+        if everything:
+            n = np.array([m["n_params"] for m in everything], dtype=float)
+            acc = np.array([m["accuracy"] for m in everything], dtype=float)
+            ax.scatter(n, acc, s=12, color="0.7", lw=0, label=f"all evaluated ({len(everything)})")
+            front_n, front_acc = _front(n, acc)
+            ax.step(front_n, front_acc, where="post", color="0.45", lw=1, label="most accurate up to this size")
+        if shown:
+            n = np.array([m["n_params"] for m in shown], dtype=float)
+            acc = np.array([m["accuracy"] for m in shown], dtype=float)
+            ax.scatter(n, acc, s=30, color="C0", alpha=0.8, label=f"final population ({len(shown)})")
+        star = next((m for m in (*shown, *everything) if m.get("key") == best_key), None)
+        if star is not None:
+            ax.scatter([star["n_params"]], [star["accuracy"]], marker="*", s=160, color=_BEST, zorder=5,
+                       label="best member")
+        ax.set_xscale("log")
+        _plain_log_ticks(ax, [m["n_params"] for m in (*shown, *everything)])
+        ax.legend(loc="lower right", fontsize=8)
+        ax.grid(True, alpha=0.3, which="both")
+    ax.set_xlabel("number of parameters (weights and biases)")
+    ax.set_ylabel("validation accuracy")
     ax.set_title(title or "Accuracy against network size")
-    ax.grid(True, alpha=0.3, which="both")
-    return _save(fig, path)
+    return fig
 
 
-def _save(fig, path: str | Path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+def _plain_log_ticks(ax, sizes: Sequence[float]) -> None:
+    """Parameter counts as plain numbers (15, not 1.5x10^1); minor ticks labelled over a short span."""
+    from matplotlib.ticker import FuncFormatter, NullFormatter
+
+    plain = FuncFormatter(lambda value, _pos: f"{value:g}")
+    ax.xaxis.set_major_formatter(plain)
+    short = max(sizes) / min(sizes) < 30
+    ax.xaxis.set_minor_formatter(plain if short else NullFormatter())
+    ax.tick_params(axis="x", which="minor", labelsize=7)
+
+
+def _trained(members: Sequence[Mapping[str, Any]]) -> list[Mapping[str, Any]]:
+    return [
+        m for m in members
+        if m.get("status") in ("ok", "diverged") and _finite(m.get("accuracy")) and _finite(m.get("n_params"))
+        and m["n_params"] > 0
+    ]
+
+
+def _front(n: np.ndarray, acc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The running maximum of the accuracy over networks of increasing size."""
+    order = np.lexsort((-acc, n))
+    sizes, best = [], []
+    top = -np.inf
+    for i in order:
+        if acc[i] > top:
+            top = acc[i]
+            sizes.append(n[i])
+            best.append(top)
+    sizes.append(n.max())
+    best.append(top)
+    return np.asarray(sizes), np.asarray(best)
+
+
+# ---------------------------------------------------------------------------------------------
+# the plots of a run
+# ---------------------------------------------------------------------------------------------
+def run_plots(snapshot: RunSnapshot) -> dict[str, bytes]:
+    """The PNGs of a run: :data:`FITNESS_PNG`, :data:`PARAMETERS_PNG`, :data:`ACCURACY_PNG`."""
+    space = search_space_of(snapshot.config)
+    evolution = parameter_evolution(
+        snapshot.populations,
+        candidate_inputs=space["candidate_inputs"] or _inputs_seen(snapshot),
+        n_hidden_layers=space["n_hidden_layers"],
+        hidden_activations=space["hidden_activations"],
+        output_activations=space["output_activations"],
+    )
+    ranking = snapshot.ranking()
+    final = snapshot.final_population
+    if final is None:
+        members: list[Mapping[str, Any]] = []
+        accuracy_title = "Accuracy against network size (no finished generation yet: all evaluated so far)"
+    else:
+        members = final
+        accuracy_title = f"Accuracy against network size (population of generation {snapshot.populations[-1]['generation']})"
+    return {
+        FITNESS_PNG: render_png(fitness_figure(snapshot.history, n_generations=snapshot.n_generations)),
+        PARAMETERS_PNG: render_png(parameter_figure(evolution, hidden_max=space["hidden_max"])),
+        ACCURACY_PNG: render_png(
+            accuracy_size_figure(
+                members, evaluated=list(snapshot.records.values()),
+                best_key=ranking[0]["key"] if ranking else None, title=accuracy_title,
+            )
+        ),
+    }
+
+
+def _inputs_seen(snapshot: RunSnapshot) -> list[str]:
+    seen: dict[str, None] = {}
+    for pop in snapshot.populations:
+        for m in pop.get("members", []):
+            for name in (m.get("architecture") or {}).get("inputs", []):
+                seen[name] = None
+    return list(seen)

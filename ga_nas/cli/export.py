@@ -1,0 +1,91 @@
+"""``ga-nas export`` (the chosen network of a run) and ``ga-nas report`` (the run's HTML report)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from ga_nas.cli.app import app
+
+
+@app.command("export")
+def export_command(
+    run_dir: Annotated[Path, typer.Argument(help="run directory")],
+    out: Annotated[Path, typer.Option("--out", help="folder to write the export into")],
+    member: Annotated[
+        str, typer.Option("--member", help="best, a rank (1 = best; ranks whose weights are kept) or a canonical key")
+    ] = "best",
+    formats: Annotated[
+        str, typer.Option("--format", help="comma-separated: safetensors (always), torchscript, onnx")
+    ] = "safetensors",
+    retrain: Annotated[
+        bool, typer.Option("--retrain", help="train the member again from its seed and check it reproduces the run")
+    ] = False,
+    force: Annotated[bool, typer.Option("--force", help="replace an export already in --out")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+) -> None:
+    """Export one network of a run: model.json + model.safetensors (+ TorchScript, ONNX), history, plots."""
+    from ga_nas.export import export_member
+
+    result = export_member(run_dir, out, member=member, formats=formats, retrain=retrain, force=force)
+    if as_json:
+        typer.echo(json.dumps(_export_json(result), allow_nan=False))
+        return
+    record = result.record
+    typer.echo(
+        f"exported rank {result.rank} of run {result.model.get('run_name')}: {result.architecture.describe()}, "
+        f"{result.architecture.n_params} parameters, fitness {record.get('fitness'):.6f}, "
+        f"found in generation {record.get('generation')}"
+    )
+    typer.echo(f"key        {result.key}")
+    typer.echo(f"weights    {result.source}")
+    for split in ("train", "val", "test"):
+        errors = (record.get("errors") or {}).get(split) or {}
+        cells = "  ".join(f"{name} {value:.4g}" for name, value in errors.items())
+        typer.echo(f"RMSE {split:<5} {cells or '-'}")
+    for fmt, diff in result.checks.items():
+        if fmt != "safetensors":
+            typer.echo(f"{fmt:<10} agrees with the network to {diff:.2g} (float64)")
+    if result.retrain is not None:
+        r = result.retrain
+        what = "errors, fitness and weights" if r.weights_compared else "errors and fitness"
+        note = "" if r.weights_compared else "; the run kept no weights to compare"
+        typer.echo(f"retrained  in {r.time_s:.2f} s on one thread: reproduces the recorded {what} exactly "
+                   f"({len(r.comparisons)} values compared{note})")
+    typer.echo(f"wrote      {', '.join(p.name for p in result.files)} into {result.folder}")
+
+
+def _export_json(result: Any) -> dict[str, Any]:
+    return {
+        "folder": str(result.folder),
+        "files": [str(p) for p in result.files],
+        "key": result.key,
+        "rank": result.rank,
+        "architecture": result.architecture.to_dict(),
+        "fitness": result.record.get("fitness"),
+        "errors": result.record.get("errors"),
+        "weights_source": result.source,
+        "checks": result.checks,
+        "retrain": None if result.retrain is None else result.retrain.to_dict(),
+    }
+
+
+@app.command("report")
+def report_command(
+    run_dir: Annotated[Path, typer.Argument(help="run directory (finished or in progress)")],
+    out: Annotated[Path | None, typer.Option("--out", help="report folder (default: RUN_DIR/report)")] = None,
+    top: Annotated[int, typer.Option("--top", min=1, help="members in the best-members table")] = 10,
+    force: Annotated[bool, typer.Option("--force", help="overwrite files of the same names not written by ga-nas report")] = False,
+) -> None:
+    """Write an HTML report of a run (fitness, parameter evolution, accuracy vs size, best members)."""
+    from ga_nas.report import build_report
+
+    result = build_report(run_dir, out, force=force, top=top)
+    for note in result.notices:
+        typer.echo(note)
+    for problem in result.problems:
+        typer.echo(f"warning: {problem}", err=True)
+    typer.echo(f"wrote {result.page} (+ {len(result.files) - 1} PNG)")

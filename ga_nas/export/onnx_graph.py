@@ -1,0 +1,110 @@
+"""The ONNX export: ``model.onnx``, the network with its scaling as one float64 graph.
+
+The graph is written node by node (``onnx.helper``) rather than traced through torch's
+exporter: it is small (per layer a ``Gemm`` and its activation), it stays in float64, which
+onnxruntime's CPU kernels run (``Gemm``, ``Tanh``, ``Mul``, ``Add`` in double), and it does
+not depend on which exporter a torch release prefers. Input ``inputs``: ``(n, n_inputs)``
+double, columns in the order of ``model.json``'s ``inputs``; output ``outputs``: ``(n,
+n_outputs)`` double in original units. The logistic function is ``0.5 (1 + tanh(z / 2))``, as
+in training.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from ga_nas.errors import ConfigError
+from ga_nas.models import Network
+
+OPSET = 17
+IR_VERSION = 8  # the IR of opset 17; onnxruntime >= 1.14 reads it
+INPUT_NAME = "inputs"
+OUTPUT_NAME = "outputs"
+
+
+def require_onnx() -> tuple[Any, Any]:
+    """``(onnx, onnxruntime)``, or a :class:`ConfigError` that says how to install them."""
+    try:
+        import onnx
+        import onnxruntime
+    except ImportError as exc:
+        raise ConfigError(
+            f"--format onnx needs the packages onnx and onnxruntime ({exc.name} is not installed); "
+            "install the extra with: pip install 'ga-nas[onnx]'"
+        ) from None
+    return onnx, onnxruntime
+
+
+def onnx_bytes(network: Network, metadata: Mapping[str, str], *, doc_string: str = "") -> bytes:
+    """The ONNX model of ``network`` (raw inputs -> outputs in original units) as bytes."""
+    onnx, _ = require_onnx()
+    from onnx import TensorProto, helper, numpy_helper
+
+    arch = network.architecture
+    initializers = []
+    nodes = []
+
+    def constant(name: str, value: np.ndarray) -> str:
+        initializers.append(numpy_helper.from_array(np.ascontiguousarray(value, dtype=np.float64), name))
+        return name
+
+    in_gain, in_bias = network.input_scaler.affine()
+    out = network.output_scaler
+    out_gain = out.unit_factor
+    out_bias = out.inverse(np.zeros((1, out.n_columns)))[0]
+    if any(layer.activation == "logistic" for layer in network.layers):
+        half, one = constant("half", np.array(0.5)), constant("one", np.array(1.0))
+
+    nodes.append(helper.make_node("Mul", [INPUT_NAME, constant("in_gain", in_gain)], ["scaled_gain"]))
+    nodes.append(helper.make_node("Add", ["scaled_gain", constant("in_bias", in_bias)], ["a0"]))
+    current = "a0"
+    for i, layer in enumerate(network.layers):
+        z = f"z{i + 1}"
+        nodes.append(helper.make_node(
+            "Gemm", [current, constant(f"layers.{i}.weight", layer.weight), constant(f"layers.{i}.bias", layer.bias)],
+            [z], transB=1, name=f"layer{i}",
+        ))
+        a = f"a{i + 1}"
+        if layer.activation == "tanh":
+            nodes.append(helper.make_node("Tanh", [z], [a]))
+        elif layer.activation == "logistic":
+            nodes += [
+                helper.make_node("Mul", [z, half], [f"{z}_half"]),
+                helper.make_node("Tanh", [f"{z}_half"], [f"{z}_tanh"]),
+                helper.make_node("Add", [f"{z}_tanh", one], [f"{z}_plus1"]),
+                helper.make_node("Mul", [f"{z}_plus1", half], [a]),
+            ]
+        else:
+            nodes.append(helper.make_node("Identity", [z], [a]))
+        current = a
+    nodes.append(helper.make_node("Mul", [current, constant("out_gain", out_gain)], ["unscaled_gain"]))
+    nodes.append(helper.make_node("Add", ["unscaled_gain", constant("out_bias", out_bias)], [OUTPUT_NAME]))
+
+    graph = helper.make_graph(
+        nodes,
+        "ga_nas_mlp",
+        [helper.make_tensor_value_info(INPUT_NAME, TensorProto.DOUBLE, ["n", len(arch.inputs)])],
+        [helper.make_tensor_value_info(OUTPUT_NAME, TensorProto.DOUBLE, ["n", len(arch.outputs)])],
+        initializers,
+    )
+    model = helper.make_model(
+        graph, opset_imports=[helper.make_opsetid("", OPSET)], producer_name="ga-nas", doc_string=doc_string,
+    )
+    model.ir_version = IR_VERSION
+    helper.set_model_props(model, {str(k): str(v) for k, v in metadata.items()})
+    onnx.checker.check_model(model, full_check=True)
+    return model.SerializeToString()
+
+
+def run_onnx(data: bytes, x: np.ndarray) -> np.ndarray:
+    """Evaluate ONNX bytes with onnxruntime (CPU) on ``x`` (float64); for the export's self-check."""
+    _, ort = require_onnx()
+    options = ort.SessionOptions()
+    options.intra_op_num_threads = 1
+    options.inter_op_num_threads = 1
+    options.log_severity_level = 3  # errors only
+    session = ort.InferenceSession(data, sess_options=options, providers=["CPUExecutionProvider"])
+    return session.run([OUTPUT_NAME], {INPUT_NAME: np.ascontiguousarray(x, dtype=np.float64)})[0]

@@ -1,0 +1,239 @@
+"""Training a member of a run again from its record, and checking that it reproduces the run.
+
+The member is trained exactly as the run's workers trained it: the same data (read or generated
+again from the run's configuration, checked against the run's data fingerprint), the same
+trainer configuration, the member's recorded seed, one torch thread, and the same evaluation
+code (:func:`ga_nas.fitness.evaluate.evaluate_member`). The result must then equal the record
+bit for bit: status, epochs, stop reason, fitness, accuracy, the normalised errors and the RMSE
+of every output on every split; and, when the run kept the member's network, every weight.
+Anything else is a :class:`RetrainMismatchError` that lists what differs.
+
+Before training, the record's identity is checked: its architecture must have its key, its
+genome must decode to it, and its seed must be the one the run's master seed gives that key.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import time
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ga_nas.errors import CheckpointError, ConfigError, GaNasError
+from ga_nas.models import Network
+from ga_nas.report.snapshot import RunSnapshot
+
+#: The record fields a retraining must reproduce (besides the errors and the weights).
+COMPARED_FIELDS: tuple[str, ...] = ("status", "n_params", "epochs", "stop_reason", "fitness", "accuracy")
+
+
+class RetrainMismatchError(CheckpointError):
+    """The retrained member does not reproduce its record (or the kept weights)."""
+
+    def __init__(self, message: str, report: RetrainReport | None = None) -> None:
+        super().__init__(message)
+        self.report = report
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """One compared quantity: ``field`` (dotted, e.g. ``errors.val.alpha``), the recorded and
+    the retrained value; for weights the largest absolute difference."""
+
+    field: str
+    recorded: Any
+    retrained: Any
+    max_abs_diff: float | None = None
+
+    @property
+    def same(self) -> bool:
+        if isinstance(self.recorded, np.ndarray) or isinstance(self.retrained, np.ndarray):
+            return bool(np.array_equal(self.recorded, self.retrained))
+        return _same(self.recorded, self.retrained)
+
+    def describe(self) -> str:
+        if self.max_abs_diff is not None:
+            return f"{self.field}: largest difference {self.max_abs_diff:.3g}"
+        return f"{self.field}: recorded {self.recorded!r}, retrained {self.retrained!r}" + _relative(self)
+
+    def to_dict(self) -> dict[str, Any]:
+        if self.max_abs_diff is not None or isinstance(self.recorded, np.ndarray):
+            return {"field": self.field, "same": self.same, "max_abs_diff": self.max_abs_diff or 0.0}
+        return {"field": self.field, "same": self.same, "recorded": self.recorded, "retrained": self.retrained}
+
+
+def _same(a: Any, b: Any) -> bool:
+    if isinstance(a, bool) or isinstance(b, bool):
+        return a is b
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)):
+        return a == b or (math.isnan(a) and math.isnan(b))
+    return a == b
+
+
+def _relative(c: Comparison) -> str:
+    a, b = c.recorded, c.retrained
+    if isinstance(a, float) and isinstance(b, float) and a != b and math.isfinite(a) and math.isfinite(b):
+        return f" (relative difference {abs(a - b) / max(abs(a), abs(b), 1e-300):.2g})"
+    return ""
+
+
+@dataclass(frozen=True)
+class RetrainReport:
+    """The outcome of retraining one member.
+
+    Attributes:
+        key: the member's key.
+        comparisons: every compared quantity, in order.
+        weights_compared: whether the run kept the member's network to compare the weights with.
+        network: the retrained network.
+        record: the retrained evaluation record.
+        time_s: the wall time of the retraining [s].
+    """
+
+    key: str
+    comparisons: tuple[Comparison, ...]
+    weights_compared: bool
+    network: Network
+    record: dict[str, Any] = field(repr=False)
+    time_s: float = 0.0
+
+    @property
+    def matches(self) -> bool:
+        return all(c.same for c in self.comparisons)
+
+    @property
+    def differences(self) -> list[Comparison]:
+        return [c for c in self.comparisons if not c.same]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "reproduced": self.matches,
+            "threads": 1,
+            "weights_compared": self.weights_compared,
+            "time_s": round(self.time_s, 3),
+            "compared": [c.to_dict() for c in self.comparisons],
+        }
+
+
+@contextlib.contextmanager
+def one_torch_thread() -> Iterator[None]:
+    """Train on one torch thread (as the run's workers do), restoring the count afterwards."""
+    import torch
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
+
+
+def check_identity(snapshot: RunSnapshot, record: Mapping[str, Any], config: Any) -> None:
+    """The record's key, architecture, genome and seed agree with each other and with the run."""
+    from ga_nas.encoding import Architecture, GenomeLayout
+    from ga_nas.evolution import evaluation_seed
+
+    key = str(record.get("key"))
+    problems = []
+    try:
+        arch = Architecture.from_dict(record.get("architecture") or {})
+    except (GaNasError, TypeError, ValueError, AttributeError) as exc:
+        raise RetrainMismatchError(f"{snapshot.path}: the record of {key} has an invalid architecture ({exc})") from None
+    if arch.key != key:
+        problems.append(f"its architecture has the key {arch.key!r}")
+    layout = GenomeLayout.from_config(config.encoding, config.data.inputs, config.data.outputs)
+    try:
+        decoded = layout.key(str(record.get("genome")))
+    except (GaNasError, ValueError) as exc:
+        problems.append(f"its genome {record.get('genome')!r} does not fit the run's layout ({exc})")
+    else:
+        if decoded != key:
+            problems.append(f"its genome {record.get('genome')!r} decodes to {decoded!r}")
+    expected = evaluation_seed(config.seed, key)
+    if record.get("seed") != expected:
+        problems.append(f"its seed is {record.get('seed')!r}, the run's seed {config.seed} gives {expected}")
+    if problems:
+        raise RetrainMismatchError(
+            f"{snapshot.path / 'evaluations.jsonl'}: the record of {key} is inconsistent: " + "; ".join(problems)
+        )
+
+
+def retrain_member(
+    snapshot: RunSnapshot, record: Mapping[str, Any], *, kept: Network | None = None, config: Any = None
+) -> RetrainReport:
+    """Train ``record``'s member again and compare (see the module docstring).
+
+    ``kept``: the run's copy of the network, compared weight by weight when given.
+    ``config``: the validated run config (default: read from the run directory).
+
+    Returns the report whether or not the retraining matches; the caller decides
+    (``report.matches``). Raises :class:`RetrainMismatchError` when the record itself is
+    inconsistent, :class:`ConfigError` when the data changed since the run.
+    """
+    from ga_nas.encoding import Architecture, GenomeLayout
+    from ga_nas.fitness.evaluate import EvaluationContext, EvaluationTask, evaluate_member
+    from ga_nas.fitness.penalty import FitnessFunction
+    from ga_nas.runner.data import load_run_data
+    from ga_nas.runner.run import load_run_config
+
+    if config is None:
+        config = load_run_config(snapshot.path)
+    check_identity(snapshot, record, config)
+    data = load_run_data(config.data, seed=config.seed, config_dir=snapshot.path)
+    recorded_fp = snapshot.info.get("data_fingerprint")
+    if data.fingerprint != recorded_fp:
+        raise ConfigError(
+            f"{data.source}: the data changed since the run (fingerprint {data.fingerprint[:12]}..., the run has "
+            f"{str(recorded_fp)[:12]}...); the member can only be retrained on the run's data"
+        )
+    layout = GenomeLayout.from_config(config.encoding, config.data.inputs, config.data.outputs)
+    context = EvaluationContext(
+        data=data.training,
+        trainer_config=config.trainer_config().model_dump(mode="json"),
+        fitness=FitnessFunction.from_config(config.fitness, layout),
+    )
+    arch = Architecture.from_dict(record["architecture"])
+    task = EvaluationTask(
+        key=str(record["key"]), genome=str(record["genome"]), architecture=arch.to_dict(),
+        seed=int(record["seed"]), generation=int(record.get("generation") or 0),
+    )
+    started = time.perf_counter()
+    with one_torch_thread():
+        result = evaluate_member(task, context)
+    elapsed = time.perf_counter() - started
+    new = result.record
+    comparisons = [Comparison(name, record.get(name), new.get(name)) for name in COMPARED_FIELDS]
+    for output in arch.outputs:
+        comparisons.append(Comparison(f"nrmse.{output}", _get(record, "nrmse", output), _get(new, "nrmse", output)))
+    for split in ("train", "val", "test"):
+        for output in arch.outputs:
+            comparisons.append(
+                Comparison(f"errors.{split}.{output}", _get(record, "errors", split, output), _get(new, "errors", split, output))
+            )
+    network = result.network
+    if network is None:
+        raise RetrainMismatchError(f"{record['key']}: the retraining diverged; the record says {record.get('status')!r}")
+    if kept is not None:
+        for i, (a, b) in enumerate(zip(kept.layers, network.layers, strict=True)):
+            for part in ("weight", "bias"):
+                x, y = getattr(a, part), getattr(b, part)
+                diff = float(np.max(np.abs(x - y))) if x.shape == y.shape else math.inf
+                comparisons.append(Comparison(f"weights.layers.{i}.{part}", x, y, max_abs_diff=diff))
+        comparisons.append(Comparison("weights.input_scaling", kept.input_scaler == network.input_scaler, True))
+        comparisons.append(Comparison("weights.output_scaling", kept.output_scaler == network.output_scaler, True))
+    return RetrainReport(
+        key=str(record["key"]), comparisons=tuple(comparisons), weights_compared=kept is not None,
+        network=network, record=new, time_s=elapsed,
+    )
+
+
+def _get(doc: Any, *path: str) -> Any:
+    for part in path:
+        if not isinstance(doc, Mapping):
+            return None
+        doc = doc.get(part)
+    return doc

@@ -50,12 +50,24 @@ def export_command(
         if fmt != "safetensors":
             typer.echo(f"{fmt:<10} agrees with the network to {diff:.2g} (float64)")
     if result.retrain is not None:
-        r = result.retrain
-        what = "errors, fitness and weights" if r.weights_compared else "errors and fitness"
-        note = "" if r.weights_compared else "; the run kept no weights to compare"
-        typer.echo(f"retrained  in {r.time_s:.2f} s on one thread: reproduces the recorded {what} exactly "
-                   f"({len(r.comparisons)} values compared{note})")
+        _print_retrain(result.retrain)
     typer.echo(f"wrote      {', '.join(p.name for p in result.files)} into {result.folder}")
+
+
+def _print_retrain(report: Any) -> None:
+    what = "errors, fitness and weights" if report.weights_compared else "errors and fitness"
+    note = "" if report.weights_compared else "; the run kept no weights to compare"
+    typer.echo(f"retrained  in {report.time_s:.2f} s on one thread: reproduces the recorded {what} exactly "
+               f"({len(report.comparisons)} values compared{note})")
+    width = max(len(c.field) for c in report.comparisons)
+    tensors = 0
+    for c in report.comparisons:
+        if c.field.startswith("weights.layers."):
+            tensors += 1
+        elif not c.field.startswith("weights."):
+            typer.echo(f"  {c.field:<{width}}  recorded {c.recorded!r:<22}  retrained {c.retrained!r}")
+    if report.weights_compared:
+        typer.echo(f"  {'weights':<{width}}  {tensors} tensors and the scalings bitwise equal to the run's copy")
 
 
 def _export_json(result: Any) -> dict[str, Any]:

@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from ga_nas.datasets.columns import unit_of
 from ga_nas.encoding import Architecture
 from ga_nas.errors import ConfigError, ModelFileError, OutputExistsError
 from ga_nas.export.member import ChosenMember, resolve_member
@@ -153,7 +154,8 @@ def export_member(
             lines = "; ".join(c.describe() for c in report.differences)
             raise RetrainMismatchError(
                 f"{chosen.key}: the retrained member does not reproduce the run "
-                f"({len(report.differences)} of {len(report.comparisons)} compared values differ): {lines}",
+                f"({len(report.differences)} of {len(report.comparisons)} compared values differ): {lines}"
+                + _mismatch_hint(snapshot),
                 report,
             )
     network = kept if kept is not None else report.network  # type: ignore[union-attr]
@@ -165,6 +167,18 @@ def export_member(
         folder=folder, files=tuple(written), key=chosen.key, rank=chosen.rank, architecture=network.architecture,
         record=chosen.record, source=source, checks=checks, retrain=report, model=doc,
     )
+
+
+def _mismatch_hint(snapshot: RunSnapshot) -> str:
+    """Settings under which a bitwise reproduction is not to be expected."""
+    training = snapshot.config.get("training") or {}
+    hints = []
+    if training.get("max_time_s") is not None:
+        hints.append(f"training.max_time_s = {training['max_time_s']} stops training by the clock, which differs "
+                     "from machine to machine")
+    if str(training.get("device", "cpu")) != "cpu":
+        hints.append(f"training.device = {training['device']} need not give the same bits twice")
+    return f" (note: {'; '.join(hints)})" if hints else ""
 
 
 # ---------------------------------------------------------------------------------------------
@@ -236,13 +250,14 @@ def _build(
         "safetensors": {"file": MODEL_WEIGHTS, "dtype": "float64", "reads": "this model.json"},
     }
     header = {"key": chosen.key, "run": snapshot.name, "inputs": list(arch.inputs), "outputs": list(arch.outputs)}
+    units = {"input_units": [unit_of(n) for n in arch.inputs], "output_units": [unit_of(n) for n in arch.outputs]}
 
     if "torchscript" in formats:
         import torch
 
         from ga_nas.export.torchscript import EXTRA_FILE, run_torchscript, torchscript_bytes
 
-        data = torchscript_bytes(network, {**header, "architecture": arch.to_dict()})
+        data = torchscript_bytes(network, {**header, **units, "architecture": arch.to_dict()})
         checks["torchscript"] = _check_form("TorchScript", run_torchscript(data, x), reference, scale)
         files[TORCHSCRIPT_FILE] = data
         exports["torchscript"] = {
@@ -256,7 +271,8 @@ def _build(
 
         from ga_nas.export.onnx_graph import INPUT_NAME, OPSET, OUTPUT_NAME, onnx_bytes, run_onnx
 
-        props = {**header, "inputs": ",".join(arch.inputs), "outputs": ",".join(arch.outputs)}
+        props = {**header, "inputs": ",".join(arch.inputs), "outputs": ",".join(arch.outputs),
+                 **{k: ",".join(v) for k, v in units.items()}}
         data = onnx_bytes(network, props, doc_string=f"ga-nas network {arch.describe()} of run {snapshot.name}")
         checks["onnx"] = _check_form("ONNX", run_onnx(data, x), reference, scale)
         files[ONNX_FILE] = data

@@ -39,7 +39,7 @@ class RetrainMismatchError(CheckpointError):
         self.report = report
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Comparison:
     """One compared quantity: ``field`` (dotted, e.g. ``errors.val.alpha``), the recorded and
     the retrained value; for weights the largest absolute difference."""

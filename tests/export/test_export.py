@@ -118,6 +118,12 @@ def test_torchscript_and_onnx_give_the_networks_outputs_in_float64(finished_run,
         y_ts = module(torch.from_numpy(x)).numpy()
         y_ts32 = module(torch.from_numpy(x.astype(np.float32))).numpy()  # raw float32 inputs are accepted too
     assert y_ts.dtype == np.float64
+    with pytest.raises(Exception, match=r"expected inputs of shape \(n, 3\), columns Fy, Mz, Fz"):
+        module(torch.zeros(4, 2, dtype=torch.float64))
+    extra = {"ga_nas.json": ""}
+    torch.jit.load(str(out / "model.pt"), _extra_files=extra)
+    meta = json.loads(extra["ga_nas.json"])
+    assert meta["key"] == result.key and meta["input_units"] == ["N", "N m", "N"]
     np.testing.assert_allclose(y_ts, y, rtol=0, atol=1e-6)
     assert np.abs(y_ts - y).max() < 1e-12  # float64 all the way: only summation order differs
     np.testing.assert_allclose(y_ts32, network.predict(x.astype(np.float32).astype(np.float64)), rtol=0, atol=1e-12)
@@ -307,3 +313,25 @@ def test_bad_formats_and_folders(finished_run, tmp_path, monkeypatch):
     (tmp_path / "file").write_text("")
     with pytest.raises(OutputExistsError, match="not a folder"):
         export_member(finished_run, tmp_path / "file")
+
+
+def test_export_from_a_run_in_progress(run_copy, tmp_path):
+    # generation 0 finished, generation 1 being evaluated: its records are not in the journal yet
+    history = (run_copy / "history.csv").read_text().splitlines()
+    (run_copy / "history.csv").write_text("\n".join(history[:2]) + "\n")
+    generations = json.loads((run_copy / "generations.json").read_text())
+    (run_copy / "generations.json").write_text(json.dumps(generations[:1]))
+    (run_copy / "checkpoints" / "gen-000002.json").unlink()
+    lines = (run_copy / "evaluations.jsonl").read_text().splitlines()
+    first = [line for line in lines if json.loads(line)["generation"] == 0]
+    (run_copy / "evaluations.jsonl").write_text("\n".join(first) + "\n" + lines[-1][:40])  # a line being written
+    info = json.loads((run_copy / "run.json").read_text())
+    (run_copy / "run.json").write_text(json.dumps({**info, "status": "running"}))
+    snapshot = read_run(run_copy)
+    kept = [r for r in snapshot.ranking() if snapshot.has_weights(r["key"])]
+    assert kept and all(r["generation"] == 0 for r in snapshot.ranking())
+    result = export_member(run_copy, tmp_path / "out", member=kept[0]["key"], retrain=True)
+    assert result.retrain.matches and result.retrain.weights_compared
+    doc = json.loads((tmp_path / "out" / "model.json").read_text())
+    assert doc["run"]["status"] == "interrupted" and doc["run"]["generations_done"] == 1
+    assert (tmp_path / "out" / "fitness_history.csv").read_text().count("\n") == 2

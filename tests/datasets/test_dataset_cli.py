@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-from conftest import REPO_ROOT, TVD3_TIR
+from testpaths import REPO_ROOT, TVD3_TIR
 
 SPEC = {
     "name": "cli",

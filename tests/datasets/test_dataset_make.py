@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-from conftest import TVD3_TIR
+from testpaths import TVD3_TIR
 
 from ga_nas.config import validate
 from ga_nas.config.dataset import DatasetSpec

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import REPO_ROOT
+from testpaths import REPO_ROOT
 
 from ga_nas.datasets.make import load_dataset_spec, make_dataset
 

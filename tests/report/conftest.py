@@ -2,20 +2,10 @@
 
 from __future__ import annotations
 
-import importlib.util
 import shutil
-from pathlib import Path
 
 import pytest
-
-
-def small_config(**changes):
-    """The small run of the runner tests (``tests/runner/conftest.py``), with dotted-key changes."""
-    path = Path(__file__).resolve().parents[1] / "runner" / "conftest.py"
-    spec = importlib.util.spec_from_file_location("_runner_small_run", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.small_config(**changes)
+from run_helpers import small_config
 
 
 @pytest.fixture(scope="session")

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from brush import BrushTyre as OffsetBrush
 from brush import SmoothTyre
-from conftest import no_camber_change, ramp_to, run, variant
+from vehicle_helpers import no_camber_change, ramp_to, run, variant
 
 from ga_nas.config.vehicle import LaneChange, LaneFriction
 from ga_nas.datasets.tyres import BrushTyre

@@ -109,7 +109,11 @@ def _user_path(loc: tuple[Any, ...], data: Any) -> list[Any]:
             continue  # validator and union-member names, not keys
         if isinstance(node, dict):
             following = loc[i + 1] if i + 1 < len(loc) else None
-            is_tag = node.get("kind") == part and (part not in node or following in node)
+            # a tag is the node's kind; or, for a kind filled in by a shorthand (``split:
+            # {fractions: ...}``), a name that is not a key while the next one is
+            is_tag = (node.get("kind") == part and (part not in node or following in node)) or (
+                isinstance(part, str) and part not in node and following is not None and following in node
+            )
             if is_tag and not tag_seen.get(id(node)):
                 # pydantic puts the member's discriminator tag right after the union field
                 # (``split.fractions.fractions`` for ``split: {kind: fractions, fractions: ...}``);

@@ -29,10 +29,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import BeforeValidator, Discriminator, Field, Tag, field_validator, model_validator
+from pydantic import BeforeValidator, Discriminator, Field, Tag, model_validator
 
 from ga_nas.config.base import StrictModel
-from ga_nas.config.dataset import ByValueSplit, DatasetSpec
+from ga_nas.config.dataset import ByValueSplit, DatasetSpec, RandomSplit
 from ga_nas.config.ga import EncodingConfig, FitnessConfig, GaConfig
 from ga_nas.config.training import LMConfig, TrainingConfig
 from ga_nas.config.vehicle import ManoeuvreDatasetSpec
@@ -48,29 +48,11 @@ class ColumnSplit(StrictModel):
     column: _Column = "split"
 
 
-class FractionsSplit(StrictModel):
-    """Seeded random split by ``fractions: [train, val, test]`` (summing to 1)."""
-
-    kind: Literal["fractions"] = "fractions"
-    fractions: tuple[
-        Annotated[float, Field(ge=0, le=1)], Annotated[float, Field(ge=0, le=1)], Annotated[float, Field(ge=0, le=1)]
-    ]
-
-    @field_validator("fractions")
-    @classmethod
-    def _sum_to_one(cls, value: tuple[float, float, float]) -> tuple[float, float, float]:
-        if abs(sum(value) - 1.0) > 1e-6:
-            raise ValueError(f"fractions [train, val, test] must sum to 1; they sum to {sum(value):g}")
-        if value[0] <= 0:
-            raise ValueError("the train fraction must be > 0")
-        return value
-
-
 def _split_shorthand(value: Any) -> Any:
     # The contract writes {column: split} and {fractions: [...]} without a kind.
     if isinstance(value, dict) and "kind" not in value:
-        if "fractions" in value:
-            return {"kind": "fractions", **value}
+        if "fractions" in value:  # seeded by the run's seed
+            return {"kind": "random", **value}
         if "column" in value:
             return {"kind": "column", **value}
     if isinstance(value, str):
@@ -79,7 +61,7 @@ def _split_shorthand(value: Any) -> Any:
 
 
 DataSplit = Annotated[
-    Annotated[Union[ColumnSplit, FractionsSplit, ByValueSplit], Field(discriminator="kind")],  # noqa: UP007
+    Annotated[Union[ColumnSplit, RandomSplit, ByValueSplit], Field(discriminator="kind")],  # noqa: UP007
     BeforeValidator(_split_shorthand),
 ]
 

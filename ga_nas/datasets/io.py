@@ -14,9 +14,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import struct
-import tempfile
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,6 +23,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ga_nas.atomic import write_all
 from ga_nas.datasets.columns import COLUMNS, LABEL_COLUMNS, SPLITS, unit_of
 from ga_nas.datasets.splits import check_split_column, split_sizes
 from ga_nas.errors import DataError
@@ -336,31 +335,8 @@ def describe_dataset(dataset: Dataset) -> dict[str, Any]:
 
 
 def write_atomic(files: Mapping[Path, Callable[[Path], None]]) -> None:
-    """Write several files all-or-nothing as far as the file system allows: each writer
-    fills a temporary file next to its target; only when every one succeeded are they moved
-    into place with ``os.replace`` (atomic per file). On failure no target is touched."""
-    staged: list[tuple[Path, Path]] = []
-    mode = 0o666 & ~_umask()  # mkstemp makes files private; give them the usual permissions
-    try:
-        for target, writer in files.items():
-            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-            os.close(fd)
-            staged.append((Path(tmp), target))
-            writer(Path(tmp))
-            with open(tmp, "rb+") as fh:
-                os.fsync(fh.fileno())
-            os.chmod(tmp, mode)
-        for tmp_path, target in staged:
-            os.replace(tmp_path, target)
-    finally:
-        for tmp_path, _ in staged:
-            tmp_path.unlink(missing_ok=True)
-
-
-def _umask() -> int:
-    current = os.umask(0o022)
-    os.umask(current)
-    return current
+    """Write several files all-or-nothing (see :func:`ga_nas.atomic.write_all`)."""
+    write_all(files)
 
 
 def json_text(data: Any) -> str:

@@ -162,7 +162,7 @@ def tables_frame(tables: Mapping[str, AccuracyTable]) -> pd.DataFrame:
 
 def write_csv(tables: Mapping[str, AccuracyTable], path: str | Path) -> None:
     """The tables as one CSV (atomic write)."""
-    from ga_nas.storage.atomic import atomic_write_text
+    from ga_nas.atomic import atomic_write_text
 
     atomic_write_text(path, tables_frame(tables).to_csv(index=False))
 
@@ -175,7 +175,7 @@ def plot_accuracy(tables: Mapping[str, AccuracyTable], path: str | Path, *, titl
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from ga_nas.storage.atomic import atomic_open
+    from ga_nas.atomic import atomic_open
 
     fig = Figure(figsize=(12, 3.8), dpi=110)
     FigureCanvasAgg(fig)

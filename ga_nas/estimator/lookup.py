@@ -39,13 +39,13 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ga_nas.atomic import atomic_open
 from ga_nas.errors import ConfigError, ModelFileError
 from ga_nas.estimator.base import BaseFrictionEstimator
 from ga_nas.estimator.settings import LookupSettings, ReliabilitySettings
@@ -266,17 +266,8 @@ class LookupTableEstimator(BaseFrictionEstimator):
             **{f"load_{k}": v for k, v in self.load_table.items()},
             "header": np.frombuffer(json.dumps(self.header, allow_nan=False).encode("utf-8"), dtype=np.uint8),
         }
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, **arrays)
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        with atomic_open(path, "wb", encoding=None) as fh:
+            np.savez(fh, **arrays)
         return path
 
     @classmethod

@@ -27,13 +27,13 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ga_nas.atomic import atomic_write_bytes
 from ga_nas.datasets.columns import unit_of
 from ga_nas.encoding import ACTIVATIONS, Architecture
 from ga_nas.errors import GaNasError, ModelFileError, OutputExistsError
@@ -121,23 +121,10 @@ def save_network(
         tensors[f"layers.{i}.bias"] = np.ascontiguousarray(layer.bias, dtype=np.float64)
     blob = safetensors_save(tensors, metadata={"format": "ga_nas", "schema_version": str(SCHEMA_VERSION)})
     directory.mkdir(parents=True, exist_ok=True)
-    _atomic_write(directory / MODEL_WEIGHTS, blob)
-    _atomic_write(directory / MODEL_JSON, text.encode("utf-8"))
+    # the weights first: a model.json never names weights that are not there
+    atomic_write_bytes(directory / MODEL_WEIGHTS, blob)
+    atomic_write_bytes(directory / MODEL_JSON, text.encode("utf-8"))
     return directory
-
-
-def _atomic_write(path: Path, data: bytes) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def _versions() -> dict[str, str]:

@@ -12,10 +12,10 @@ from __future__ import annotations
 
 import contextlib
 import os
-import tempfile
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
+from ga_nas.atomic import write_all
 from ga_nas.errors import OutputExistsError
 
 
@@ -33,47 +33,11 @@ def write_files(folder: str | os.PathLike[str], files: Mapping[str, bytes], *, r
     for name in files:
         if Path(name).name != name or name in ("", ".", ".."):
             raise ValueError(f"write_files: {name!r} is not a plain file name")
-    folder.mkdir(parents=True, exist_ok=True)
-    mode = 0o666 & ~_umask()
-    staged: list[tuple[str, Path]] = []
-    try:
-        for name, data in files.items():
-            fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=folder)
-            staged.append((tmp, folder / name))
-            with os.fdopen(fd, "wb") as fh:
-                fh.write(data)
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.chmod(tmp, mode)
-    except BaseException:
-        for tmp, _ in staged:
-            with contextlib.suppress(FileNotFoundError):
-                os.unlink(tmp)
-        raise
-    for tmp, target in staged:
-        os.replace(tmp, target)
+    written = write_all({folder / name: data for name, data in files.items()})
     for name in remove:
         if name not in files:
             with contextlib.suppress(FileNotFoundError):
                 (folder / name).unlink()
-    _fsync_dir(folder)
-    return [target for _, target in staged]
+    return written
 
 
-def _umask() -> int:
-    current = os.umask(0o022)
-    os.umask(current)
-    return current
-
-
-def _fsync_dir(folder: Path) -> None:
-    try:
-        fd = os.open(folder, os.O_RDONLY)
-    except OSError:  # pragma: no cover - e.g. Windows cannot open folders
-        return
-    try:
-        os.fsync(fd)
-    except OSError:  # pragma: no cover
-        pass
-    finally:
-        os.close(fd)

@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 
 from ga_nas.config.dataset import ByValueSplit
-from ga_nas.config.run import ColumnSplit, DataConfig, FractionsSplit
+from ga_nas.config.run import ColumnSplit, DataConfig
 from ga_nas.errors import ConfigError, DataError
 
 
@@ -72,11 +72,7 @@ def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = No
         frame = frame.iloc[:: config.every].reset_index(drop=True)
     if isinstance(split, ColumnSplit):
         labels = check_split_column(frame[split.column])
-    elif isinstance(split, FractionsSplit):
-        from ga_nas.config.dataset import RandomSplit
-
-        labels = split_labels(frame, RandomSplit(kind="random", fractions=split.fractions), seed=seed)
-    else:
+    else:  # fractions (seeded by the run's seed) or by value
         labels = split_labels(frame, split, seed=seed)
     labelled = frame[[*config.inputs, *config.outputs]].copy()
     labelled["split"] = np.asarray(labels, dtype=object)

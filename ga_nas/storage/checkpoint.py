@@ -21,8 +21,8 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from ga_nas.atomic import atomic_write_text
 from ga_nas.errors import CheckpointError
-from ga_nas.storage.atomic import atomic_write_text
 
 FORMAT = "ga-nas-checkpoint"
 SCHEMA_VERSION = 1

@@ -21,8 +21,8 @@ import socket
 from pathlib import Path
 from typing import Any
 
+from ga_nas.atomic import atomic_write_json, atomic_write_text
 from ga_nas.errors import CheckpointError
-from ga_nas.storage.atomic import atomic_write_json, atomic_write_text
 from ga_nas.storage.checkpoint import CheckpointStore
 from ga_nas.storage.journal import Journal
 

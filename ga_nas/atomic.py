@@ -2,7 +2,9 @@
 
 The data is written to a temporary file in the destination folder, flushed and fsynced, then
 moved over the destination with ``os.replace`` (atomic on POSIX and Windows within one file
-system), and the folder is fsynced so that the rename itself survives a crash.
+system), and the folder is fsynced so that the rename itself survives a crash. Every package
+that writes files uses these (a base module, like :mod:`ga_nas.errors`: it imports nothing of
+ga_nas).
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ import contextlib
 import json
 import os
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from typing import IO, Any
 
@@ -69,3 +71,46 @@ def _fsync_dir(folder: Path) -> None:
         pass
     finally:
         os.close(fd)
+
+
+def write_all(files: Mapping[str | os.PathLike[str], bytes | Callable[[Path], None]]) -> list[Path]:
+    """Write several files all-or-nothing, as far as the file system allows.
+
+    ``files`` maps each target to its content, or to a writer that fills the temporary path it
+    is given. Every file is staged next to its target first; only when all are complete are they
+    moved into place (each move atomic). If anything fails, no target is touched.
+    """
+    staged: list[tuple[Path, Path]] = []
+    mode = 0o666 & ~_umask()
+    try:
+        for target, content in files.items():
+            target = Path(target)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+            staged.append((Path(tmp), target))
+            if callable(content):
+                os.close(fd)
+                content(Path(tmp))  # a writer that opens the path itself (pandas, pyarrow, ...)
+                fd = os.open(tmp, os.O_RDWR)
+            try:
+                if not callable(content):
+                    _write_all(fd, content)
+                os.fchmod(fd, mode)
+                os.fsync(fd)
+            finally:
+                os.close(fd)
+        for tmp, target in staged:
+            os.replace(tmp, target)
+    finally:
+        for tmp, _ in staged:
+            tmp.unlink(missing_ok=True)
+    for folder in {target.parent for _, target in staged}:
+        _fsync_dir(folder)
+    return [target for _, target in staged]
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    view = memoryview(data)
+    while view:
+        n = os.write(fd, view)
+        view = view[n:]

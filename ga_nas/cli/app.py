@@ -28,15 +28,21 @@ app = typer.Typer(
 )
 
 
-@app.callback()
-def _root(
-    version: bool = typer.Option(False, "--version", help="Print the version and exit.", is_eager=True),
-) -> None:
-    if version:
+def _print_version(value: bool) -> None:
+    if value:
         from ga_nas import __version__
 
         typer.echo(f"ga-nas {__version__}")
         raise typer.Exit(0)
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(
+        False, "--version", help="Print the version and exit.", is_eager=True, callback=_print_version
+    ),
+) -> None:
+    """Design neural networks by genetic algorithm; estimate tyre-road friction with them."""
 
 
 def main(argv: Sequence[str] | None = None) -> None:

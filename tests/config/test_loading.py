@@ -97,3 +97,10 @@ def test_tag_equal_to_a_field_name_is_not_doubled():
         validate(_SplitCfg, {"split": {"kind": "fractions", "fractions": [0.5, 0.5]}}, "c.yaml")
     assert "c.yaml: split.fractions:" in str(info.value)
     assert "fractions.fractions" not in str(info.value)
+
+
+def test_cli_version(cli):
+    from ga_nas import __version__
+
+    code, out, _ = cli("--version")
+    assert code == 0 and out.strip() == f"ga-nas {__version__}"

@@ -18,7 +18,7 @@ def test_the_builtin_car_is_a_mid_size_saloon(car):
     assert "midsize_fwd" in builtin_vehicles()
     assert 1200 <= car.mass <= 1300
     assert 2.4 <= car.wheelbase <= 2.6
-    assert 1.40 <= car.front.track <= 1.50 and 1.40 <= car.rear.track <= 1.50
+    assert all(1.40 <= track <= 1.50 for track in (car.front.track, car.rear.track))
     assert car.drive.axle == "front" and car.tyre.file == "builtin:tvd3"
     front, rear = car.static_axle_loads()
     assert front + rear == pytest.approx(car.mass * car.gravity)

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -85,6 +87,18 @@ class RichProgress:
         self.console.print(text)
 
 
+@contextlib.contextmanager
+def _abort_hint(run_dir: Path) -> Iterator[None]:
+    """A second Ctrl-C aborts the running evaluations: say how to continue."""
+    try:
+        yield
+    except KeyboardInterrupt:
+        if (Path(run_dir) / "run.json").exists():
+            print(f"ga-nas: aborted; continue with: ga-nas resume {run_dir}", file=sys.stderr)
+            raise SystemExit(130) from None
+        raise
+
+
 def _print_summary(summary: Any) -> None:
     best = summary.best or {}
     typer.echo(f"run {summary.status} ({summary.stop_reason or 'stopped'}) after {summary.generations} generation(s), "
@@ -114,7 +128,11 @@ def run_command(
     if workers is not None:
         overrides.append(f"runner.workers={workers}")
     cfg = load_config(config, RunConfig, overrides)
-    with RichProgress(enabled=not quiet and sys.stderr.isatty()) as progress:
+    if run_dir is None:
+        from ga_nas.runner.run import default_run_dir
+
+        run_dir = default_run_dir(cfg)
+    with _abort_hint(run_dir), RichProgress(enabled=not quiet and sys.stderr.isatty()) as progress:
         summary = start_run(cfg, run_dir, config_path=config, progress=progress)
     _print_summary(summary)
 
@@ -131,7 +149,7 @@ def resume_command(
     """Continue a stopped or crashed run from its last checkpoint."""
     from ga_nas.runner import resume_run
 
-    with RichProgress(enabled=not quiet and sys.stderr.isatty()) as progress:
+    with _abort_hint(run_dir), RichProgress(enabled=not quiet and sys.stderr.isatty()) as progress:
         summary = resume_run(run_dir, generations=generations, workers=workers, backend=backend,
                              scheduler=scheduler, progress=progress)
     _print_summary(summary)

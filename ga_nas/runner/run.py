@@ -585,14 +585,17 @@ def resume_run(
             f"{data.source}: the data changed since the run started (fingerprint {data.fingerprint[:12]}..., "
             f"the run has {str(info.get('data_fingerprint'))[:12]}...); a run resumes only on the same data"
         )
-    with rd.lock():
+    lock = rd.lock()
+    lock.acquire()  # held from here to the end of the run (released by _drive)
+    try:
         session = _Session(config, rd, data, progress=progress, trainer=trainer)
         checkpoint, problems = rd.checkpoints(keep=config.storage.keep_checkpoints).latest()
         for problem in problems:
-            moved = rd.checkpoints().quarantine(Path(str(problem).split(":", 1)[0]))
+            # kept under another name: the resumed run writes a new file of the same generation
+            moved = rd.checkpoints().quarantine(problem.path)
             session.progress.message(f"warning: {problem}; moved aside to {moved.name}")
-        if checkpoint is None and problems:
-            pass  # every checkpoint damaged: start over from generation 0, reusing the journal
+        # with every checkpoint damaged (or none written yet) the run starts at generation 0 and
+        # the journal provides the evaluations already made
         removed = rd.journal().repair_torn_tail()
         if removed:
             session.progress.message(f"{rd.journal_path.name}: dropped a record cut short ({removed} bytes)")
@@ -611,11 +614,24 @@ def resume_run(
         session.progress.message(
             f"resuming {rd.path} at {where}; {added} evaluation(s) of the interrupted generation are in the journal"
         )
-    return _drive(session, rd, handle_signals=handle_signals, update_config=changes)
+    except BaseException:
+        lock.release()
+        raise
+    return _drive(session, rd, handle_signals=handle_signals, update_config=changes, lock=lock)
 
 
-def _drive(session: _Session, rd: RunDirectory, *, handle_signals: bool, update_config: Mapping[str, Any] | None = None) -> RunSummary:
-    with rd.lock():
+def _drive(
+    session: _Session,
+    rd: RunDirectory,
+    *,
+    handle_signals: bool,
+    update_config: Mapping[str, Any] | None = None,
+    lock: Any = None,
+) -> RunSummary:
+    if lock is None:
+        lock = rd.lock()
+        lock.acquire()
+    with lock:
         if update_config:
             info = rd.read_info()
             info["config"] = config_document(session.config)

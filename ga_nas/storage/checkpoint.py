@@ -83,8 +83,17 @@ class CheckpointStore:
 
     @staticmethod
     def read(path: str | Path) -> Checkpoint:
-        """Read and verify one checkpoint file; raise :class:`CheckpointError` naming it if damaged."""
+        """Read and verify one checkpoint file; raise :class:`CheckpointError` naming it if damaged
+        (the error's ``path`` attribute is the file)."""
         path = Path(path)
+        try:
+            return CheckpointStore._read(path)
+        except CheckpointError as exc:
+            exc.path = path
+            raise
+
+    @staticmethod
+    def _read(path: Path) -> Checkpoint:
         try:
             doc = json.loads(path.read_text(encoding="utf-8"))
         except FileNotFoundError:

@@ -168,7 +168,8 @@ class RunLock:
             self._held = False
 
     def __enter__(self) -> RunLock:
-        self.acquire()
+        if not self._held:
+            self.acquire()
         return self
 
     def __exit__(self, *exc: object) -> None:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import contextlib
 import json
 import sys
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Annotated, Any
@@ -16,7 +15,8 @@ from ga_nas.cli.app import app
 
 
 class RichProgress:
-    """The progress display of a run: generation, evaluations done/total, best fitness, ETA."""
+    """The progress display of a run: generations done (with the run's ETA), evaluations done of
+    the current generation's, the best fitness so far."""
 
     def __init__(self, enabled: bool = True) -> None:
         from rich.console import Console
@@ -33,19 +33,18 @@ class RichProgress:
         self.enabled = enabled
         self.best = float("-inf")
         self._progress = Progress(
-            TextColumn("[bold]gen {task.fields[gen]}"),
+            TextColumn("{task.description:<12}"),
             BarColumn(),
             MofNCompleteColumn(),
-            TextColumn("evaluations  best {task.fields[best]}"),
+            TextColumn("{task.fields[info]}"),
             TimeElapsedColumn(),
             TextColumn("ETA"),
             TimeRemainingColumn(),
             console=self.console,
             disable=not enabled,
-            transient=False,
         )
-        self._task: Any = None
-        self._started = time.monotonic()
+        self._run: Any = None
+        self._generation: Any = None
 
     def __enter__(self) -> RichProgress:
         self._progress.__enter__()
@@ -55,33 +54,35 @@ class RichProgress:
         self._progress.__exit__(*exc)
 
     def _best_text(self) -> str:
-        return "-" if self.best == float("-inf") else f"{self.best:.5f}"
+        return "best -" if self.best == float("-inf") else f"best {self.best:.5f}"
 
     def on_generation_start(self, generation: int, n_generations: int, n_evaluations: int) -> None:
-        gen = f"{generation + 1}/{n_generations}"
-        if self._task is not None:
-            self._progress.remove_task(self._task)
-        self._task = self._progress.add_task("run", total=max(n_evaluations, 1) if n_evaluations else 1,
-                                             gen=gen, best=self._best_text())
-        if not n_evaluations:
-            self._progress.update(self._task, completed=1)
+        if self._run is None:
+            self._run = self._progress.add_task("generations", total=n_generations, completed=generation,
+                                                info=self._best_text())
+        if self._generation is not None:
+            self._progress.remove_task(self._generation)
+        self._generation = self._progress.add_task(
+            f"generation {generation}", total=max(n_evaluations, 1), completed=0 if n_evaluations else 1,
+            info="evaluations",
+        )
 
     def on_evaluation(self, record: dict[str, Any]) -> None:
         if record.get("status") == "failed":
             self.console.print(f"[yellow]member {record['key']} failed: {record.get('reason')}[/]")
         self.best = max(self.best, float(record.get("fitness") or 0.0))
-        self._progress.update(self._task, advance=1, best=self._best_text())
+        self._progress.update(self._generation, advance=1)
+        self._progress.update(self._run, info=self._best_text())
 
     def on_generation_end(self, row: dict[str, Any]) -> None:
         self.best = max(self.best, float(row["best_fitness_so_far"]))
-        self._progress.update(self._task, best=self._best_text())
-        if not self.enabled:
-            return
-        self.console.print(
-            f"generation {row['generation']}: max {row['max_fitness']:.5f}  mean {row['mean_fitness']:.5f}  "
-            f"new {row['n_new_keys']}  cached {row['cache_hits']}  failed {row['failures']}  "
-            f"{row['time_s']:.1f} s  best {row['best_key']}"
-        )
+        self._progress.update(self._run, advance=1, info=self._best_text())
+        if self.enabled:
+            self.console.print(
+                f"generation {row['generation']}: max {row['max_fitness']:.5f}  mean {row['mean_fitness']:.5f}  "
+                f"new {row['n_new_keys']}  cached {row['cache_hits']}  failed {row['failures']}  "
+                f"{row['time_s']:.1f} s  best {row['best_key']}"
+            )
 
     def message(self, text: str) -> None:
         self.console.print(text)

@@ -25,7 +25,6 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
-import math
 import os
 import signal
 import threading
@@ -141,7 +140,6 @@ def _differences(a: Any, b: Any, prefix: str = "") -> list[str]:
 @dataclass
 class _Stop:
     requested: bool = False
-    reason: str = ""
 
 
 class _Session:
@@ -425,7 +423,6 @@ def _stop_on_signals(session: _Session, progress: Progress) -> Iterator[None]:
         if session.stop.requested and signum == signal.SIGINT:
             raise KeyboardInterrupt
         session.stop.requested = True
-        session.stop.reason = signal.Signals(signum).name
         progress.message(
             f"{signal.Signals(signum).name}: stopping after the running evaluations "
             "(press Ctrl-C again to abort them)"
@@ -669,7 +666,3 @@ def _versions() -> dict[str, str]:
     import torch
 
     return {"ga_nas": __version__, "torch": torch.__version__, "deap": deap.__version__, "numpy": numpy.__version__}
-
-
-def finite_or_none(value: float) -> float | None:
-    return value if math.isfinite(value) else None

@@ -147,7 +147,7 @@ def read_run(run_dir: str | Path) -> RunSnapshot:
     info = rd.read_info()
     problems: list[str] = []
     config = _config(rd, info, problems)
-    live = rd.lock_path.exists() and not RunLock(rd.lock_path).is_stale()
+    live = RunLock(rd.lock_path).is_locked()
 
     history = _history(rd.history_path, problems)
     checkpoint = None

@@ -19,7 +19,7 @@ def run_status(run_dir: str | Path) -> dict[str, Any]:
     records = rd.journal().records()
     done = checkpoint.generation if checkpoint else 0
     lock = rd.lock()
-    alive = rd.lock_path.exists() and not lock.is_stale()
+    alive = lock.is_locked()
     if alive:
         state = "running"
     elif info.get("status") == "finished":

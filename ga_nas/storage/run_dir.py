@@ -9,15 +9,12 @@
       history.csv          one row per finished generation
       checkpoints/         gen-NNNNNN.json, the newest few
       weights/             the networks of the best members (model.json + model.safetensors each)
-      run.lock             present while a process runs in this directory
+      run.lock             flock-ed while a process runs in this directory (see ga_nas.storage.lock)
 """
 
 from __future__ import annotations
 
-import contextlib
 import json
-import os
-import socket
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +22,7 @@ from ga_nas.atomic import atomic_write_json, atomic_write_text
 from ga_nas.errors import CheckpointError
 from ga_nas.storage.checkpoint import CheckpointStore
 from ga_nas.storage.journal import Journal
+from ga_nas.storage.lock import RunLock
 
 RUN_SCHEMA_VERSION = 1
 
@@ -113,76 +111,3 @@ class RunDirectory:
     # -- the lock ------------------------------------------------------------------------
     def lock(self) -> RunLock:
         return RunLock(self.lock_path)
-
-
-class RunLock:
-    """An exclusive lock file holding ``{"pid": ..., "host": ...}``.
-
-    A lock left behind by a process that no longer exists on this host (a crash, SIGKILL) is
-    stale and is taken over; a live one refuses a second process in the same run directory.
-    """
-
-    def __init__(self, path: Path) -> None:
-        self.path = path
-        self._held = False
-
-    def holder(self) -> dict[str, Any] | None:
-        try:
-            return json.loads(self.path.read_text(encoding="utf-8"))
-        except (FileNotFoundError, json.JSONDecodeError, UnicodeDecodeError):
-            return None
-
-    def is_stale(self) -> bool:
-        info = self.holder()
-        if info is None:
-            return True
-        if info.get("host") != socket.gethostname():
-            return False  # cannot tell for another machine: assume it is alive
-        return not _pid_alive(int(info.get("pid", -1)))
-
-    def acquire(self) -> None:
-        me = json.dumps({"pid": os.getpid(), "host": socket.gethostname()})
-        for _ in range(2):
-            try:
-                fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
-            except FileExistsError:
-                if self.is_stale():
-                    with contextlib.suppress(FileNotFoundError):
-                        self.path.unlink()
-                    continue
-                holder = self.holder() or {}
-                raise CheckpointError(
-                    f"{self.path.parent}: another ga-nas process (pid {holder.get('pid')} on "
-                    f"{holder.get('host')}) is running in this run directory"
-                ) from None
-            with os.fdopen(fd, "w") as fh:
-                fh.write(me)
-            self._held = True
-            return
-        raise CheckpointError(f"{self.path}: cannot take the run lock")  # pragma: no cover
-
-    def release(self) -> None:
-        if self._held:
-            with contextlib.suppress(FileNotFoundError):
-                self.path.unlink()
-            self._held = False
-
-    def __enter__(self) -> RunLock:
-        if not self._held:
-            self.acquire()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.release()
-
-
-def _pid_alive(pid: int) -> bool:
-    if pid <= 0:
-        return False
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # pragma: no cover - exists, owned by someone else
-        return True
-    return True

@@ -35,7 +35,15 @@ def check_page(folder):
 
 
 def set_lock(run_dir, pid):
+    """A lock file naming ``pid``; with ``pid`` this process, the lock is really held (flock)."""
     (run_dir / "run.lock").write_text(json.dumps({"pid": pid, "host": socket.gethostname()}))
+    if pid == os.getpid():
+        from ga_nas.storage import RunDirectory
+
+        lock = RunDirectory(run_dir).lock()
+        lock.acquire()
+        return lock
+    return None
 
 
 def set_status(run_dir, **changes):
@@ -82,9 +90,12 @@ def test_report_of_a_run_in_progress(run_copy, tmp_path):
     # ... with one record of generation 1 written and the next one half written
     (run_copy / "evaluations.jsonl").write_text("\n".join([*first_gen, second]) + "\n" + second[: len(second) // 2])
     set_status(run_copy, status="running", finished=None, stop_reason=None)
-    set_lock(run_copy, os.getpid())
+    lock = set_lock(run_copy, os.getpid())
 
-    result = build_report(run_copy, tmp_path / "report")
+    try:
+        result = build_report(run_copy, tmp_path / "report")
+    finally:
+        lock.release()
     assert result.status == "running" and result.generations_done == 1 and result.n_generations == 3
     assert result.problems == ()  # the half-written line is a record being written, not damage
     html = check_page(tmp_path / "report")

@@ -87,19 +87,3 @@ def test_run_directory_refuses_existing_run_and_nonempty_folder(tmp_path):
     with pytest.raises(CheckpointError, match="not empty"):
         RunDirectory(other).create("seed: 1\n", {})
     assert (other / "notes.txt").read_text() == "keep me"
-
-
-def test_lock_refuses_a_live_holder_and_takes_over_a_stale_one(tmp_path):
-    rd = RunDirectory(tmp_path)
-    with rd.lock():
-        with pytest.raises(CheckpointError, match="another ga-nas process"):
-            rd.lock().acquire()
-    assert not rd.lock_path.exists()
-    # a lock left by a process that is gone
-    import socket
-
-    rd.lock_path.write_text(json.dumps({"pid": 2**22 + 12345, "host": socket.gethostname()}))
-    lock = rd.lock()
-    lock.acquire()
-    assert json.loads(rd.lock_path.read_text())["pid"] == os.getpid()
-    lock.release()

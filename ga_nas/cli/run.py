@@ -13,6 +13,9 @@ import typer
 
 from ga_nas.cli.app import app
 
+#: Exit status of a run stopped by SIGINT/SIGTERM at a safe point (resumable); see docs/operations.md.
+EXIT_STOPPED = 3
+
 
 class RichProgress:
     """The progress display of a run: generations done (with the run's ETA), evaluations done of
@@ -108,6 +111,7 @@ def _print_summary(summary: Any) -> None:
         typer.echo(f"best: {best.get('key')}  fitness {best.get('fitness'):.6f}  ({best.get('n_params')} parameters)")
     if summary.status == "stopped":
         typer.echo(f"continue with: ga-nas resume {summary.run_dir}")
+        raise typer.Exit(EXIT_STOPPED)
     else:
         typer.echo(f"export the winner with: ga-nas export {summary.run_dir} --out {summary.run_dir}/export")
 
@@ -146,13 +150,15 @@ def resume_command(
     backend: Annotated[str | None, typer.Option("--backend", help="loky, dask or inline")] = None,
     scheduler: Annotated[str | None, typer.Option("--scheduler", help="Dask scheduler address, or local")] = None,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress display")] = False,
+    break_lock: Annotated[bool, typer.Option(
+        "--break-lock", help="take over a run lock written on another host (make sure that process is gone)")] = False,
 ) -> None:
     """Continue a stopped or crashed run from its last checkpoint."""
     from ga_nas.runner import resume_run
 
     with _abort_hint(run_dir), RichProgress(enabled=not quiet and sys.stderr.isatty()) as progress:
         summary = resume_run(run_dir, generations=generations, workers=workers, backend=backend,
-                             scheduler=scheduler, progress=progress)
+                             scheduler=scheduler, progress=progress, break_lock=break_lock)
     _print_summary(summary)
 
 

@@ -26,6 +26,8 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
+from ga_nas.runner.lifetime import bind_worker_to_parent, signals_blocked
+
 #: Environment of every worker process: one thread each for BLAS/OpenMP, so that results do
 #: not depend on thread counts and two workers do not fight over the cores.
 WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
@@ -193,8 +195,10 @@ class _SlotPool:
 _CONTEXT: Any = None
 
 
-def _install_context(context: Any) -> None:
+def _install_context(context: Any, parent_pid: int | None = None) -> None:
     global _CONTEXT
+    if parent_pid is not None:
+        bind_worker_to_parent(parent_pid)
     _CONTEXT = context
     _one_torch_thread()
 
@@ -237,7 +241,8 @@ class LokyPool(_SlotPool):
         # runs an empty task; real tasks go to it once that has come back.
         ping = self._pings.get(slot)
         if ping is None:
-            self._pings[slot] = ping = self._executor(slot).submit(_ping)
+            with signals_blocked():  # the worker starts with them blocked: see ga_nas.runner.lifetime
+                self._pings[slot] = ping = self._executor(slot).submit(_ping)
         if not ping.done():
             return False
         try:
@@ -257,7 +262,7 @@ class LokyPool(_SlotPool):
             self._executors[slot] = ProcessPoolExecutor(
                 max_workers=1,
                 initializer=_install_context,
-                initargs=(self.context,),
+                initargs=(self.context, os.getpid()),
                 env=WORKER_ENV,
                 timeout=None,  # keep the worker alive between tasks
             )
@@ -277,10 +282,12 @@ class LokyPool(_SlotPool):
         from joblib.externals.loky.process_executor import BrokenProcessPool
 
         try:
-            return self._executor(slot).submit(_loky_call, fn, payload)
+            with signals_blocked():
+                return self._executor(slot).submit(_loky_call, fn, payload)
         except BrokenProcessPool:
             self._discard(slot)
-            return self._executor(slot).submit(_loky_call, fn, payload)
+            with signals_blocked():
+                return self._executor(slot).submit(_loky_call, fn, payload)
 
     def _wait_any(self, futures: list[Any], timeout: float | None) -> None:
         from concurrent.futures import FIRST_COMPLETED, wait
@@ -303,9 +310,14 @@ class LokyPool(_SlotPool):
 
     def close(self) -> None:
         for slot, executor in enumerate(self._executors):
-            if executor is not None:
-                executor.shutdown(wait=True)
-                self._executors[slot] = None
+            if executor is None:
+                continue
+            ping = self._pings.get(slot)
+            if ping is not None and not ping.done():
+                self._discard(slot)  # still starting (a stop request): do not wait for its start
+                continue
+            executor.shutdown(wait=True)
+            self._executors[slot] = None
 
     def abort(self) -> None:
         for slot in range(self.n_workers):

@@ -151,6 +151,7 @@ class _Session:
         *,
         progress: Progress | None,
         trainer: Any = None,
+        stop: _Stop | None = None,
     ) -> None:
         self.config = config
         self.rd = run_dir
@@ -170,7 +171,7 @@ class _Session:
         self.best_keys: list[str] = []  # keys whose networks are kept, best first
         self.populations: list[dict[str, Any]] = []
         self.stats: list[dict[str, Any]] = []
-        self.stop = _Stop()
+        self.stop = stop if stop is not None else _Stop()
         self.ga: GeneticAlgorithm | None = None
 
     # -- setup --------------------------------------------------------------------------------
@@ -413,16 +414,20 @@ def _pool_factory(config: RunConfig, context: EvaluationContext) -> Callable[[],
 
 
 @contextlib.contextmanager
-def _stop_on_signals(session: _Session, progress: Progress) -> Iterator[None]:
-    """SIGINT/SIGTERM -> stop at the next safe point; a second SIGINT aborts at once."""
+def _stop_on_signals(stop: _Stop, progress: Progress) -> Iterator[None]:
+    """SIGINT/SIGTERM -> stop at the next safe point; a second SIGINT aborts at once.
+
+    Installed before the data is loaded, so that a signal at any moment of a run is a stop
+    request (a run asked to stop before its directory exists writes nothing: KeyboardInterrupt).
+    """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
 
     def handler(signum: int, frame: Any) -> None:
-        if session.stop.requested and signum == signal.SIGINT:
+        if stop.requested and signum == signal.SIGINT:
             raise KeyboardInterrupt
-        session.stop.requested = True
+        stop.requested = True
         progress.message(
             f"{signal.Signals(signum).name}: stopping after the running evaluations "
             "(press Ctrl-C again to abort them)"
@@ -485,6 +490,16 @@ def start_run(
     handle_signals: bool = True,
 ) -> RunSummary:
     """Start a new run of ``config`` in ``run_dir`` (default ``runs/<name>-<time>``)."""
+    stop = _Stop()
+    signals = _stop_on_signals(stop, progress or _Silent()) if handle_signals else contextlib.nullcontext()
+    with signals:
+        return _start_run(config, run_dir, config_path=config_path, progress=progress, trainer=trainer, stop=stop)
+
+
+def _start_run(
+    config: RunConfig, run_dir: str | Path | None, *, config_path: str | Path | None, progress: Progress | None,
+    trainer: Any, stop: _Stop,
+) -> RunSummary:
     base = Path(config_path).parent if config_path else Path.cwd()
     config = _resolve_paths(config, base)
     # Everything that can be wrong with the inputs is found before the run directory exists.
@@ -504,10 +519,12 @@ def start_run(
         "versions": _versions(),
         "status": "running",
     }
+    if stop.requested:
+        raise KeyboardInterrupt  # asked to stop before anything was written
     rd.create(yaml.safe_dump(doc, sort_keys=False), info)
-    session = _Session(config, rd, data, progress=progress, trainer=trainer)
+    session = _Session(config, rd, data, progress=progress, trainer=trainer, stop=stop)
     session.fresh()
-    return _drive(session, rd, handle_signals=handle_signals)
+    return _drive(session, rd, handle_signals=False)
 
 
 def load_run_config(run_dir: str | Path) -> RunConfig:
@@ -544,15 +561,55 @@ def resume_run(
     progress: Progress | None = None,
     trainer: Any = None,
     handle_signals: bool = True,
+    break_lock: bool = False,
 ) -> RunSummary:
     """Continue the run in ``run_dir`` from its last complete checkpoint.
+
+    A finished run is left as it is (unless ``generations`` asks for more); ``generations``
+    below those done is refused. ``break_lock``: take over a run lock written on another host.
 
     Only ``ga.generations``, ``runner.workers``, ``runner.backend`` and ``runner.scheduler`` may
     change (``set_values`` takes dotted keys); anything else, or changed data, is refused.
     """
+    stop = _Stop()
+    signals = _stop_on_signals(stop, progress or _Silent()) if handle_signals else contextlib.nullcontext()
+    with signals:
+        return _resume_run(
+            run_dir, generations=generations, workers=workers, backend=backend, scheduler=scheduler,
+            set_values=set_values, progress=progress, trainer=trainer, stop=stop, break_lock=break_lock,
+        )
+
+
+def _generations_done(rd: RunDirectory) -> int:
+    """Generations finished, by the newest checkpoint that verifies (read only)."""
+    checkpoint, _ = rd.checkpoints().latest()
+    return checkpoint.generation if checkpoint is not None else 0
+
+
+def _finished_summary(rd: RunDirectory, info: Mapping[str, Any]) -> RunSummary:
+    return RunSummary(
+        run_dir=rd.path, status="finished", stop_reason=info.get("stop_reason"),
+        generations=int(info.get("generations") or 0), evaluations=int(info.get("evaluations") or 0),
+        best=info.get("best"),
+    )
+
+
+def _resume_run(
+    run_dir: str | Path, *, generations: int | None, workers: int | None, backend: str | None,
+    scheduler: str | None, set_values: Mapping[str, Any] | None, progress: Progress | None, trainer: Any,
+    stop: _Stop, break_lock: bool = False,
+) -> RunSummary:
     rd = RunDirectory(run_dir)
     info = rd.read_info()
     config = load_run_config(rd.path)
+    done = _generations_done(rd)
+    if generations is not None and generations < done:
+        raise ConfigError(
+            f"resume --generations {generations}: {rd.path} has {done} generation(s) done; "
+            f"give at least {done} (or leave --generations out)"
+        )
+    if info.get("status") == "finished" and generations in (None, config.ga.generations):
+        return _finished_summary(rd, info)  # nothing to do: change nothing, not even run.json
     changes: dict[str, Any] = dict(set_values or {})
     if generations is not None:
         changes["ga.generations"] = generations
@@ -583,9 +640,10 @@ def resume_run(
             f"the run has {str(info.get('data_fingerprint'))[:12]}...); a run resumes only on the same data"
         )
     lock = rd.lock()
-    lock.acquire()  # held from here to the end of the run (released by _drive)
+    # held from here to the end of the run (released by _drive)
+    lock.acquire(break_lock=break_lock, on_break=(progress or _Silent()).message)
     try:
-        session = _Session(config, rd, data, progress=progress, trainer=trainer)
+        session = _Session(config, rd, data, progress=progress, trainer=trainer, stop=stop)
         checkpoint, problems = rd.checkpoints(keep=config.storage.keep_checkpoints).latest()
         for problem in problems:
             # kept under another name: the resumed run writes a new file of the same generation
@@ -614,7 +672,7 @@ def resume_run(
     except BaseException:
         lock.release()
         raise
-    return _drive(session, rd, handle_signals=handle_signals, update_config=changes, lock=lock)
+    return _drive(session, rd, handle_signals=False, update_config=changes, lock=lock)
 
 
 def _drive(
@@ -635,7 +693,7 @@ def _drive(
             rd.write_info(info)
             atomic_write_text(rd.config_path, yaml.safe_dump(config_document(session.config), sort_keys=False))
         rd.update_info(status="running", pid=os.getpid())
-        signals = _stop_on_signals(session, session.progress) if handle_signals else contextlib.nullcontext()
+        signals = _stop_on_signals(session.stop, session.progress) if handle_signals else contextlib.nullcontext()
         try:
             with signals:
                 summary = session.run(_pool_factory(session.config, session.context))

@@ -1,5 +1,7 @@
-"""Ctrl-C (SIGINT) and SIGTERM stop a run at the next safe point; it says how to resume, and
-the resumed run equals an uninterrupted one."""
+"""SIGINT/SIGTERM stop a run at a safe point, at any moment (also while the workers start, and
+when the whole process group is signalled, as a terminal's Ctrl-C and `timeout` do); the run
+ends within seconds with exit status 3 and a resume hint, and the resumed run equals an
+uninterrupted one. A SIGKILL of the main process takes its workers with it."""
 
 from __future__ import annotations
 
@@ -16,63 +18,152 @@ from run_helpers import SMALL_RUN
 
 from ga_nas.runner import resume_run, start_run
 
+EXIT_STOPPED = 3
 
-def _wait_for_journal(run_dir, n, proc, timeout=120):
-    journal = run_dir / "evaluations.jsonl"
+
+def _group(pgid: int) -> list[int]:
+    """Live (not zombie) processes of a process group."""
+    found = []
+    for name in os.listdir("/proc"):
+        if not name.isdigit():
+            continue
+        try:
+            stat = open(f"/proc/{name}/stat").read()
+        except OSError:
+            continue
+        fields = stat[stat.rindex(")") + 2:].split()
+        if fields[0] != "Z" and int(fields[2]) == pgid:
+            found.append(int(name))
+    return found
+
+
+def _wait_until(condition, proc, timeout, what):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
-        if proc.poll() is not None:
-            pytest.fail(f"the run ended before it could be interrupted (exit {proc.returncode})")
-        if journal.exists() and len(journal.read_text().splitlines()) >= n:
+        if condition():
             return
-        time.sleep(0.02)
-    pytest.fail("the run did not start evaluating")
+        if proc.poll() is not None:
+            pytest.fail(f"the run ended before {what} (exit {proc.returncode})")
+        time.sleep(0.01)
+    pytest.fail(f"timed out waiting for {what}")
 
 
-def _slow_config(tmp_path):
-    doc = json.loads(json.dumps(SMALL_RUN))
-    # slow evaluations (about a second each), so that the signal lands inside a generation
-    doc["training"] = {"kind": "lm", "epochs": 1500, "restarts": 4, "max_fail": 1500, "min_grad": 0.0}
-    doc["runner"]["workers"] = 1
-    doc["ga"]["generations"] = 2
-    path = tmp_path / "slow.yaml"
-    path.write_text(yaml.safe_dump(doc))
-    return path, doc
+def _journal_lines(run_dir):
+    path = run_dir / "evaluations.jsonl"
+    return path.read_text().count("\n") if path.exists() else 0
 
 
-@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
-def test_a_signal_stops_the_cli_run_at_a_safe_point_and_resume_finishes_it(tmp_path, signum, make_config):
-    path, doc = _slow_config(tmp_path)
-    run_dir = tmp_path / "run"
-    proc = subprocess.Popen(
+def _start(path, run_dir):
+    # a session of its own: the test signals the whole group, as a terminal or `timeout` does
+    return subprocess.Popen(
         [sys.executable, "-m", "ga_nas.cli", "run", str(path), "--run-dir", str(run_dir), "-q"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
     )
-    try:
-        _wait_for_journal(run_dir, 1, proc)
-        os.kill(proc.pid, signum)  # the run process only, as a terminal's Ctrl-C or `kill` would
-        out, err = proc.communicate(timeout=120)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 0, err
-    assert "stopped" in out and f"ga-nas resume {run_dir}" in out, out
-    info = json.loads((run_dir / "run.json").read_text())
-    assert info["status"] == "stopped" and not (run_dir / "run.lock").exists()
-    records = [json.loads(line) for line in (run_dir / "evaluations.jsonl").read_text().splitlines()]
-    assert records and all(r["status"] == "ok" for r in records)  # an interrupted member is not journaled as failed
-    assert info["generations"] < doc["ga"]["generations"]
 
-    if signum != signal.SIGTERM:
-        return  # the resume is the same after either signal; check it once
+
+def _cleanup(proc):
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    deadline = time.monotonic() + 10
+    while _group(proc.pid) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    for pid in _group(proc.pid):  # pragma: no cover - only after a failure
+        os.kill(pid, signal.SIGKILL)
+
+
+@pytest.fixture(scope="module")
+def config_path(tmp_path_factory):
+    path = tmp_path_factory.mktemp("signals") / "small.yaml"
+    path.write_text(yaml.safe_dump(SMALL_RUN))
+    return path
+
+
+@pytest.fixture(scope="module")
+def straight(config_path, tmp_path_factory):
     from ga_nas.config import load_config
     from ga_nas.config.run import RunConfig
 
-    straight = tmp_path / "straight"
-    start_run(load_config(path, RunConfig), straight, handle_signals=False)
-    resume_run(run_dir, handle_signals=False)
+    run_dir = tmp_path_factory.mktemp("straight") / "run"
+    start_run(load_config(config_path, RunConfig), run_dir, handle_signals=False)
+    return run_dir
+
+
+def _same_run(a, b):
     for name in ("history.csv", "generations.json"):
-        a, b = ((d / name).read_text() for d in (run_dir, straight))
+        x, y = ((d / name).read_text() for d in (a, b))
         if name == "history.csv":  # the time column differs, nothing else
-            a, b = ([line.rsplit(",", 1)[0] for line in x.splitlines()] for x in (a, b))
-        assert a == b, name
+            x, y = ([line.rsplit(",", 1)[0] for line in t.splitlines()] for t in (x, y))
+        assert x == y, name
+
+
+@pytest.mark.parametrize(
+    ("signum", "moment"),
+    [(signal.SIGINT, "workers-starting"), (signal.SIGTERM, "mid-generation")],
+)
+def test_a_signal_to_the_process_group_stops_the_run_within_seconds_and_resume_finishes_it(
+    tmp_path, config_path, straight, signum, moment
+):
+    run_dir = tmp_path / "run"
+    proc = _start(config_path, run_dir)
+    try:
+        if moment == "workers-starting":  # the run directory is written: the workers are being started
+            _wait_until(lambda: (run_dir / "run.json").exists(), proc, 120, "the run started")
+        else:
+            _wait_until(lambda: _journal_lines(run_dir) >= 1, proc, 120, "the first evaluation")
+        os.killpg(proc.pid, signum)
+        signalled = time.monotonic()
+        out, err = proc.communicate(timeout=60)
+        took = time.monotonic() - signalled
+        assert took < 15, f"the run took {took:.1f} s to stop"
+        deadline = time.monotonic() + 10
+        while _group(proc.pid) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert _group(proc.pid) == []
+    finally:
+        _cleanup(proc)
+    assert proc.returncode == EXIT_STOPPED, err
+    assert "Traceback" not in err and "Fatal Python error" not in err, err
+    assert "stopped" in out and f"ga-nas resume {run_dir}" in out, out
+    info = json.loads((run_dir / "run.json").read_text())
+    assert info["status"] == "stopped" and info["generations"] < SMALL_RUN["ga"]["generations"]
+    records = [json.loads(line) for line in (run_dir / "evaluations.jsonl").read_text().splitlines()] \
+        if (run_dir / "evaluations.jsonl").exists() else []
+    assert all(r["status"] == "ok" for r in records)  # an interrupted member is not journaled as failed
+    resume_run(run_dir, backend="inline", handle_signals=False)  # any backend gives the same run
+    _same_run(run_dir, straight)
+
+
+def test_a_signal_in_the_first_second_ends_the_run_cleanly(tmp_path, config_path):
+    run_dir = tmp_path / "run"
+    proc = _start(config_path, run_dir)
+    try:
+        time.sleep(0.5)
+        os.killpg(proc.pid, signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        _cleanup(proc)
+    assert "Traceback" not in err, err
+    if (run_dir / "run.json").exists():  # the machine was quick: the run had started
+        assert proc.returncode == EXIT_STOPPED and f"ga-nas resume {run_dir}" in out
+    else:  # stopped before anything was written
+        assert proc.returncode == 130 and not run_dir.exists(), (proc.returncode, err)
+
+
+def test_sigkill_of_the_main_process_leaves_no_process_of_the_run(tmp_path, config_path):
+    run_dir = tmp_path / "run"
+    proc = _start(config_path, run_dir)
+    try:
+        _wait_until(lambda: _journal_lines(run_dir) >= 1, proc, 120, "the first evaluation")
+        assert len(_group(proc.pid)) >= 3  # the main process, its workers, loky's resource tracker
+        os.kill(proc.pid, signal.SIGKILL)  # the main process only, as the out-of-memory killer does
+        proc.wait(timeout=30)
+        killed = time.monotonic()
+        while _group(proc.pid) and time.monotonic() - killed < 10:
+            time.sleep(0.05)
+        left = _group(proc.pid)
+    finally:
+        _cleanup(proc)
+    assert left == [], f"processes left 10 s after the kill: {left}"
+    summary = resume_run(run_dir, backend="inline", handle_signals=False)  # and the run resumes
+    assert summary.status == "finished"

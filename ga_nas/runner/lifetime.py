@@ -1,0 +1,79 @@
+"""Worker processes live no longer than their run, and leave signals to it.
+
+A worker of a run has no use once the run's main process is gone: it would keep its memory (the
+training data, torch) and its CPU, reparented to PID 1, for as long as its task takes or forever.
+So every worker, as it starts:
+
+- asks the kernel for SIGKILL when its parent dies (Linux ``prctl(PR_SET_PDEATHSIG)``), then
+  checks that the parent did not die before that request (the race the man page warns of);
+- runs a watchdog thread that polls the parent's pid (for other systems, and as a second line);
+- ignores SIGINT and SIGTERM. A Ctrl-C in a terminal, or ``timeout``/``kill -- -PGID``, signals
+  the whole process group; the main process decides what happens to the workers (the run stops
+  at a safe point, or kills them), rather than each worker dying half-started
+  (``Fatal Python error: init_import_site``) or mid-task.
+
+The workers are started with SIGINT and SIGTERM blocked (:func:`signals_blocked` around the
+spawn; the mask is inherited across fork and exec), so that a signal that lands while Python
+starts up in the worker waits until :func:`bind_worker_to_parent` has set it to be ignored.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import sys
+import threading
+from collections.abc import Iterator
+
+#: How often the watchdog looks for its parent [s].
+WATCHDOG_S = 0.5
+
+_STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+_PR_SET_PDEATHSIG = 1
+
+
+@contextlib.contextmanager
+def signals_blocked() -> Iterator[None]:
+    """Block SIGINT and SIGTERM in this thread (and so in processes spawned meanwhile)."""
+    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - Windows
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+def bind_worker_to_parent(parent_pid: int) -> None:
+    """In a worker: die with ``parent_pid``, and leave SIGINT/SIGTERM to it (module docstring)."""
+    for signum in _STOP_SIGNALS:
+        signal.signal(signum, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)  # pending ones are dropped: ignored
+    _set_parent_death_signal()
+    if os.getppid() != parent_pid:  # the parent died before the request above
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent_pid,), name="ga-nas-parent-watchdog", daemon=True).start()
+
+
+def _set_parent_death_signal() -> None:
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+    except (OSError, AttributeError):  # pragma: no cover - the watchdog still works
+        pass
+
+
+def _watch_parent(parent_pid: int) -> None:
+    import time
+
+    while True:
+        time.sleep(WATCHDOG_S)
+        if os.getppid() != parent_pid:
+            os._exit(1)

@@ -42,6 +42,28 @@ class TrainingError(GaNasError):
     """Training cannot start (for example an empty split); divergence is *not* an error."""
 
 
+def os_error_message(exc: OSError) -> str:
+    """One line for an :class:`OSError`: the path, what went wrong, and what to do."""
+    import errno
+
+    advice = {
+        errno.EROFS: "the file system is read-only; choose a path on a writable one",
+        errno.EACCES: "permission denied; choose a path you may write to, or change its permissions",
+        errno.EPERM: "not permitted; choose a path you may write to, or change its permissions",
+        errno.ENOSPC: "no space left on the device; free some space and run the command again "
+                      "(a stopped run continues with `ga-nas resume RUN_DIR`)",
+        errno.EDQUOT: "the disk quota is exhausted; free some space and run the command again",
+        errno.ENOTDIR: "a part of this path is a file, not a folder; choose another path",
+        errno.EISDIR: "this is a folder where a file was expected",
+        errno.ENOENT: "no such file or folder",
+        errno.EEXIST: "it exists already",
+    }.get(exc.errno or -1, exc.strerror or type(exc).__name__)
+    paths = [str(p) for p in (exc.filename, getattr(exc, "filename2", None)) if p]
+    where = " -> ".join(paths) if paths else "an input or output file"
+    reason = exc.strerror or str(exc)
+    return f"{where}: {reason}; {advice}" if not advice.startswith(reason) else f"{where}: {advice}"
+
+
 __all__ = [
     "CheckpointError",
     "ConfigError",
@@ -51,4 +73,5 @@ __all__ = [
     "OutputExistsError",
     "TrainingError",
     "TyreFileError",
+    "os_error_message",
 ]

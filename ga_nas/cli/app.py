@@ -5,8 +5,9 @@ holds no logic of its own: it parses options, calls one public function, prints 
 Heavy imports (torch, pandas) happen inside the command functions so that ``--help`` and
 light commands start quickly.
 
-Errors derived from :class:`ga_nas.errors.GaNasError` are printed as one line on stderr and
-end the process with a non-zero status; anything else is a bug and keeps its traceback.
+Errors derived from :class:`ga_nas.errors.GaNasError`, and every ``OSError`` (a read-only or
+full disk, a path that is a file), are printed as one line on stderr and end the process with
+status 2; anything else is a bug and keeps its traceback. Exit statuses: docs/operations.md.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from collections.abc import Sequence
 
 import typer
 
-from ga_nas.errors import GaNasError
+from ga_nas.errors import GaNasError, os_error_message
 
 app = typer.Typer(
     name="ga-nas",
@@ -53,6 +54,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     except GaNasError as exc:
         print(f"ga-nas: error: {exc}", file=sys.stderr)
         sys.exit(exc.exit_code)
+    except OSError as exc:
+        print(f"ga-nas: error: {os_error_message(exc)}", file=sys.stderr)
+        sys.exit(2)
     except KeyboardInterrupt:
         print("ga-nas: interrupted", file=sys.stderr)
         sys.exit(130)

@@ -47,6 +47,7 @@ from ga_nas.fitness.evaluate import EvaluationContext, EvaluationTask, evaluate_
 from ga_nas.fitness.penalty import FitnessFunction
 from ga_nas.runner.data import RunData, load_run_data
 from ga_nas.runner.pool import DaskPool, InlinePool, LokyPool, TaskOutcome
+from ga_nas.runner.preflight import preflight
 from ga_nas.storage import RunDirectory, atomic_write_json, atomic_write_text
 
 CHECKPOINT_SCHEMA = "ga_nas.run.checkpoint/1"
@@ -193,6 +194,8 @@ class _Session:
         added = 0
         for record in journal_records:
             key = record.get("key")
+            if record.get("status") == "failed" and record.get("failure_kind") == INFRASTRUCTURE:
+                continue  # the worker died or ran out of time: not the member's fault, evaluate it again
             if isinstance(key, str) and key not in self.records and record.get("status") in ("ok", "diverged", "failed"):
                 self.records[key] = record
                 added += 1
@@ -218,11 +221,17 @@ class _Session:
                     if pool is None:
                         pool = stack.enter_context(pool_factory())
                     tasks = {key: self._task(key, arch, batch) for key, arch in todo.items()}
+                    failed: list[TaskOutcome] = []
                     for outcome in pool.map(evaluate_member, tasks.items(), stop=lambda: self.stop.requested):
                         if not outcome.ok and self.stop.requested:
                             continue  # possibly caused by the interrupt itself: evaluate again on resume
-                        record = self._finish(outcome, tasks[outcome.task_id], batch.generation)
-                        self.progress.on_evaluation(record)
+                        if not outcome.ok:
+                            failed.append(outcome)  # journaled when the generation's evaluations end
+                            continue
+                        self.progress.on_evaluation(self._finish(outcome, tasks[outcome.task_id], batch.generation))
+                    _stop_if_all_failed(failed, len(todo), batch.generation, self.rd.path)
+                    for outcome in failed:
+                        self.progress.on_evaluation(self._finish(outcome, tasks[outcome.task_id], batch.generation))
                 if self.stop.requested and any(k not in self.records for k in pending):
                     break
                 record = ga.tell({k: self.records[k]["fitness"] for k in pending})
@@ -249,6 +258,7 @@ class _Session:
         else:
             n_params = Architecture.from_dict(task.architecture).n_params
             record = failed_record(task, outcome.error or "failed", n_params=n_params)
+            record["failure_kind"] = failure_kind(record["reason"])
             network = None
         record["worker"] = outcome.worker
         record["attempts"] = outcome.attempts
@@ -380,6 +390,29 @@ class _Session:
             evaluations=len(self.records),
             best=best,
             history=self.history_rows(),
+        )
+
+
+#: ``failure_kind`` of a failed evaluation: the worker died or ran past its time limit (evaluated
+#: again on resume), or the member's training raised (it stays failed).
+INFRASTRUCTURE, MEMBER = "infrastructure", "member"
+
+
+def failure_kind(reason: str) -> str:
+    return INFRASTRUCTURE if reason.startswith(("worker process died", "ran past the time limit")) else MEMBER
+
+
+def _stop_if_all_failed(failed: list[TaskOutcome], n_tasks: int, generation: int, run_dir: Path) -> None:
+    """Every evaluation of a generation failed for one reason: the cause is not the members."""
+    if n_tasks < 2 or len(failed) != n_tasks:
+        return
+    reasons = {outcome.error for outcome in failed}
+    if len(reasons) == 1:
+        from ga_nas.errors import GaNasError
+
+        raise GaNasError(
+            f"generation {generation}: all {n_tasks} evaluations failed with the same reason: {reasons.pop()}; "
+            f"the run is stopped (none of them was journaled): fix the cause, then `ga-nas resume {run_dir}`"
         )
 
 
@@ -519,6 +552,7 @@ def _start_run(
         "versions": _versions(),
         "status": "running",
     }
+    preflight(config, data, rd.path)
     if stop.requested:
         raise KeyboardInterrupt  # asked to stop before anything was written
     rd.create(yaml.safe_dump(doc, sort_keys=False), info)
@@ -639,6 +673,7 @@ def _resume_run(
             f"{data.source}: the data changed since the run started (fingerprint {data.fingerprint[:12]}..., "
             f"the run has {str(info.get('data_fingerprint'))[:12]}...); a run resumes only on the same data"
         )
+    preflight(config, data, rd.path)
     lock = rd.lock()
     # held from here to the end of the run (released by _drive)
     lock.acquire(break_lock=break_lock, on_break=(progress or _Silent()).message)
@@ -698,7 +733,8 @@ def _drive(
             with signals:
                 summary = session.run(_pool_factory(session.config, session.context))
         except BaseException:
-            rd.update_info(status="interrupted", pid=None)
+            with contextlib.suppress(OSError):  # a full disk: readers go by the lock, not this word
+                rd.update_info(status="interrupted", pid=None)
             raise
         rd.update_info(
             status=summary.status,

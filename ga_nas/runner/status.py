@@ -33,7 +33,9 @@ def run_status(run_dir: str | Path) -> dict[str, Any]:
         "run_dir": str(rd.path),
         "name": info.get("name"),
         "state": state,
-        "status": info.get("status"),
+        # run.json says "running" while a run writes it; a run killed (or out of disk space)
+        # cannot correct it, so without the lock held that run was interrupted
+        "status": "interrupted" if info.get("status") == "running" and not alive else info.get("status"),
         "stop_reason": info.get("stop_reason"),
         "generations_done": done,
         "generations": config.get("ga", {}).get("generations"),

@@ -26,10 +26,15 @@ class Journal:
     def append(self, record: Mapping[str, Any]) -> None:
         line = json.dumps(record, allow_nan=False, separators=(",", ":")) + "\n"
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        with open(self.path, "a", encoding="utf-8") as fh:
-            fh.write(line)
-            fh.flush()
-            os.fsync(fh.fileno())
+        try:
+            with open(self.path, "a", encoding="utf-8") as fh:
+                fh.write(line)
+                fh.flush()
+                os.fsync(fh.fileno())
+        except OSError as exc:  # no space: a part of the line may be written; resume cuts it off
+            if exc.filename is None:
+                raise OSError(exc.errno, exc.strerror, str(self.path)) from None
+            raise
 
     def records(self) -> list[dict[str, Any]]:
         """All complete records, in the order they were written."""

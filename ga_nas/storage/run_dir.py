@@ -14,6 +14,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 from pathlib import Path
 from typing import Any
@@ -80,11 +81,24 @@ class RunDirectory:
                 f"{self.path}: already holds a run; continue it with `ga-nas resume {self.path}` "
                 "or choose another --run-dir"
             )
+        if self.path.exists() and not self.path.is_dir():
+            raise CheckpointError(f"{self.path}: is a file, not a folder; choose an empty or new --run-dir")
         if self.path.exists() and any(self.path.iterdir()):
             raise CheckpointError(f"{self.path}: the folder is not empty; choose an empty or new --run-dir")
+        made = not self.path.exists()
         self.path.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(self.config_path, config_yaml)
-        self.write_info({"schema_version": RUN_SCHEMA_VERSION, **info})
+        try:
+            atomic_write_text(self.config_path, config_yaml)
+            self.write_info({"schema_version": RUN_SCHEMA_VERSION, **info})
+        except BaseException:
+            # nothing half-written: a folder with only config.yaml would be refused by run and resume
+            for leftover in (self.run_json, self.config_path):
+                with contextlib.suppress(OSError):
+                    leftover.unlink(missing_ok=True)
+            if made:
+                with contextlib.suppress(OSError):
+                    self.path.rmdir()
+            raise
 
     def read_info(self) -> dict[str, Any]:
         if not self.run_json.is_file():

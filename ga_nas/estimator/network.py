@@ -97,6 +97,7 @@ class FrictionEstimator(BaseFrictionEstimator):
                 if problem:
                     raise ModelFileError(f"{json_path}: {problem}")
         _check_version(doc, json_path)
+        _check_file_hashes(doc, model_dir, json_path)
         return cls(network, reliability=reliability, source=str(json_path), metadata=doc)
 
     @property
@@ -123,6 +124,30 @@ class FrictionEstimator(BaseFrictionEstimator):
             "fitness": self.metadata.get("fitness"),
             "data_fingerprint": self.metadata.get("data_fingerprint"),
         }
+
+
+def _check_file_hashes(doc: Mapping[str, Any], model_dir: Path, json_path: Path) -> None:
+    """The SHA-256 that an export records for each file (``files``) must match the file present."""
+    import hashlib
+
+    files = doc.get("files")
+    if files is None:
+        return  # a network saved by training or a run, not an export: nothing recorded
+    if not isinstance(files, dict):
+        raise ModelFileError(f"{json_path}: files must map file names to SHA-256 digests, not {files!r}")
+    for name, recorded in sorted(files.items()):
+        path = model_dir / name
+        if Path(name).is_absolute() or ".." in Path(name).parts:
+            raise ModelFileError(f"{json_path}: files names {name!r}, which is not a file of the model folder")
+        try:
+            actual = hashlib.sha256(path.read_bytes()).hexdigest()
+        except FileNotFoundError:
+            continue  # a plot or the history removed: the estimator does not read them (the weights it does)
+        if actual != recorded:
+            raise ModelFileError(
+                f"{path}: its SHA-256 is {actual[:16]}..., model.json records {str(recorded)[:16]}...; "
+                "the file was changed after the export (export the network again)"
+            )
 
 
 def check_network_signals(inputs: Sequence[str], outputs: Sequence[str]) -> list[str]:

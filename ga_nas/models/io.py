@@ -105,8 +105,6 @@ def save_network(
     Each file is written to a temporary file in the same folder and renamed into place, the
     weights first, so a reader never sees a ``model.json`` without its weights.
     """
-    from safetensors.numpy import save as safetensors_save
-
     directory = Path(directory)
     doc = network_to_json(network, extra)
     text = json.dumps(doc, indent=2, allow_nan=False) + "\n"
@@ -119,12 +117,37 @@ def save_network(
     for i, layer in enumerate(network.layers):
         tensors[f"layers.{i}.weight"] = np.ascontiguousarray(layer.weight, dtype=np.float64)
         tensors[f"layers.{i}.bias"] = np.ascontiguousarray(layer.bias, dtype=np.float64)
-    blob = safetensors_save(tensors, metadata={"format": "ga_nas", "schema_version": str(SCHEMA_VERSION)})
+    blob = safetensors_bytes(tensors, metadata={"format": "ga_nas", "schema_version": str(SCHEMA_VERSION)})
     directory.mkdir(parents=True, exist_ok=True)
     # the weights first: a model.json never names weights that are not there
     atomic_write_bytes(directory / MODEL_WEIGHTS, blob)
     atomic_write_bytes(directory / MODEL_JSON, text.encode("utf-8"))
     return directory
+
+
+def safetensors_bytes(tensors: Mapping[str, np.ndarray], metadata: Mapping[str, str]) -> bytes:
+    """A safetensors file whose bytes depend on its content only.
+
+    ``safetensors.numpy.save`` writes the metadata in the order of a Rust hash map, which is
+    seeded per process: identical networks saved by two processes differ in bytes (and in the
+    SHA-256 that an export records). Here the header is canonical JSON (sorted keys), the
+    tensors are laid out in name order, and the header is padded with spaces to a multiple of 8
+    bytes, as the format allows; the safetensors library reads the result like its own.
+    """
+    header: dict[str, Any] = {"__metadata__": {str(k): str(v) for k, v in sorted(metadata.items())}}
+    chunks: list[bytes] = []
+    offset = 0
+    for name in sorted(tensors):
+        array = np.ascontiguousarray(tensors[name])
+        if array.dtype != np.float64:
+            raise ValueError(f"safetensors_bytes: {name} is {array.dtype}; only float64 is written")
+        data = array.astype("<f8", copy=False).tobytes()
+        header[name] = {"dtype": "F64", "shape": list(array.shape), "data_offsets": [offset, offset + len(data)]}
+        chunks.append(data)
+        offset += len(data)
+    text = json.dumps(header, sort_keys=True, separators=(",", ":")).encode("utf-8")
+    text += b" " * (-len(text) % 8)
+    return len(text).to_bytes(8, "little") + text + b"".join(chunks)
 
 
 def _versions() -> dict[str, str]:

@@ -260,30 +260,17 @@ def _list_of_dicts(value: Any) -> list[dict[str, Any]]:
 
 
 def _journal(path: Path, problems: list[str]) -> dict[str, dict[str, Any]]:
+    from ga_nas.storage import Journal
+
     try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        return {}
+        found, refused = Journal(path).read()
     except OSError as exc:
         problems.append(f"{path}: cannot be read ({exc})")
         return {}
+    problems += [f"{p}; skipped" for p in refused]
     records: dict[str, dict[str, Any]] = {}
-    lines = data.split(b"\n")
-    for number, raw in enumerate(lines, start=1):
-        if not raw.strip():
-            continue
-        try:
-            record = json.loads(raw)
-        except (json.JSONDecodeError, UnicodeDecodeError):
-            if number == len(lines):  # no newline yet: a record being written, or cut short by a kill
-                continue
-            problems.append(f"{path}: line {number} is not valid JSON; skipped")
-            continue
-        key = record.get("key") if isinstance(record, dict) else None
-        if not isinstance(key, str):
-            problems.append(f"{path}: line {number} is not an evaluation record; skipped")
-            continue
-        records.setdefault(key, record)
+    for record in found:
+        records.setdefault(record["key"], record)
     return records
 
 

@@ -689,6 +689,8 @@ def _resume_run(
         removed = rd.journal().repair_torn_tail()
         if removed:
             session.progress.message(f"{rd.journal_path.name}: dropped a record cut short ({removed} bytes)")
+        for problem in rd.journal().quarantine():
+            session.progress.message(f"warning: {problem}; moved to {rd.journal_path.name}.damaged")
         journal = rd.journal().records()
         if checkpoint is not None:
             if checkpoint.payload.get("config_hash") != config_hash(config):

@@ -16,7 +16,7 @@ def run_status(run_dir: str | Path) -> dict[str, Any]:
     rd = RunDirectory(run_dir)
     info = rd.read_info()
     checkpoint, problems = rd.checkpoints().latest()
-    records = rd.journal().records()
+    records, journal_problems = rd.journal().read()
     done = checkpoint.generation if checkpoint else 0
     lock = rd.lock()
     alive = lock.is_locked()
@@ -44,4 +44,5 @@ def run_status(run_dir: str | Path) -> dict[str, Any]:
         "best": None if best is None else {k: best.get(k) for k in ("key", "genome", "fitness", "accuracy", "n_params", "generation")},
         "checkpoint": None if checkpoint is None else checkpoint.path.name,
         "damaged_checkpoints": [str(p) for p in problems],
+        "damaged_records": [str(p) for p in journal_problems],
     }

@@ -7,8 +7,11 @@ A checkpoint file looks like::
      "payload": {...}}
 
 ``generation`` is the number of the next generation to run. The SHA-256 is taken over the
-payload's canonical JSON, so a file that was truncated (not JSON any more) or altered (the
-digest no longer matches) is detected and named. Only the newest ``keep`` files are kept.
+canonical JSON of the whole document but the digest itself (header and payload; schema
+version 2), so a file that was truncated (not JSON any more) or altered anywhere (the digest no
+longer matches) is detected and named. Version-1 files (digest of the payload only) still load;
+for them, and as a second check for all, ``generation`` must agree with the GA state in the
+payload (``ga.next_generation``). Only the newest ``keep`` files are kept.
 """
 
 from __future__ import annotations
@@ -25,7 +28,9 @@ from ga_nas.atomic import atomic_write_text
 from ga_nas.errors import CheckpointError
 
 FORMAT = "ga-nas-checkpoint"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+#: Versions this module reads: 1 (digest of the payload only), 2 (digest of the whole document).
+READABLE_VERSIONS = (1, 2)
 _NAME = re.compile(r"^gen-(\d{6})\.json$")
 
 
@@ -35,6 +40,11 @@ def canonical_json(obj: Any) -> str:
 
 def payload_digest(payload: Any) -> str:
     return hashlib.sha256(canonical_json(payload).encode("utf-8")).hexdigest()
+
+
+def document_digest(doc: dict[str, Any]) -> str:
+    """The digest of a version-2 checkpoint: everything but the ``sha256`` field."""
+    return payload_digest({k: v for k, v in doc.items() if k != "sha256"})
 
 
 @dataclass(frozen=True)
@@ -62,9 +72,9 @@ class CheckpointStore:
             "schema_version": SCHEMA_VERSION,
             "generation": generation,
             "created": datetime.now(UTC).isoformat(timespec="seconds"),
-            "sha256": payload_digest(payload),
             "payload": payload,
         }
+        doc["sha256"] = document_digest(doc)
         path = self.path_for(generation)
         atomic_write_text(path, json.dumps(doc, allow_nan=False) + "\n")
         self._prune()
@@ -102,17 +112,26 @@ class CheckpointStore:
             raise CheckpointError(f"{path}: checkpoint is truncated or not JSON ({exc})") from None
         if not isinstance(doc, dict) or doc.get("format") != FORMAT:
             raise CheckpointError(f"{path}: not a ga-nas checkpoint")
-        if doc.get("schema_version") != SCHEMA_VERSION:
+        version = doc.get("schema_version")
+        if version not in READABLE_VERSIONS:
             raise CheckpointError(
-                f"{path}: checkpoint schema version {doc.get('schema_version')!r} is not supported "
-                f"(this ga-nas reads version {SCHEMA_VERSION})"
+                f"{path}: checkpoint schema version {version!r} is not supported "
+                f"(this ga-nas reads versions {', '.join(map(str, READABLE_VERSIONS))})"
             )
         payload = doc.get("payload")
-        if not isinstance(payload, dict) or doc.get("sha256") != payload_digest(payload):
+        expected = payload_digest(payload) if version == 1 else document_digest(doc)
+        if not isinstance(payload, dict) or doc.get("sha256") != expected:
             raise CheckpointError(f"{path}: checkpoint was altered or damaged (its SHA-256 does not match)")
         generation = doc.get("generation")
-        if not isinstance(generation, int) or generation < 0:
+        if not isinstance(generation, int) or isinstance(generation, bool) or generation < 0:
             raise CheckpointError(f"{path}: checkpoint has an invalid generation number {generation!r}")
+        ga = payload.get("ga")
+        recorded = ga.get("next_generation") if isinstance(ga, dict) else None
+        if recorded is not None and recorded != generation:
+            raise CheckpointError(
+                f"{path}: checkpoint header says generation {generation}, its GA state {recorded!r}; "
+                "the file was altered"
+            )
         return Checkpoint(path=path, generation=generation, payload=payload)
 
     def latest(self) -> tuple[Checkpoint | None, list[CheckpointError]]:

@@ -192,6 +192,10 @@ def _edit_journal(run_dir, key, edit):
         record = json.loads(line)
         if record["key"] == key:
             edit(record)
+            if "sha256" in record:  # a forger who recomputes the journal's checksum: the checks below still see it
+                from ga_nas.storage.journal import record_checksum
+
+                record["sha256"] = record_checksum(record)
             lines[i] = json.dumps(record)
     path.write_text("\n".join(lines) + "\n")
 

@@ -25,24 +25,39 @@ def test_atomic_write_leaves_old_file_on_failure(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["a.txt"]  # no temporary left behind
 
 
+def record(key, fitness):
+    """A valid evaluation record (the journal validates its schema)."""
+    return {"key": key, "genome": "0101", "generation": 0, "seed": 1, "status": "ok", "fitness": fitness,
+            "accuracy": fitness, "n_params": 5, "architecture": {}, "errors": {}}
+
+
 def test_journal_round_trip_and_torn_tail(tmp_path):
     journal = Journal(tmp_path / "evaluations.jsonl")
-    journal.append({"key": "a", "fitness": 0.5})
-    journal.append({"key": "b", "fitness": 0.25})
+    journal.append(record("a", 0.5))
+    journal.append(record("b", 0.25))
     with open(journal.path, "a") as fh:  # a kill in the middle of a write
         fh.write('{"key": "c", "fitn')
     assert [r["key"] for r in journal.records()] == ["a", "b"]
+    assert journal.read()[1] == []  # a torn last line is not damage
     removed = journal.repair_torn_tail()
     assert removed == len('{"key": "c", "fitn')
-    journal.append({"key": "c", "fitness": 1.0})
+    journal.append(record("c", 1.0))
     assert [r["key"] for r in journal.records()] == ["a", "b", "c"]
 
 
-def test_journal_damage_in_the_middle_is_an_error(tmp_path):
+def test_journal_damage_in_the_middle_is_named_and_quarantined(tmp_path):
     path = tmp_path / "evaluations.jsonl"
-    path.write_text('{"key": "a"}\nnot json\n{"key": "b"}\n')
-    with pytest.raises(CheckpointError, match=r"evaluations\.jsonl: line 2"):
-        Journal(path).records()
+    journal = Journal(path)
+    journal.append(record("a", 0.5))
+    with open(path, "a") as fh:
+        fh.write("not json\n")
+    journal.append(record("b", 0.5))
+    records, problems = journal.read()
+    assert [r["key"] for r in records] == ["a", "b"]
+    assert [str(p) for p in problems] == [f"{path}: line 2 is not valid JSON"]
+    assert [p.line for p in journal.quarantine()] == [2]
+    assert (tmp_path / "evaluations.jsonl.damaged").read_text() == "not json\n"
+    assert journal.read() == (records, [])
 
 
 def test_checkpoint_keep_and_verify(tmp_path):

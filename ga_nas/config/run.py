@@ -148,6 +148,9 @@ class RunnerConfig(StrictModel):
     scheduler: str = Field("local", min_length=1, description="dask only: a scheduler address, or local")
     eval_timeout_s: float | None = Field(600.0, gt=0, description="time limit of one evaluation [s]; null: none")
     retries: int = Field(1, ge=0, le=10, description="further attempts of an evaluation that failed")
+    dashboard: str | None = Field(
+        None, min_length=1, description="dask, scheduler local: address of the Dask dashboard (e.g. 127.0.0.1:8787); null: none"
+    )
 
 
 class StorageConfig(StrictModel):
@@ -196,4 +199,5 @@ RESUMABLE_CHANGES: tuple[str, ...] = (
     "runner.workers",
     "runner.backend",
     "runner.scheduler",
+    "runner.dashboard",
 )

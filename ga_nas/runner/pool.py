@@ -338,6 +338,20 @@ def _dask_call(fn: TaskFn, payload: Any, context: Any) -> tuple[Any, str]:
     return fn(payload, context), name
 
 
+def _run_security() -> Any:
+    try:
+        from distributed.security import Security
+
+        return Security.temporary()
+    except ImportError as exc:  # pragma: no cover - the dask extra without cryptography
+        from ga_nas.errors import ConfigError
+
+        raise ConfigError(
+            "runner.backend: dask: the local cluster runs over TLS and needs the cryptography package: "
+            "pip install 'ga-nas[dask]'"
+        ) from exc
+
+
 def _identity(value: Any) -> Any:
     return value
 
@@ -359,7 +373,10 @@ class DaskPool(_SlotPool):
     """Tasks on a Dask cluster: an existing scheduler (``address``) or a ``LocalCluster``.
 
     ``address="local"`` starts a ``LocalCluster`` of ``n_workers`` single-threaded worker
-    processes on 127.0.0.1 (closed with the pool); any other value is a scheduler address.
+    processes on 127.0.0.1 (closed with the pool), over TLS with credentials generated for the
+    run (``Security.temporary()``), without a dashboard unless ``dashboard_address`` is given.
+    Any other value is the address of a scheduler that must be trusted: it runs pickled code
+    (docs/operations.md says how to secure one).
     """
 
     def __init__(
@@ -370,6 +387,7 @@ class DaskPool(_SlotPool):
         n_workers: int = 2,
         timeout_s: float | None = None,
         retries: int = 0,
+        dashboard_address: str | None = None,
     ) -> None:
         super().__init__(timeout_s=timeout_s, retries=retries)
         try:
@@ -386,15 +404,26 @@ class DaskPool(_SlotPool):
             # A worker that dies takes its task with it; our retry policy decides, instead of the
             # scheduler silently running the task on the next worker. Saturation 1.0: a worker
             # holds only the task it runs, so none waits behind a task that hangs.
+            # TLS with a certificate made for this run: a process without it cannot connect, so
+            # cannot run code in the workers (the scheduler executes whatever pickle it is sent).
+            self.security = _run_security()
+            # Dask always opens an HTTP listener on the scheduler (8787 by default) and on each
+            # worker; without a dashboard asked for, it gets a random port on 127.0.0.1 and no routes.
+            quiet_http = {} if dashboard_address else {
+                "distributed.scheduler.http.routes": [], "distributed.worker.http.routes": [],
+            }
             with dask.config.set({
                 "distributed.scheduler.allowed-failures": 0,
                 "distributed.scheduler.worker-saturation": 1.0,
+                **quiet_http,
             }):
                 self._cluster = LocalCluster(
                     n_workers=n_workers, threads_per_worker=1, processes=True,
-                    host="127.0.0.1", dashboard_address=None, env=WORKER_ENV,
+                    host="127.0.0.1", env=WORKER_ENV, security=self.security, protocol="tls://",
+                    dashboard_address=dashboard_address or "127.0.0.1:0",
+                    scheduler_kwargs={"dashboard": dashboard_address is not None},
                 )
-            self._client = Client(self._cluster, set_as_default=False)
+            self._client = Client(self._cluster, set_as_default=False, security=self.security)
         else:
             try:
                 self._client = Client(address, set_as_default=False, timeout=30)

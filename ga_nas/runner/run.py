@@ -439,7 +439,7 @@ def _pool_factory(config: RunConfig, context: EvaluationContext) -> Callable[[],
         if runner.backend == "dask":
             return DaskPool(
                 context, address=runner.scheduler, n_workers=runner.workers,
-                timeout_s=runner.eval_timeout_s, retries=runner.retries,
+                timeout_s=runner.eval_timeout_s, retries=runner.retries, dashboard_address=runner.dashboard,
             )
         return InlinePool(context, retries=runner.retries)
 

@@ -47,21 +47,18 @@ def os_error_message(exc: OSError) -> str:
     import errno
 
     advice = {
-        errno.EROFS: "the file system is read-only; choose a path on a writable one",
-        errno.EACCES: "permission denied; choose a path you may write to, or change its permissions",
-        errno.EPERM: "not permitted; choose a path you may write to, or change its permissions",
-        errno.ENOSPC: "no space left on the device; free some space and run the command again "
-                      "(a stopped run continues with `ga-nas resume RUN_DIR`)",
-        errno.EDQUOT: "the disk quota is exhausted; free some space and run the command again",
+        errno.EROFS: "choose a path on a writable file system",
+        errno.EACCES: "choose a path you may write to, or change its permissions",
+        errno.EPERM: "choose a path you may write to, or change its permissions",
+        errno.ENOSPC: "free some space and run the command again (a stopped run continues with `ga-nas resume RUN_DIR`)",
+        errno.EDQUOT: "free some space and run the command again (a stopped run continues with `ga-nas resume RUN_DIR`)",
         errno.ENOTDIR: "a part of this path is a file, not a folder; choose another path",
-        errno.EISDIR: "this is a folder where a file was expected",
-        errno.ENOENT: "no such file or folder",
-        errno.EEXIST: "it exists already",
-    }.get(exc.errno or -1, exc.strerror or type(exc).__name__)
+        errno.EISDIR: "a file was expected here; choose another path",
+        errno.ENOENT: "check the path",
+    }.get(exc.errno or -1, "check the path and try again")
     paths = [str(p) for p in (exc.filename, getattr(exc, "filename2", None)) if p]
     where = " -> ".join(paths) if paths else "an input or output file"
-    reason = exc.strerror or str(exc)
-    return f"{where}: {reason}; {advice}" if not advice.startswith(reason) else f"{where}: {advice}"
+    return f"{where}: {exc.strerror or exc}; {advice}"
 
 
 __all__ = [

@@ -171,6 +171,8 @@ def status_command(
     from ga_nas.runner import run_status
 
     status = run_status(run_dir)
+    for problem in [*status["damaged_checkpoints"], *status["damaged_records"]]:
+        typer.echo(f"warning: {problem} (not used; a resume moves it aside)", err=True)
     if as_json:
         typer.echo(json.dumps(status, indent=2))
         return

@@ -4,11 +4,21 @@ Flagship application: tyre-road friction estimation after W. R. Pasterkamp (1997
 "The Tyre As Sensor To Estimate Friction".
 """
 
-from importlib.metadata import PackageNotFoundError, version
+# Nothing is imported here at start-up (the version is looked up on first use): `ga-nas` installs
+# its Ctrl-C guard as early as it can (ga_nas.cli), and this module loads before it.
 
-try:
-    __version__ = version("ga-nas")
-except PackageNotFoundError:  # running from a source tree that is not installed
-    __version__ = "0.0.0+unknown"
+
+def __getattr__(name: str) -> str:
+    if name == "__version__":
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            value = version("ga-nas")
+        except PackageNotFoundError:  # running from a source tree that is not installed
+            value = "0.0.0+unknown"
+        globals()["__version__"] = value
+        return value
+    raise AttributeError(f"module 'ga_nas' has no attribute {name!r}")
+
 
 __all__ = ["__version__"]

@@ -1,5 +1,47 @@
-"""Command-line interface (typer)."""
+"""Command-line interface (typer).
 
-from ga_nas.cli.app import app, main
+``main`` is light to import: the console script imports it first, and a Ctrl-C while the
+command's modules load (typer, torch: about a second) must end as one line, not a traceback.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+
+
+def _interrupted_early(signum, frame):  # pragma: no cover - timing
+    # Before the command has started, nothing is written: end quietly, as documented (130).
+    os.write(2, b"ga-nas: interrupted\n")
+    os._exit(130)
+
+
+if __name__ == "ga_nas.cli" and signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+    signal.signal(signal.SIGINT, _interrupted_early)
+
+from collections.abc import Sequence  # noqa: E402 - after the guard
+from typing import Any  # noqa: E402
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Entry point of the ``ga-nas`` console script (see :func:`ga_nas.cli.app.main`)."""
+    try:
+        from ga_nas.cli.app import main as app_main
+    except KeyboardInterrupt:
+        print("ga-nas: interrupted", file=sys.stderr)
+        sys.exit(130)
+    if signal.getsignal(signal.SIGINT) is _interrupted_early:
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # from here: KeyboardInterrupt, handled by app.main
+    app_main(argv)
+
+
+def __getattr__(name: str) -> Any:
+    if name == "app":
+        from ga_nas.cli.app import app
+
+        return app
+    raise AttributeError(f"module 'ga_nas.cli' has no attribute {name!r}")
+
 
 __all__ = ["app", "main"]

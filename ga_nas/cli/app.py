@@ -46,11 +46,28 @@ def _root(
     """Design neural networks by genetic algorithm; estimate tyre-road friction with them."""
 
 
+class _Interrupted(BaseException):
+    """Ctrl-C outside a run. Not a KeyboardInterrupt, which typer turns into a silent exit 130."""
+
+
+def _raise_interrupted(signum: int, frame: object) -> None:
+    raise _Interrupted
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     """Entry point of the ``ga-nas`` console script."""
-    _register_commands()
+    import signal
+    import threading
+
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGINT, _raise_interrupted)  # a run installs its own while it runs
     try:
+        _register_commands()
         app(args=list(argv) if argv is not None else None, prog_name="ga-nas")
+    except _Interrupted:
+        print("ga-nas: interrupted", file=sys.stderr)
+        sys.exit(130)
     except GaNasError as exc:
         print(f"ga-nas: error: {exc}", file=sys.stderr)
         sys.exit(exc.exit_code)
@@ -60,6 +77,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     except KeyboardInterrupt:
         print("ga-nas: interrupted", file=sys.stderr)
         sys.exit(130)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
 
 
 _registered = False

@@ -99,8 +99,9 @@ def _abort_hint(run_dir: Path) -> Iterator[None]:
     except KeyboardInterrupt:
         if (Path(run_dir) / "run.json").exists():
             print(f"ga-nas: aborted; continue with: ga-nas resume {run_dir}", file=sys.stderr)
-            raise SystemExit(130) from None
-        raise
+        else:
+            print("ga-nas: interrupted before the run started; nothing was written", file=sys.stderr)
+        raise SystemExit(130) from None
 
 
 def _print_summary(summary: Any) -> None:

@@ -148,6 +148,7 @@ def test_a_signal_in_the_first_second_ends_the_run_cleanly(tmp_path, config_path
         assert proc.returncode == EXIT_STOPPED and f"ga-nas resume {run_dir}" in out
     else:  # stopped before anything was written
         assert proc.returncode == 130 and not run_dir.exists(), (proc.returncode, err)
+        assert err.strip().splitlines()[-1].startswith("ga-nas: interrupted"), err
 
 
 def test_sigkill_of_the_main_process_leaves_no_process_of_the_run(tmp_path, config_path):

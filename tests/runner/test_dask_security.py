@@ -17,6 +17,22 @@ def _escape():
     return "ran inside a ga-nas worker"
 
 
+def _attempt(Client, address, security):
+    """What a foreign client's attempt to run code ends in: the exception, or its result."""
+    for _ in range(3):
+        try:
+            client = Client(address, timeout=5, security=security, set_as_default=False)
+        except (OSError, TypeError, TimeoutError) as exc:
+            return exc
+        except AssertionError:  # distributed's IO loop did not start within 10 s (a loaded machine)
+            continue
+        try:  # pragma: no cover - only if the connection was accepted
+            return client.submit(_escape).result(timeout=30)
+        finally:
+            client.close()
+    pytest.fail("a Dask client could not even start its IO loop, three times")
+
+
 def test_a_client_without_the_runs_credentials_cannot_submit_work():
     from distributed import Client
     from distributed.security import Security
@@ -30,15 +46,10 @@ def test_a_client_without_the_runs_credentials_cannot_submit_work():
         # the run's own client works
         assert sorted(o.value for o in pool.map(_double, [("a", 2), ("b", 5)])) == [6, 15]
         # without credentials, or with credentials of another run, no connection at all
-        for security in (None, Security.temporary()):
-            with pytest.raises((OSError, TypeError, TimeoutError)):
-                client = Client(address, timeout=3, security=security, set_as_default=False)
-                try:  # pragma: no cover - only if the connection was accepted
-                    client.submit(_escape).result(timeout=10)
-                finally:
-                    client.close()
-        with pytest.raises(OSError):  # nor over plain TCP
-            Client(address.replace("tls://", "tcp://"), timeout=3, set_as_default=False)
+        for target, security in ((address, None), (address, Security.temporary()),
+                                 (address.replace("tls://", "tcp://"), None)):
+            refusal = _attempt(Client, target, security)
+            assert isinstance(refusal, (OSError, TypeError, TimeoutError)), (target, security, refusal)
         http = pool._cluster.scheduler.http_server
         assert http.port != 8787 and http.address == "127.0.0.1"
         assert pool._cluster.scheduler.http_application.applications == []  # no routes: no dashboard

@@ -352,6 +352,10 @@ def _run_security() -> Any:
         ) from exc
 
 
+def _touch(context: Any) -> None:
+    return None
+
+
 def _identity(value: Any) -> Any:
     return value
 
@@ -436,11 +440,29 @@ class DaskPool(_SlotPool):
         with _quiet_large_graph_warning():
             self._context = self._client.submit(_identity, context, pure=False)
         self._n = max(1, sum(self._client.nthreads().values()))
+        self._warm_up()
         self._collateral: set[str] = set()
         self._placed: dict[int, str] = {}
 
     def _n_slots(self) -> int:
         return self._n
+
+    def _warm_up(self, patience_s: float = 300.0) -> None:
+        """Bring the context to every worker before any task's time limit starts counting.
+
+        As with loky's start-up ping: the first transfer of the context to a worker (a TLS
+        connection between workers, the unpickling of the data) is not the member's time.
+        """
+        workers = sorted(self._client.scheduler_info(n_workers=-1)["workers"])
+        futures = [
+            self._client.submit(_touch, self._context, pure=False, workers=[w], allow_other_workers=False)
+            for w in workers
+        ]
+        for future in futures:
+            try:
+                future.result(timeout=patience_s)
+            except Exception:  # a worker that died meanwhile: the task slots handle it
+                pass
 
     def _submit(self, slot: int, fn: TaskFn, payload: Any) -> Any:
         # Pin every task to a worker thread of its own: a worker that dies, or is restarted

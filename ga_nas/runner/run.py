@@ -642,8 +642,6 @@ def _resume_run(
             f"resume --generations {generations}: {rd.path} has {done} generation(s) done; "
             f"give at least {done} (or leave --generations out)"
         )
-    if info.get("status") == "finished" and generations in (None, config.ga.generations):
-        return _finished_summary(rd, info)  # nothing to do: change nothing, not even run.json
     changes: dict[str, Any] = dict(set_values or {})
     if generations is not None:
         changes["ga.generations"] = generations
@@ -659,6 +657,8 @@ def _resume_run(
             f"resume: {', '.join(refused)} cannot change when a run is resumed; only "
             f"{', '.join(RESUMABLE_CHANGES)} may"
         )
+    if info.get("status") == "finished" and changes.get("ga.generations", config.ga.generations) == config.ga.generations:
+        return _finished_summary(rd, info)  # nothing to do: change nothing, not even run.json
     if changes:
         doc = config_document(config)
         for dotted, value in changes.items():

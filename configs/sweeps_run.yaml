@@ -8,7 +8,7 @@
 name: sweeps
 seed: 53
 data:
-  generate: configs/datasets/tvd3_sweeps_ga.yaml
+  generate: datasets/tvd3_sweeps_ga.yaml
   inputs: [Fy, Mz, Fz, Fy_Fz, Mz_Fz]
   outputs: [alpha, mu_u]
   split: {column: split}

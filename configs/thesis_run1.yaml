@@ -10,7 +10,7 @@
 name: thesis-run1
 seed: 1
 data:
-  generate: configs/datasets/manoeuvres.yaml
+  generate: datasets/manoeuvres.yaml
   where: {wheel: FR}
   every: 10
   inputs: [Fy, Mz, Fz, Fx, gamma, ay]

@@ -7,7 +7,7 @@
 name: thesis-run2
 seed: 1
 data:
-  generate: configs/datasets/manoeuvres.yaml
+  generate: datasets/manoeuvres.yaml
   where: {wheel: FR}
   every: 10
   inputs: [Fy, Mz, Fz, Fx, gamma, ay]

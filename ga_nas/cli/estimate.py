@@ -65,7 +65,7 @@ def estimate(
 @app.command("evaluate")
 def evaluate(
     model: Annotated[Path, typer.Argument(help=_MODEL_HELP)],
-    data: Annotated[Path, typer.Argument(help="Data with the true alpha and mu (.csv, .parquet).")],
+    data: Annotated[Path, typer.Argument(help="Data with the network's inputs and true outputs (friction: alpha and mu) (.csv, .parquet).")],
     baseline: Annotated[
         str | None,
         typer.Option("--baseline", help="Also evaluate a baseline: 'lookup' (built from --tyre or the data's "
@@ -80,16 +80,17 @@ def evaluate(
     series: Annotated[str, typer.Option("--series", help=_SERIES_HELP)] = "auto",
     bins: Annotated[int, typer.Option("--bins", min=1, max=1000, help="Number of bins of |mu_u| from 0 to 1.")] = 10,
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as one JSON object.")] = False,
-    out: Annotated[Path | None, typer.Option("--out", "-o", help="Folder for accuracy.csv and accuracy.png.")] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="Folder for metrics.csv (friction: also accuracy.csv and accuracy.png).")] = None,
     force: Annotated[bool, typer.Option("--force", help="Overwrite existing files in --out.")] = False,
 ) -> None:
-    """Accuracy by utilised friction (Pasterkamp Fig. 5.33).
+    """Accuracy of any network: RMSE, MAE and R2 per output and split; for a friction model also by utilised friction (Pasterkamp Fig. 5.33).
 
-    Per bin of the true |mu_u| (the last bin includes |mu_u| >= 1): the count and the mean and standard deviation of the absolute errors of alpha (rad), mu_u and mu, unfiltered; with the filter also of the filtered mu, under "filtered" in each JSON bin (the filter acts on mu only).
+    Every network: the RMSE and MAE (in the output's units) and R2 of each output on each split the data labels, and on all rows; with --out also metrics.csv. A friction model (outputs alpha and mu or mu_u), or a look-up table, also gets, per bin of the true |mu_u| (the last bin includes |mu_u| >= 1): the count and the mean and standard deviation of the absolute errors of alpha (rad), mu_u and mu, unfiltered; with the filter also of the filtered mu, under "filtered" in each JSON bin (the filter acts on mu only).
     """
-    from ga_nas.estimator.evaluation import evaluate_files, parse_series
+    from ga_nas.estimator.evaluation import parse_series
+    from ga_nas.prediction import evaluate_model_files
 
-    report = evaluate_files(
+    report = evaluate_model_files(
         model, data, baseline=baseline, tyre=tyre, split=split, filter=_filter_option(filter_text, no_filter),
         series=parse_series(series), n_bins=bins, out=out, force=force,
     )
@@ -106,7 +107,7 @@ def lookup_build(
     nominal_load: Annotated[
         float | None, typer.Option("--nominal-load", help="Nominal load Fz0 in N (default: the file's FNOMIN, else 4000 N).")
     ] = None,
-    camber: Annotated[bool, typer.Option("--camber", help="Use the data's gamma column in the similarity method.")] = False,
+    camber: Annotated[bool, typer.Option("--camber", help="Build the table for camber: estimates made with it take the camber angle gamma into the similarity method.")] = False,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the random table inputs.")] = 0,
     force: Annotated[bool, typer.Option("--force", help="Overwrite an existing file.")] = False,
 ) -> None:
@@ -136,15 +137,14 @@ def _fmt(value: float | None, scale: float = 1.0, digits: int = 4) -> str:
 
 def _format_table(part: dict[str, Any]) -> list[str]:
     filtered = any("filtered" in b for b in part["bins"])
-    head = ["|mu_u|", "count", "alpha [deg]", "(std)", "mu_u", "(std)", "mu", "(std)"]
+    head = ["|mu_u|", "count", "alpha [rad]", "(std)", "mu_u", "(std)", "mu", "(std)"]
     if filtered:
         head += ["mu filt.", "(std)"]
     rows = [head]
-    deg = 180.0 / 3.141592653589793
     for b in part["bins"]:
         label = f"{b['lo']:.1f}-{b['hi']:.1f}" + ("+" if b.get("includes_above") else "")
         row = [label, f"{b['count']:,}",
-               _fmt(b["alpha"]["mean"], deg, 3), _fmt(b["alpha"]["std"], deg, 3),
+               _fmt(b["alpha"]["mean"], 1.0, 5), _fmt(b["alpha"]["std"], 1.0, 5),
                _fmt(b["mu_u"]["mean"]), _fmt(b["mu_u"]["std"]), _fmt(b["mu"]["mean"]), _fmt(b["mu"]["std"])]
         if filtered:
             f = b.get("filtered", {}).get("mu", {})
@@ -155,7 +155,32 @@ def _format_table(part: dict[str, Any]) -> list[str]:
             for r in rows]
 
 
+def _format_metrics(outputs: dict[str, Any]) -> list[str]:
+    rows = [["split", "output", "unit", "n", "RMSE", "MAE", "R2"]]
+    for split, per_output in outputs["metrics"].items():
+        for name, m in per_output.items():
+            rows.append([split, name, outputs["units"].get(name) or "-", f"{m['n']:,}",
+                         *("-" if m[k] is None else f"{m[k]:.5g}" for k in ("rmse", "mae", "r2"))])
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    return ["  ".join(cell.rjust(w) if i >= 3 else cell.ljust(w) for i, (cell, w) in enumerate(zip(r, widths, strict=True)))
+            for r in rows]
+
+
 def _format_report(report: dict[str, Any]) -> str:
+    if report.get("kind") == "network":
+        outputs = report["outputs"]
+        lines = [
+            f"{report['model']} ({report['architecture']}: {', '.join(outputs['inputs'])} -> {', '.join(outputs['outputs'])})",
+            f"on {report['data']}: errors in the outputs' units",
+            *_format_metrics(outputs),
+        ]
+        if "files" in report:
+            lines += ["", "wrote " + ", ".join(report["files"])]
+        return "\n".join(lines)
+    return _format_friction_report(report)
+
+
+def _format_friction_report(report: dict[str, Any]) -> str:
     est = report["estimator"]
     lines = [
         f"{report['model']} ({est['kind']}: {', '.join(est['inputs'])} -> {', '.join(est['gives'])})",
@@ -166,6 +191,8 @@ def _format_report(report: dict[str, Any]) -> str:
     if "baseline" in report:
         base = report["baseline"]
         lines += ["", f"baseline {base['label']} ({base['estimator']['source']}): {base['reliable']:,} reliable", *_format_table(base)]
+    if "outputs" in report:
+        lines += ["", "errors of the network's outputs, all rows of each split:", *_format_metrics(report["outputs"])]
     if "files" in report:
         lines += ["", "wrote " + ", ".join(report["files"])]
     return "\n".join(lines)

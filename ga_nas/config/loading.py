@@ -8,6 +8,7 @@ the bad value and what is allowed.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -76,27 +77,47 @@ def apply_overrides(data: Mapping[str, Any], overrides: Iterable[str]) -> dict[s
 
 
 def format_validation_error(
-    exc: ValidationError, source: str | None = None, data: Any = None
+    exc: ValidationError,
+    source: str | None = None,
+    data: Any = None,
+    *,
+    model: type[BaseModel] | None = None,
+    overrides: Iterable[str] = (),
 ) -> str:
     """One readable line per problem: ``file: key.path: message (got value)``.
 
     ``data`` is the validated input; with it, the discriminator tags that pydantic puts
     into the locations of union members (``training.lm.epochs``) are dropped, so the path
-    is the one the user wrote (``training.epochs``).
+    is the one the user wrote (``training.epochs``). With ``model``, an unknown key gets the
+    nearest allowed key and the section's allowed keys; a problem with a value set by one of
+    ``overrides`` (``--set key=value``) is blamed on that ``--set``, not on the file.
     """
+    from ga_nas.config.suggest import allowed_keys, unknown_key_message
+
+    cli = []
+    for item in overrides:
+        with contextlib.suppress(ConfigError):
+            cli.append((".".join(parse_override(item)[0]), item))
     lines = []
     for err in exc.errors(include_url=False):
-        loc = ".".join(str(p) for p in _user_path(err["loc"], data)) or "(top level)"
+        path = _user_path(err["loc"], data)
+        loc = ".".join(str(p) for p in path) or "(top level)"
         msg = err["msg"]
         if err["type"] == "extra_forbidden":
-            msg = "unknown key (check the spelling; see the documented schema)"
+            allowed = allowed_keys(model, path[:-1], data) if model is not None and path else None
+            msg = unknown_key_message(str(path[-1]) if path else "", allowed)
         line = f"{loc}: {msg}"
         if err["type"] != "extra_forbidden" and "input" in err and not isinstance(err["input"], dict):
             line += f" (got {err['input']!r})"
+        given = [item for key, item in cli if loc == key or loc.startswith(key + ".")]
+        if given:
+            line = f"--set {given[-1]}: {line}"
         lines.append(line)
     prefix = f"{source}: " if source else ""
     if len(lines) == 1:
-        return prefix + lines[0]
+        return (prefix if not lines[0].startswith("--set ") else "") + lines[0]
+    if all(line.startswith("--set ") for line in lines):
+        prefix = ""
     return prefix + "invalid configuration:\n  " + "\n  ".join(lines)
 
 
@@ -113,6 +134,9 @@ def _user_path(loc: tuple[Any, ...], data: Any) -> list[Any]:
             # {fractions: ...}``), a name that is not a key while the next one is
             is_tag = (node.get("kind") == part and (part not in node or following in node)) or (
                 isinstance(part, str) and part not in node and following is not None and following in node
+            ) or (
+                # a tag that is also a key of the node: a scalar cannot have keys below it
+                part in node and following is not None and not isinstance(node[part], (dict, list))
             )
             if is_tag and not tag_seen.get(id(node)):
                 # pydantic puts the member's discriminator tag right after the union field
@@ -136,15 +160,27 @@ def _user_path(loc: tuple[Any, ...], data: Any) -> list[Any]:
     return path
 
 
-def validate(model: type[M], data: Mapping[str, Any], source: str | None = None) -> M:
+def validate(
+    model: type[M], data: Mapping[str, Any], source: str | None = None, *, overrides: Iterable[str] = ()
+) -> M:
     """Validate ``data`` into ``model``, raising :class:`ConfigError` on failure."""
     try:
         return model.model_validate(data)
     except ValidationError as exc:
-        raise ConfigError(format_validation_error(exc, source, data)) from None
+        raise ConfigError(format_validation_error(exc, source, data, model=model, overrides=overrides)) from None
 
 
 def load_config(path: str | Path, model: type[M], overrides: Iterable[str] = ()) -> M:
-    """Read, override and validate a YAML configuration file."""
+    """Read, override and validate a YAML configuration file.
+
+    A model with a ``resolve_file_paths(data, base, cli_keys)`` class method (the run
+    configuration) gets its file references resolved relative to the file's folder
+    (:mod:`ga_nas.config.paths`), those set by ``overrides`` relative to the working folder.
+    """
+    overrides = list(overrides)
     data = apply_overrides(read_yaml(path), overrides)
-    return validate(model, data, str(path))
+    resolver = getattr(model, "resolve_file_paths", None)
+    if resolver is not None:
+        cli_keys = [".".join(parse_override(item)[0]) for item in overrides]
+        data = resolver(data, Path(path).parent, cli_keys, str(path))
+    return validate(model, data, str(path), overrides=overrides)

@@ -21,7 +21,9 @@ The schema is a contract with users' files (keys may be added, never renamed)::
 ``where: {wheel: FR}`` keeps only the rows whose column has (one of) the given value(s), and
 ``every: 10`` every tenth of those (a 100 Hz time series at 10 Hz). ``generate`` also takes a
 vehicle manoeuvre spec (``kind: manoeuvres``) or the path of a spec file, which is inlined.
-A relative ``data.path`` is relative to the folder the command runs in.
+Paths in a config file (``data.path``, a spec file under ``data.generate``, ``tyre.tir``,
+``vehicle``) are relative to the config file's folder (:mod:`ga_nas.config.paths`); the
+generated reference of every key is ``docs/configuration.md``.
 """
 
 from __future__ import annotations
@@ -110,7 +112,7 @@ GenerateSpec = Annotated[
 class DataConfig(StrictModel):
     """Where the data comes from, and which columns the networks read and estimate."""
 
-    path: Path | None = Field(None, description="a CSV or Parquet file (relative to the working folder)")
+    path: Path | None = Field(None, description="a CSV or Parquet file (relative to the config file)")
     generate: GenerateSpec | None = Field(
         None, description="a dataset spec (tyre designs or vehicle manoeuvres), inline or a spec file, to generate the data from"
     )
@@ -184,6 +186,15 @@ class RunConfig(StrictModel):
                 "set it under data only"
             )
         return self
+
+    @classmethod
+    def resolve_file_paths(
+        cls, data: dict[str, Any], base: Path, cli_keys: list[str], source: str = "the config file"
+    ) -> dict[str, Any]:
+        """The raw config with its file references absolute (see :mod:`ga_nas.config.paths`)."""
+        from ga_nas.config.paths import resolve_run_paths
+
+        return resolve_run_paths(data, base, cli_keys=cli_keys, source=source)
 
     def trainer_config(self) -> Any:
         """The training section with the data's scaling applied."""

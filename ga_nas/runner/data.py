@@ -45,6 +45,8 @@ def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = No
     needed = list(dict.fromkeys(needed))
 
     if config.path is not None:
+        if not Path(config.path).is_file():
+            raise DataError(f"data.path: {config.path}: no such file")
         dataset = read_dataset(config.path, columns=needed)
         frame, fingerprint, source = dataset.frame, dataset.fingerprint, str(config.path)
     else:

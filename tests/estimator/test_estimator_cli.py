@@ -81,10 +81,15 @@ def test_bad_models_and_data_are_refused_and_nothing_is_written(cli, files, tmp_
     code, _, err = cli("estimate", broken, data_path, "--out", out)
     assert code == 2
     assert "model.json" in err and "'Mz' has unit 'kN m'" in err
+    code, _, err = cli("evaluate", broken, data_path)
+    assert code == 2 and "'Mz' has unit 'kN m'" in err
     edit_model_json(broken, lambda d: (d["inputs"][1].update(unit="N m"), d["outputs"][0].update(name="speed", unit="m/s"),
                                        d.pop("architecture")))
-    code, _, err = cli("evaluate", broken, data_path)
+    code, _, err = cli("estimate", broken, data_path, "--out", out)
     assert code == 2 and "'speed' is not a quantity" in err
+    # evaluate takes any outputs: here the data lacks the true speed
+    code, _, err = cli("evaluate", broken, data_path)
+    assert code == 2 and "missing column 'speed'" in err
     # data without an input the network reads
     lacking = tmp_path / "lacking.csv"
     data.drop(columns="Mz").to_csv(lacking, index=False)
@@ -126,7 +131,7 @@ def test_evaluate_with_the_lookup_baseline_and_files(cli, files, tmp_path):
     base = report["baseline"]
     assert base["kind"] == "lookup" and len(base["bins"]) == 10
     assert base["estimator"]["kind"] == "LookupTableEstimator"
-    assert listing(out) == ["accuracy.csv", "accuracy.png"]
+    assert listing(out) == ["accuracy.csv", "accuracy.png", "metrics.csv"]
     csv = pd.read_csv(out / "accuracy.csv")
     assert len(csv) == 20 and csv["estimator"].str.startswith("baseline").sum() == 10
     code, _, err = cli("evaluate", model, data_path, "--out", out)

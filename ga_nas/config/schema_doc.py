@@ -1,0 +1,397 @@
+"""The documented configuration schema, generated from the pydantic models.
+
+``docs/configuration.md`` is the output of this module and is checked against it by the test
+suite (``tests/config/test_schema_doc.py``), so the page cannot drift from the code. After a
+change to a configuration model, regenerate it with::
+
+    python -m ga_nas.config.schema_doc > docs/configuration.md
+
+(or ``ga-nas config schema > docs/configuration.md``). Every key of a run configuration gets
+a row: its dotted name, type, default, allowed values and one line of meaning (the field's
+``description``, else the first sentence of its section's docstring). A pluggable part (a
+discriminated union on ``kind``) gets one table per kind. A model used in several places is
+documented once and referred to elsewhere.
+"""
+
+from __future__ import annotations
+
+import enum
+import inspect
+import json
+import re
+import sys
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Annotated, Any, Literal, Union
+
+import annotated_types
+from pydantic import BaseModel
+from pydantic.fields import FieldInfo
+from pydantic_core import PydanticUndefined
+
+REGENERATE = "python -m ga_nas.config.schema_doc > docs/configuration.md"
+
+
+@dataclass(frozen=True)
+class KeyDoc:
+    """One documented key: ``key`` is the name inside its section."""
+
+    key: str
+    type: str
+    default: str
+    allowed: str
+    meaning: str
+
+
+@dataclass
+class SectionDoc:
+    """One table: the keys of one model at ``path`` (``ga.selection``), for one ``kind`` if a union."""
+
+    path: str
+    model: type[BaseModel]
+    kind: str | None = None
+    intro: str = ""
+    keys: list[KeyDoc] = field(default_factory=list)
+
+    @property
+    def title(self) -> str:
+        return f"`{self.path}`" + (f" (kind: `{self.kind}`)" if self.kind else "")
+
+    @property
+    def anchor(self) -> str:
+        text = self.path + (f" kind {self.kind}" if self.kind else "")
+        return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")
+
+
+# --------------------------------------------------------------------------------------------
+# types
+# --------------------------------------------------------------------------------------------
+_NONE = type(None)
+
+
+def _strip(annotation: Any) -> tuple[Any, list[Any]]:
+    """``Annotated[X, m...]`` -> ``(X, [m...])`` (nested Annotated flattened)."""
+    metadata: list[Any] = []
+    while typing.get_origin(annotation) is Annotated:
+        args = typing.get_args(annotation)
+        annotation, metadata = args[0], [*metadata, *args[1:]]
+    return annotation, metadata
+
+
+def _union_args(annotation: Any) -> tuple[Any, ...] | None:
+    origin = typing.get_origin(annotation)
+    if origin is Union or origin is types.UnionType:
+        return typing.get_args(annotation)
+    return None
+
+
+def _is_model(annotation: Any) -> bool:
+    return inspect.isclass(annotation) and issubclass(annotation, BaseModel)
+
+
+def _models_in(annotation: Any) -> list[type[BaseModel]]:
+    """The models a value of this annotation may be (a model, a union of models, Optional)."""
+    annotation, _ = _strip(annotation)
+    if _is_model(annotation):
+        return [annotation]
+    args = _union_args(annotation)
+    if args:
+        out: list[type[BaseModel]] = []
+        for arg in args:
+            out += _models_in(arg)
+        return out
+    return []
+
+
+def _type_name(annotation: Any) -> str:
+    annotation, _ = _strip(annotation)
+    if annotation is _NONE:
+        return "null"
+    args = _union_args(annotation)
+    if args:
+        names = [_type_name(a) for a in args]
+        models = [a for a in names if a.startswith("section")]
+        rest = [n for n in names if not n.startswith("section")]
+        if models:
+            rest.insert(0, "section" if len(models) == 1 else "section (by kind)")
+        return " or ".join(dict.fromkeys(rest))
+    if _is_model(annotation):
+        return "section"
+    origin = typing.get_origin(annotation)
+    if origin is Literal:
+        values = typing.get_args(annotation)
+        return "bool" if all(isinstance(v, bool) for v in values) else "string"
+    if origin in (list, tuple, set, frozenset):
+        args = typing.get_args(annotation)
+        if origin is tuple and args and args[-1] is not Ellipsis:
+            return f"list of {len(args)}: " + ", ".join(_type_name(a) for a in args)
+        item = _type_name(args[0]) if args else "any"
+        return f"list of {item}"
+    if origin is dict:
+        key, value = typing.get_args(annotation) or (str, Any)
+        return f"mapping {_type_name(key)} -> {_type_name(value)}"
+    if annotation is Any:
+        return "any"
+    if inspect.isclass(annotation):
+        if issubclass(annotation, bool):
+            return "bool"
+        if issubclass(annotation, int):
+            return "int"
+        if issubclass(annotation, float):
+            return "number"
+        if issubclass(annotation, str):
+            return "string"
+        if issubclass(annotation, Path):
+            return "path"
+        if issubclass(annotation, enum.Enum):
+            return "string"
+    return str(annotation).replace("typing.", "")
+
+
+def _literals(annotation: Any) -> list[Any]:
+    annotation, _ = _strip(annotation)
+    if typing.get_origin(annotation) is Literal:
+        return list(typing.get_args(annotation))
+    args = _union_args(annotation)
+    if args:
+        out: list[Any] = []
+        for arg in args:
+            out += _literals(arg)
+        return out
+    if typing.get_origin(annotation) in (list, tuple):
+        args = typing.get_args(annotation)
+        if len(args) == 1 or (len(args) == 2 and args[1] is Ellipsis):
+            return _literals(args[0])
+    return []
+
+
+def _bounds(metadata: list[Any]) -> list[str]:
+    out = []
+    for m in metadata:
+        for attr, symbol in (("ge", ">="), ("gt", ">"), ("le", "<="), ("lt", "<")):
+            value = getattr(m, attr, None)
+            if isinstance(m, annotated_types.BaseMetadata) and value is not None:
+                out.append(f"{symbol} {_number(value)}")
+        if isinstance(m, annotated_types.MinLen) and m.min_length:
+            out.append(f"at least {m.min_length} long")
+        if isinstance(m, annotated_types.MaxLen):
+            out.append(f"at most {m.max_length} long")
+        pattern = getattr(m, "pattern", None)
+        if isinstance(pattern, str):
+            out.append(f"matches `{pattern}`")
+    return out
+
+
+def _number(value: Any) -> str:
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 2**20:
+        exponent = value.bit_length() - 1
+        if value == 2**exponent:
+            return f"2^{exponent}"
+    return json.dumps(value)
+
+
+def _allowed(info: FieldInfo) -> str:
+    annotation, metadata = _strip(info.annotation)
+    parts = _bounds([*info.metadata, *metadata])
+    literals = _literals(annotation)
+    if literals and not all(isinstance(v, bool) for v in literals):
+        parts.insert(0, " \\| ".join(f"`{v}`" for v in literals))
+    if _union_args(annotation) and _NONE in _union_args(annotation):
+        parts.append("null")
+    return ", ".join(parts)
+
+
+def _default(info: FieldInfo) -> str:
+    if info.default_factory is not None:
+        try:
+            value = info.default_factory()  # type: ignore[call-arg]
+        except TypeError:
+            return "(computed)"
+    elif info.default is PydanticUndefined:
+        return "**required**"
+    else:
+        value = info.default
+    if isinstance(value, BaseModel):
+        return "(section defaults)"
+    if isinstance(value, Path):
+        value = str(value)
+    if isinstance(value, enum.Enum):
+        value = value.value
+    try:
+        return "`" + json.dumps(value) + "`"
+    except TypeError:
+        return f"`{value}`"
+
+
+def _first_sentence(text: str | None) -> str:
+    if not text:
+        return ""
+    paragraph = inspect.cleandoc(text).split("\n\n")[0].replace("\n", " ")
+    # a sentence ends at ". " before a capital (not "Eq. 4.14", "Sec. 5", "e.g. x")
+    match = re.match(r"(.+?[.;:])(\s+(?=[A-Z`(])|$)", paragraph)
+    sentence = match.group(1) if match else paragraph
+    return sentence.rstrip(":;").replace("``", "`")
+
+
+def _cell(text: str) -> str:
+    return text.replace("|", "\\|").replace("\n", " ") if "\\|" not in text else text.replace("\n", " ")
+
+
+# --------------------------------------------------------------------------------------------
+# walking the models
+# --------------------------------------------------------------------------------------------
+def _kind_of(model: type[BaseModel]) -> str | None:
+    info = model.model_fields.get("kind")
+    if info is None:
+        return None
+    literals = _literals(info.annotation)
+    return str(literals[0]) if len(literals) == 1 else None
+
+
+def collect_sections(model: type[BaseModel], path: str = "") -> list[SectionDoc]:
+    """The tables of ``model`` and of every section below it, in document order."""
+    sections: list[SectionDoc] = []
+    seen: dict[type[BaseModel], SectionDoc] = {}
+
+    def visit(current: type[BaseModel], where: str, kind: str | None) -> SectionDoc:
+        section = SectionDoc(where or "(top level)", current, kind, intro=_first_sentence(current.__doc__))
+        seen[current] = section
+        sections.append(section)
+        children: list[tuple[str, list[type[BaseModel]]]] = []
+        for name, info in current.model_fields.items():
+            key = info.alias or name
+            child_path = f"{where}.{key}" if where else key
+            models = _models_in(info.annotation)
+            container = ""
+            if not models:
+                inner, _ = _strip(info.annotation)
+                for arg in _union_args(inner) or (inner,):
+                    origin = typing.get_origin(_strip(arg)[0])
+                    args = typing.get_args(_strip(arg)[0])
+                    if origin in (list, tuple) and args:
+                        models, container = _models_in(args[0]), "[]"
+                    elif origin is dict and len(args) == 2:
+                        models, container = _models_in(args[1]), ".<name>"
+                    if models:
+                        break
+            meaning = (info.description or "").replace("``", "`")
+            if not meaning and name == "kind":
+                meaning = "selects this kind" if len(_literals(info.annotation)) == 1 else "the kind"
+            refs = ""
+            if models:
+                target = child_path + container
+                first_visit = [m for m in models if m not in seen]
+                if not meaning:
+                    meaning = (
+                        _first_sentence(models[0].__doc__)
+                        if len(models) == 1
+                        else "one of the kinds below, chosen by `kind`"
+                    )
+                refs = ", ".join(
+                    f"[{seen[m].title}](#{seen[m].anchor})" for m in models if m in seen and m not in first_visit
+                )
+                if first_visit:
+                    children.append((target, first_visit))
+            type_text = _type_name(info.annotation)
+            if refs:
+                type_text += f" (see {refs})"
+            section.keys.append(KeyDoc(key, type_text, _default(info), _allowed(info), meaning))
+        for target, models in children:
+            for m in models:
+                if m not in seen:
+                    visit(m, target, _kind_of(m) if len(models) > 1 or _kind_of(m) else None)
+        return section
+
+    visit(model, path, None)
+    return sections
+
+
+# --------------------------------------------------------------------------------------------
+# rendering
+# --------------------------------------------------------------------------------------------
+_HEADER = """\
+# Configuration reference
+
+<!-- Generated from the pydantic models by ga_nas/config/schema_doc.py; do not edit by hand.
+     Regenerate with: {regenerate}
+     (the test suite checks that this file matches the code). -->
+
+Every key that a run configuration (`ga-nas run CONFIG.yaml`) and a dataset spec
+(`ga-nas dataset make SPEC.yaml`, or inline under `data.generate`) accept, with its type,
+default, allowed values and meaning. Unknown keys are errors (the message suggests the nearest
+allowed key). `ga-nas config schema` prints this page, `ga-nas config schema --json` the JSON
+Schema of a run configuration, and `ga-nas config init --data FILE --inputs ... --outputs ...`
+writes a commented starter configuration for a data file of your own
+(example: `configs/own_data.yaml`).
+
+**Paths** inside a configuration file (`data.path`, `data.generate` as a spec file,
+`tyre.tir`, `vehicle`) are relative to the folder of the file that holds them, so a config
+runs the same from any working folder; a path given with `--set` is relative to the working
+folder. A dataset spec's `output.path` is relative to the working folder (like `--out`).
+
+**Shorthands**: `data.split` takes `{{column: split}}` (labels in a column; the default),
+`{{fractions: [0.7, 0.15, 0.15]}}` (a seeded random split by the run's `seed`) or
+`{{kind: by_value, column: Fz, test: [4000]}}`; a `kind` may be left out where the table says
+it has a default. `training` without `kind` is `lm`.
+
+"""
+
+
+def _table(section: SectionDoc) -> list[str]:
+    lines = [f"### {section.title}", ""]
+    if section.intro:
+        lines += [section.intro, ""]
+    lines += ["| key | type | default | allowed | meaning |", "|---|---|---|---|---|"]
+    for k in section.keys:
+        lines.append(
+            f"| `{k.key}` | {_cell(k.type)} | {_cell(k.default)} | {k.allowed} | {_cell(k.meaning)} |"
+        )
+    return [*lines, ""]
+
+
+def schema_markdown() -> str:
+    """The text of ``docs/configuration.md``."""
+    from ga_nas.config.dataset import DatasetSpec
+    from ga_nas.config.run import RunConfig
+    from ga_nas.config.vehicle import ManoeuvreDatasetSpec
+
+    lines = [_HEADER.format(regenerate=REGENERATE)]
+    parts = (
+        ("Run configuration (`ga-nas run`)", RunConfig, ""),
+        ("Dataset spec of tyre designs (`ga-nas dataset make`, `data.generate`)", DatasetSpec, "spec"),
+        ("Dataset spec of vehicle manoeuvres (`kind: manoeuvres`)", ManoeuvreDatasetSpec, "manoeuvres"),
+    )
+    seen: set[type[BaseModel]] = set()
+    for title, model, prefix in parts:
+        lines += [f"## {title}", ""]
+        for section in collect_sections(model, prefix):
+            if section.model in seen and section.path != prefix:
+                continue
+            seen.add(section.model)
+            lines += _table(section)
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def schema_json() -> dict[str, Any]:
+    """The JSON Schema of a run configuration (for editors and validators)."""
+    from ga_nas.config.run import RunConfig
+
+    return RunConfig.model_json_schema()
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = sys.argv[1:] if argv is None else argv
+    if args == ["--json"]:
+        sys.stdout.write(json.dumps(schema_json(), indent=2) + "\n")
+    elif not args:
+        sys.stdout.write(schema_markdown())
+    else:
+        sys.stderr.write("usage: python -m ga_nas.config.schema_doc [--json]\n")
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,123 @@
+"""``ga-nas predict``: a saved network's outputs for every row of a data file.
+
+The network is read from its folder (``model.json`` + ``model.safetensors``, as ``ga-nas
+export`` and ``ga-nas train --save`` write it; nothing is unpickled). Its input columns must be
+in the data, numeric and finite; derived inputs (``Fy_Fz = Fy / Fz`` and the like,
+:data:`ga_nas.datasets.columns.DERIVED`) are computed from their base columns. The output file
+holds the data's columns followed by one column ``<output>_hat`` per network output, in the
+output's original units.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ga_nas.errors import ConfigError, DataError, OutputExistsError
+
+#: The suffix of a predicted column: ``y`` -> ``y_hat``.
+PREDICTION_SUFFIX = "_hat"
+
+
+@dataclass(frozen=True)
+class PredictResult:
+    """What :func:`predict_file` wrote."""
+
+    path: Path
+    rows: int
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+
+
+def load_model(path: str | os.PathLike[str]) -> tuple[Any, dict[str, Any]]:
+    """The network at ``path`` (a model folder) and its ``model.json`` document.
+
+    A signal that ga-nas knows (:data:`ga_nas.datasets.columns.COLUMNS`) must carry its unit
+    (``Mz`` in ``N m``, not ``kN m``): :class:`~ga_nas.errors.ModelFileError` otherwise; other
+    names may have any unit.
+    """
+    from ga_nas.datasets.columns import COLUMNS
+    from ga_nas.errors import ModelFileError
+    from ga_nas.models import MODEL_JSON, load_network_with_metadata
+
+    network, doc = load_network_with_metadata(path)
+    for group in ("inputs", "outputs"):
+        for i, item in enumerate(doc[group]):
+            col = COLUMNS.get(item["name"])
+            if col is not None and item.get("unit", "") != col.unit:
+                raise ModelFileError(
+                    f"{Path(path) / MODEL_JSON}: {group}[{i}] {item['name']!r} has unit {item.get('unit', '')!r}, "
+                    f"but ga-nas measures {item['name']} in {col.unit!r}"
+                )
+    return network, doc
+
+
+def predict_frame(network: Any, frame: pd.DataFrame, data_name: str = "data") -> pd.DataFrame:
+    """The network's outputs for every row of ``frame``: columns ``<output>_hat``, same index."""
+    from ga_nas.datasets.columns import with_derived
+
+    arch = network.architecture
+    try:
+        frame = with_derived(frame, arch.inputs)
+    except DataError as exc:
+        raise DataError(f"{data_name}: {exc}") from None
+    missing = [c for c in arch.inputs if c not in frame.columns]
+    if missing:
+        raise DataError(f"{data_name}: missing input column(s) {', '.join(map(repr, missing))} of the network")
+    x = frame[list(arch.inputs)].to_numpy(dtype=np.float64)
+    y = network.predict(x)
+    return pd.DataFrame({f"{name}{PREDICTION_SUFFIX}": y[:, i] for i, name in enumerate(arch.outputs)},
+                        index=frame.index)
+
+
+def _check_output(out: Path, force: bool) -> str:
+    from ga_nas.datasets.io import format_of
+
+    fmt = format_of(out)  # DataError for an unknown suffix
+    if out.is_dir():
+        raise ConfigError(f"--out {out}: is a folder; give a .csv or .parquet file")
+    if out.exists() and not force:
+        raise OutputExistsError(f"{out}: exists; use --force to overwrite")
+    if not out.parent.is_dir():
+        raise ConfigError(f"--out {out}: the folder {out.parent} does not exist")
+    return fmt
+
+
+def predict_file(
+    model: str | os.PathLike[str],
+    data: str | os.PathLike[str],
+    out: str | os.PathLike[str],
+    *,
+    force: bool = False,
+) -> PredictResult:
+    """Predict every row of ``data`` with the network at ``model``; write the data's columns and
+    the predictions to ``out`` (``.csv`` or ``.parquet``, atomically; an existing file only with
+    ``force``)."""
+    from ga_nas.datasets.columns import base_columns
+    from ga_nas.datasets.io import read_dataset, write_atomic
+
+    out = Path(out)
+    fmt = _check_output(out, force)
+    network, _doc = load_model(model)
+    arch = network.architecture
+    dataset = read_dataset(data, columns=base_columns(arch.inputs))
+    predictions = predict_frame(network, dataset.frame, str(dataset.path))
+    clash = [c for c in predictions.columns if c in dataset.frame.columns]
+    if clash:
+        raise DataError(f"{dataset.path}: already has column(s) {', '.join(map(repr, clash))} that the "
+                        "predictions would overwrite")
+    result = pd.concat([dataset.frame, predictions], axis=1)
+
+    def write(tmp: Path) -> None:
+        if fmt == "parquet":
+            result.to_parquet(tmp, index=False)
+        else:
+            result.to_csv(tmp, index=False)
+
+    write_atomic({out: write})
+    return PredictResult(out, len(result), tuple(arch.inputs), tuple(arch.outputs))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import shlex
 import sys
 from collections.abc import Iterator
 from pathlib import Path
@@ -87,6 +88,15 @@ class RichProgress:
     def message(self, text: str) -> None:
         self.console.print(text)
 
+    def on_data_start(self, text: str) -> None:
+        if self.enabled:
+            self._data = self._progress.add_task(text, total=None, info="")
+
+    def on_data_end(self, text: str) -> None:
+        if self.enabled:
+            self._progress.remove_task(self._data)
+            self.console.print(text)
+
 
 @contextlib.contextmanager
 def _abort_hint(run_dir: Path) -> Iterator[None]:
@@ -95,7 +105,7 @@ def _abort_hint(run_dir: Path) -> Iterator[None]:
         yield
     except KeyboardInterrupt:
         if (Path(run_dir) / "run.json").exists():
-            print(f"ga-nas: aborted; continue with: ga-nas resume {run_dir}", file=sys.stderr)
+            print(f"ga-nas: aborted; continue with: ga-nas resume {shlex.quote(str(run_dir))}", file=sys.stderr)
             raise SystemExit(130) from None
         raise
 
@@ -107,9 +117,10 @@ def _print_summary(summary: Any) -> None:
     if best:
         typer.echo(f"best: {best.get('key')}  fitness {best.get('fitness'):.6f}  ({best.get('n_params')} parameters)")
     if summary.status == "stopped":
-        typer.echo(f"continue with: ga-nas resume {summary.run_dir}")
+        typer.echo(f"continue with: ga-nas resume {shlex.quote(str(summary.run_dir))}")
     else:
-        typer.echo(f"export the winner with: ga-nas export {summary.run_dir} --out {summary.run_dir}/export")
+        typer.echo(f"export the winner with: ga-nas export {shlex.quote(str(summary.run_dir))} "
+                   f"--out {shlex.quote(str(summary.run_dir / 'export'))}")
 
 
 @app.command("run")
@@ -121,6 +132,7 @@ def run_command(
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress display")] = False,
 ) -> None:
     """Run the GA architecture search of CONFIG."""
+    from ga_nas.cli.progress import make_progress
     from ga_nas.config import load_config
     from ga_nas.config.run import RunConfig
     from ga_nas.runner import start_run
@@ -133,7 +145,7 @@ def run_command(
         from ga_nas.runner.run import default_run_dir
 
         run_dir = default_run_dir(cfg)
-    with _abort_hint(run_dir), RichProgress(enabled=not quiet and sys.stderr.isatty()) as progress:
+    with _abort_hint(run_dir), make_progress(quiet) as progress:
         summary = start_run(cfg, run_dir, config_path=config, progress=progress)
     _print_summary(summary)
 
@@ -148,9 +160,10 @@ def resume_command(
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress display")] = False,
 ) -> None:
     """Continue a stopped or crashed run from its last checkpoint."""
+    from ga_nas.cli.progress import make_progress
     from ga_nas.runner import resume_run
 
-    with _abort_hint(run_dir), RichProgress(enabled=not quiet and sys.stderr.isatty()) as progress:
+    with _abort_hint(run_dir), make_progress(quiet) as progress:
         summary = resume_run(run_dir, generations=generations, workers=workers, backend=backend,
                              scheduler=scheduler, progress=progress)
     _print_summary(summary)
@@ -176,4 +189,4 @@ def status_command(
     if best:
         typer.echo(f"best       {best['key']}  fitness {best['fitness']:.6f}  ({best['n_params']} parameters)")
     if status["state"] == "resumable":
-        typer.echo(f"continue with: ga-nas resume {status['run_dir']}")
+        typer.echo(f"continue with: ga-nas resume {shlex.quote(str(status['run_dir']))}")

@@ -46,7 +46,9 @@ from ga_nas.evolution import GeneticAlgorithm, evaluation_seed
 from ga_nas.fitness.evaluate import EvaluationContext, EvaluationTask, evaluate_member, failed_record
 from ga_nas.fitness.penalty import FitnessFunction
 from ga_nas.runner.data import RunData, load_run_data
+from ga_nas.runner.guards import cost_warnings
 from ga_nas.runner.pool import DaskPool, InlinePool, LokyPool, TaskOutcome
+from ga_nas.runner.reporting import load_data_reported, report_warnings
 from ga_nas.storage import RunDirectory, atomic_write_json, atomic_write_text
 
 CHECKPOINT_SCHEMA = "ga_nas.run.checkpoint/1"
@@ -488,8 +490,10 @@ def start_run(
     base = Path(config_path).parent if config_path else Path.cwd()
     config = _resolve_paths(config, base)
     # Everything that can be wrong with the inputs is found before the run directory exists.
-    data = load_run_data(config.data, seed=config.seed, config_dir=base)
+    shown = progress or _Silent()
+    data = load_data_reported(shown, config.data, lambda: load_run_data(config.data, seed=config.seed, config_dir=base))
     layout = GenomeLayout.from_config(config.encoding, config.data.inputs, config.data.outputs)
+    report_warnings(shown, cost_warnings(config, layout, data.n_rows["train"]))
     rd = RunDirectory(run_dir if run_dir is not None else default_run_dir(config))
     doc = config_document(config)
     info = {
@@ -576,7 +580,8 @@ def resume_run(
         config = validate(RunConfig, doc, "resume")
     if info.get("config_hash") != config_hash(config):
         raise ConfigError(f"{rd.run_json}: the configuration differs from the one the run was started with")
-    data = load_run_data(config.data, seed=config.seed, config_dir=rd.path)
+    data = load_data_reported(progress or _Silent(), config.data,
+                              lambda: load_run_data(config.data, seed=config.seed, config_dir=rd.path))
     if data.fingerprint != info.get("data_fingerprint"):
         raise ConfigError(
             f"{data.source}: the data changed since the run started (fingerprint {data.fingerprint[:12]}..., "

@@ -129,10 +129,10 @@ class Support:
 class Normal(StrictModel):
     """A normal distribution, optionally truncated to ``[min, max]`` (by redrawing)."""
 
-    mean: FiniteFloat
-    std: FiniteFloat = Field(gt=0)
-    min: FiniteFloat | None = None
-    max: FiniteFloat | None = None
+    mean: FiniteFloat = Field(description="mean")
+    std: FiniteFloat = Field(gt=0, description="standard deviation")
+    min: FiniteFloat | None = Field(None, description="lower truncation bound; null: none")
+    max: FiniteFloat | None = Field(None, description="upper truncation bound; null: none")
 
     @model_validator(mode="after")
     def _truncation(self) -> Normal:
@@ -167,11 +167,11 @@ class Distribution(StrictModel):
     - ``{choice: [v1, v2, ...]}``: one of the values, each equally likely.
     """
 
-    constant: FiniteFloat | None = None
-    uniform: Range | None = None
-    loguniform: Annotated[tuple[FiniteFloat, FiniteFloat], AfterValidator(_positive_range)] | None = None
+    constant: FiniteFloat | None = Field(None, description="this value every time")
+    uniform: Range | None = Field(None, description="[min, max]: uniform on (min, max]")
+    loguniform: Annotated[tuple[FiniteFloat, FiniteFloat], AfterValidator(_positive_range)] | None = Field(None, description="[min, max]: log-uniform on (min, max], min > 0")
     normal: Normal | None = None
-    choice: Annotated[list[FiniteFloat], Field(min_length=1)] | None = None
+    choice: Annotated[list[FiniteFloat], Field(min_length=1)] | None = Field(None, description="one of these values, each equally likely")
 
     @model_validator(mode="before")
     @classmethod
@@ -235,14 +235,14 @@ class Values(StrictModel):
     """The values of one grid axis: a number, a list ``[v1, v2, ...]`` or
     ``{linspace: [min, max, n]}`` (``n`` evenly spaced values, both ends included)."""
 
-    values: Annotated[list[FiniteFloat], Field(min_length=1)] | None = None
+    values: Annotated[list[FiniteFloat], Field(min_length=1)] | None = Field(None, description="the values")
     linspace: (
         Annotated[
             tuple[FiniteFloat, FiniteFloat, Annotated[int, Field(le=MAX_ROWS)]],
             AfterValidator(_linspace_triple),
         ]
         | None
-    ) = None
+    ) = Field(None, description="[min, max, n]: n evenly spaced values, both ends included")
 
     @model_validator(mode="before")
     @classmethod
@@ -288,7 +288,7 @@ class RandomSplit(StrictModel):
     kind: Literal["random"]
     fractions: tuple[
         Annotated[float, Field(ge=0, le=1)], Annotated[float, Field(ge=0, le=1)], Annotated[float, Field(ge=0, le=1)]
-    ]
+    ] = Field(description="shares of train, val, test (summing to 1)")
 
     @field_validator("fractions")
     @classmethod
@@ -308,12 +308,12 @@ class ByValueSplit(StrictModel):
     """
 
     kind: Literal["by_value"]
-    column: Annotated[str, Field(min_length=1)]
-    train: list[FiniteFloat] | None = None
-    val: list[FiniteFloat] = []
-    test: list[FiniteFloat] = []
-    val_fraction: float = Field(0.0, ge=0, lt=1)
-    tolerance: FiniteFloat = Field(0.0, ge=0)
+    column: Annotated[str, Field(min_length=1)] = Field(description="the column whose values decide the label")
+    train: list[FiniteFloat] | None = Field(None, description="values labelled train; null: every row not in val or test")
+    val: list[FiniteFloat] = Field([], description="values labelled val")
+    test: list[FiniteFloat] = Field([], description="values labelled test")
+    val_fraction: float = Field(0.0, ge=0, lt=1, description="share of the train rows held out at random as val")
+    tolerance: FiniteFloat = Field(0.0, ge=0, description="absolute tolerance of a value match, in the column's unit")
 
     @model_validator(mode="after")
     def _lists(self) -> ByValueSplit:
@@ -333,7 +333,7 @@ class FixedSplit(StrictModel):
     """Every row gets one label; written as the bare label, ``split: test``."""
 
     kind: Literal["fixed"]
-    label: SplitLabel
+    label: SplitLabel = Field(description="the label of every row")
 
 
 class ExistingSplit(StrictModel):
@@ -378,10 +378,10 @@ class MagicFormulaTyreSpec(StrictModel):
     """
 
     kind: Literal["magic_formula"]
-    tir: Annotated[str, Field(min_length=1)] = "builtin:tvd3"
-    pressure: Annotated[float, Field(gt=0, allow_inf_nan=False)] | None = None
-    limit_checks: bool = True
-    scale_lmux: bool = False
+    tir: Annotated[str, Field(min_length=1)] = Field("builtin:tvd3", description="builtin:tvd3, builtin:pac2002_185_80R14 or a .tir file (relative to the spec file)")
+    pressure: Annotated[float, Field(gt=0, allow_inf_nan=False)] | None = Field(None, description="inflation pressure [Pa] for the MF 6.x pressure terms; null: the file's")
+    limit_checks: bool = Field(True, description="refuse operating points outside the file's input ranges")
+    scale_lmux: bool = Field(False, description="the friction level scales LMUX as well as LMUY")
 
 
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
@@ -397,18 +397,18 @@ class BrushTyreSpec(StrictModel):
     """
 
     kind: Literal["brush"]
-    c_p: PositiveFloat | None = None
-    Q: PositiveFloat | None = None
-    cornering_stiffness: PositiveFloat | None = None
-    half_length: PositiveFloat | None = None
-    Fz_nominal: PositiveFloat | None = None
-    camber_force_ratio: FiniteFloat = 0.0
-    camber_moment_ratio: FiniteFloat = 0.0
-    carcass_stiffness_x: PositiveFloat | None = None
-    carcass_stiffness_y: PositiveFloat | None = None
-    carcass_eps_x: float = Field(1.0, ge=0, le=1)
-    carcass_eps_y: float = Field(1.0, ge=0, le=1)
-    fx_offset: FiniteFloat = 0.0
+    c_p: PositiveFloat | None = Field(None, description="tread stiffness per unit length [N/m^2] (with Q)")
+    Q: PositiveFloat | None = Field(None, description="contact half-length factor, a = Q sqrt(Fz) [m/N^0.5] (with c_p)")
+    cornering_stiffness: PositiveFloat | None = Field(None, description="cornering stiffness at Fz_nominal [N/rad] (instead of c_p, Q)")
+    half_length: PositiveFloat | None = Field(None, description="contact half-length at Fz_nominal [m]")
+    Fz_nominal: PositiveFloat | None = Field(None, description="load of cornering_stiffness and half_length [N]")
+    camber_force_ratio: FiniteFloat = Field(0.0, description="C_Fgamma / C_Falpha [-]: Fy is evaluated at alpha + ratio * gamma")
+    camber_moment_ratio: FiniteFloat = Field(0.0, description="C_Mgamma / C_Malpha [-]: the moment -t Fy is evaluated at alpha + ratio * gamma")
+    carcass_stiffness_x: PositiveFloat | None = Field(None, description="longitudinal carcass stiffness [N/m]; null: rigid carcass")
+    carcass_stiffness_y: PositiveFloat | None = Field(None, description="lateral carcass stiffness [N/m]; null: rigid carcass")
+    carcass_eps_x: float = Field(1.0, ge=0, le=1, description="rolling-effect factor eps_x of Eq. 3.71 [-]")
+    carcass_eps_y: float = Field(1.0, ge=0, le=1, description="rolling-effect factor eps_y of Eq. 3.71 [-]")
+    fx_offset: FiniteFloat = Field(0.0, description="offset s of the line of action of Fx (Eq. 3.71), Mz += s Fx [m]")
 
     @model_validator(mode="after")
     def _one_parameter_set(self) -> BrushTyreSpec:
@@ -459,7 +459,7 @@ class PartBase(StrictModel):
     """What every design part has: a ``name`` (default: its kind; unique within a spec) and an
     optional ``split`` of its own, which replaces the spec's top-level ``split`` for its rows."""
 
-    name: Name | None = None
+    name: Name | None = Field(None, description="the part's name (default: its kind), unique within a spec")
     split: SplitSpec | None = None
 
     @property
@@ -478,7 +478,7 @@ class RandomPart(PartBase):
     """``n`` operating points, each variable drawn independently from its distribution."""
 
     kind: Literal["random"]
-    n: int = Field(ge=1, le=MAX_ROWS)
+    n: int = Field(ge=1, le=MAX_ROWS, description="number of operating points drawn")
     alpha: Distribution
     Fz: Distribution
     friction: Distribution = Field(default_factory=lambda: Distribution(constant=1.0))
@@ -523,9 +523,9 @@ class SweepPart(PartBase):
     """
 
     kind: Literal["sweep"]
-    alpha: Range
-    n: int = Field(ge=2, le=MAX_ROWS)
-    direction: Literal["one_way", "there_and_back"] = "there_and_back"
+    alpha: Range = Field(description="[start, end] of the slip-angle sweep [rad]")
+    n: int = Field(ge=2, le=MAX_ROWS, description="points from start to end, both included")
+    direction: Literal["one_way", "there_and_back"] = Field("there_and_back", description="one_way, or there_and_back (2 n - 1 points)")
     Fz: Values
     friction: Values = Field(default_factory=lambda: Values(values=[1.0]))
     gamma: Values = Field(default_factory=lambda: Values(values=[0.0]))
@@ -565,16 +565,16 @@ class GaussianNoise(StrictModel):
     (max - min of its clean values over the whole dataset)."""
 
     kind: Literal["gaussian"] = "gaussian"
-    std: FiniteFloat = Field(ge=0)
-    relative: bool = False
+    std: FiniteFloat = Field(ge=0, description="standard deviation, in the column's unit (or relative)")
+    relative: bool = Field(False, description="std as a fraction of the column's range")
 
 
 class Bias(StrictModel):
     """A constant offset added to one column: a number in the column's unit, or
     ``{value: 0.01, relative: true}`` as a fraction of the column's range."""
 
-    value: FiniteFloat
-    relative: bool = False
+    value: FiniteFloat = Field(description="the offset, in the column's unit (or relative)")
+    relative: bool = Field(False, description="value as a fraction of the column's range")
 
     @model_validator(mode="before")
     @classmethod
@@ -595,8 +595,8 @@ class OutputSpec(StrictModel):
     the current directory) and ``format`` (``parquet`` or ``csv``; default: by the suffix of
     ``path``, else parquet). A JSON sidecar ``<stem>.json`` is written next to the file."""
 
-    path: Annotated[str, Field(min_length=1)] | None = None
-    format: Literal["parquet", "csv"] | None = None
+    path: Annotated[str, Field(min_length=1)] | None = Field(None, description="output file (default datasets/<name>.<format>), relative to the working folder")
+    format: Literal["parquet", "csv"] | None = Field(None, description="parquet or csv; default: by the suffix of path, else parquet")
 
     @model_validator(mode="after")
     def _consistent(self) -> OutputSpec:
@@ -628,9 +628,9 @@ def format_of_suffix(path: str | PurePath) -> str:
 class DatasetSpec(StrictModel):
     """A dataset spec (see the module docstring)."""
 
-    name: Name
-    description: str = ""
-    seed: int = Field(ge=0, lt=2**63)
+    name: Name = Field(description="dataset name (default output file datasets/<name>.parquet)")
+    description: str = Field("", description="free text, kept in the sidecar")
+    seed: int = Field(ge=0, lt=2**63, description="seed of every random draw of the dataset (designs, noise, splits)")
     tyre: TyreSpec
     parts: Annotated[list[Part], Field(min_length=1)]
     noise: dict[ColumnName, GaussianNoise] = {}

@@ -83,8 +83,8 @@ class ActivationChoices(StrictModel):
     output: [linear]``).
     """
 
-    hidden: _ActivationList = Field(default_factory=lambda: ["linear", "logistic", "tanh"])
-    output: _ActivationList = Field(default_factory=lambda: ["linear", "logistic", "tanh"])
+    hidden: _ActivationList = Field(default_factory=lambda: ["linear", "logistic", "tanh"], description="activations a hidden layer may take")
+    output: _ActivationList = Field(default_factory=lambda: ["linear", "logistic", "tanh"], description="activations the output layer may take")
 
 
 class EncodingConfig(StrictModel):
@@ -130,7 +130,7 @@ class TournamentSelection(StrictModel):
     """The best of ``size`` members drawn at random (with replacement); ``size: 1`` is random choice."""
 
     kind: Literal["tournament"] = "tournament"
-    size: int = Field(3, ge=1)
+    size: int = Field(3, ge=1, description="members drawn per tournament")
 
 
 class RouletteSelection(StrictModel):
@@ -144,7 +144,7 @@ class RankSelection(StrictModel):
     the average selection probability."""
 
     kind: Literal["rank"]
-    pressure: float = Field(1.5, ge=1.0, le=2.0, allow_inf_nan=False)
+    pressure: float = Field(1.5, ge=1.0, le=2.0, allow_inf_nan=False, description="selection pressure: expected copies of the best member (2 - pressure for the worst)")
 
 
 Selection = Annotated[TournamentSelection | RouletteSelection | RankSelection, Field(discriminator="kind")]
@@ -178,7 +178,7 @@ Crossover = Annotated[OnePointCrossover | TwoPointCrossover | UniformCrossover, 
 class MutationConfig(StrictModel):
     """Bit-flip mutation: every bit of every offspring flips with probability ``bit_prob``."""
 
-    bit_prob: _Probability = 0.05
+    bit_prob: _Probability = Field(0.05, description="probability that one bit of an offspring flips")
 
 
 class StopConfig(StrictModel):
@@ -209,8 +209,8 @@ class GaConfig(StrictModel):
     counts every evaluated population, the random initial one included.
     """
 
-    population: int = Field(20, ge=2)
-    generations: int = Field(20, ge=1)
+    population: int = Field(20, ge=2, description="members per generation")
+    generations: int = Field(20, ge=1, description="generations evaluated, the random initial one included")
     selection: Selection = Field(default_factory=TournamentSelection)
     elitism: int = Field(1, ge=0, description="best members copied unchanged into the next generation")
     hall_of_fame: int = Field(10, ge=1, description="distinct best networks kept over the whole run")

@@ -15,6 +15,7 @@ folder, as any command-line path is. Absolute paths and ``builtin:`` references 
 from __future__ import annotations
 
 import copy
+import os
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -39,11 +40,8 @@ def resolve_ref(ref: str, key: str, base: Path, *, origin: str, must_exist: bool
     if must_exist and not path.exists():
         hint = ""
         if (Path.cwd() / ref).exists() and base.resolve() != Path.cwd().resolve():
-            try:
-                rel = Path.cwd().joinpath(ref).resolve().relative_to(base.resolve())
-                better = f"write {rel.as_posix()!r}"
-            except ValueError:
-                better = "write it relative to that folder or as an absolute path"
+            rel = Path(os.path.relpath(Path.cwd().joinpath(ref).resolve(), base.resolve()))
+            better = f"write {rel.as_posix()!r}"
             hint = f"; it exists relative to the working folder: paths in a config are relative to its file, {better}"
         raise ConfigError(f"{key}: {ref!r}: no such file relative to {origin} ({base.resolve()}){hint}")
     return str(path)

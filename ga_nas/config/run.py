@@ -47,7 +47,7 @@ class ColumnSplit(StrictModel):
     """Take the train/val/test labels from a column of the data (default ``split``)."""
 
     kind: Literal["column"] = "column"
-    column: _Column = "split"
+    column: _Column = Field("split", description="the column holding the labels train, val, test")
 
 
 def _split_shorthand(value: Any) -> Any:
@@ -119,7 +119,7 @@ class DataConfig(StrictModel):
     inputs: list[_Column] = Field(min_length=1, description="the candidate input signals")
     outputs: list[_Column] = Field(min_length=1, description="the estimated quantities")
     split: DataSplit = Field(default_factory=ColumnSplit)
-    scaling: Literal["minmax", "standard"] = "minmax"
+    scaling: Literal["minmax", "standard"] = Field("minmax", description="input and output scaling for training: min-max to [-1, 1] or standardisation")
     where: dict[_Column, _Scalar | list[_Scalar]] = Field(
         default_factory=dict, description="keep only rows whose column equals (one of) the value(s)"
     )
@@ -160,12 +160,14 @@ class StorageConfig(StrictModel):
 
 
 class RunConfig(StrictModel):
-    name: _Name
-    seed: int = Field(ge=0, lt=2**63)
+    name: _Name = Field(description="run name: the run directory is runs/<name>-<time>")
+    seed: int = Field(ge=0, lt=2**63, description="master seed: the GA, the random splits and every member's initial weights derive from it")
     data: DataConfig
     encoding: EncodingConfig
     training: TrainingConfig = Field(default_factory=LMConfig)
-    fitness: FitnessConfig = Field(default_factory=FitnessConfig)
+    fitness: FitnessConfig = Field(
+        default_factory=FitnessConfig, description="a member's fitness: validation accuracy and size penalties (Eq. 4.14)"
+    )
     ga: GaConfig = Field(default_factory=GaConfig)
     runner: RunnerConfig = Field(default_factory=RunnerConfig)
     storage: StorageConfig = Field(default_factory=StorageConfig)

@@ -55,13 +55,17 @@ class SectionDoc:
     intro: str = ""
     keys: list[KeyDoc] = field(default_factory=list)
 
+    #: set where another section has the same path and kind (``alpha`` of a random and of a grid part)
+    model_label: str = ""
+
     @property
     def title(self) -> str:
-        return f"`{self.path}`" + (f" (kind: `{self.kind}`)" if self.kind else "")
+        label = f" ({self.model_label})" if self.model_label else ""
+        return f"`{self.path}`" + (f" (kind: `{self.kind}`)" if self.kind else "") + label
 
     @property
     def anchor(self) -> str:
-        text = self.path + (f" kind {self.kind}" if self.kind else "")
+        text = self.path + (f" kind {self.kind}" if self.kind else "") + (f" {self.model_label}" if self.model_label else "")
         return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")
 
 
@@ -256,7 +260,9 @@ def collect_sections(model: type[BaseModel], path: str = "") -> list[SectionDoc]
     seen: dict[type[BaseModel], SectionDoc] = {}
 
     def visit(current: type[BaseModel], where: str, kind: str | None) -> SectionDoc:
-        section = SectionDoc(where or "(top level)", current, kind, intro=_first_sentence(current.__doc__))
+        section = SectionDoc(where or "top level", current, kind, intro=_first_sentence(current.__doc__))
+        if any(other.path == section.path and other.kind == kind for other in sections):
+            section.model_label = current.__name__
         seen[current] = section
         sections.append(section)
         children: list[tuple[str, list[type[BaseModel]]]] = []
@@ -318,9 +324,9 @@ _HEADER = """\
      Regenerate with: {regenerate}
      (the test suite checks that this file matches the code). -->
 
-Every key that a run configuration (`ga-nas run CONFIG.yaml`) and a dataset spec
-(`ga-nas dataset make SPEC.yaml`, or inline under `data.generate`) accept, with its type,
-default, allowed values and meaning. Unknown keys are errors (the message suggests the nearest
+Every key that a run configuration (`ga-nas run CONFIG.yaml`) accepts, with its type,
+default, allowed values and meaning. A dataset spec file (`ga-nas dataset make SPEC.yaml`)
+has the keys of `data.generate` (tyre designs, or vehicle manoeuvres with `kind: manoeuvres`). Unknown keys are errors (the message suggests the nearest
 allowed key). `ga-nas config schema` prints this page, `ga-nas config schema --json` the JSON
 Schema of a run configuration, and `ga-nas config init --data FILE --inputs ... --outputs ...`
 writes a commented starter configuration for a data file of your own
@@ -353,24 +359,11 @@ def _table(section: SectionDoc) -> list[str]:
 
 def schema_markdown() -> str:
     """The text of ``docs/configuration.md``."""
-    from ga_nas.config.dataset import DatasetSpec
     from ga_nas.config.run import RunConfig
-    from ga_nas.config.vehicle import ManoeuvreDatasetSpec
 
-    lines = [_HEADER.format(regenerate=REGENERATE)]
-    parts = (
-        ("Run configuration (`ga-nas run`)", RunConfig, ""),
-        ("Dataset spec of tyre designs (`ga-nas dataset make`, `data.generate`)", DatasetSpec, "spec"),
-        ("Dataset spec of vehicle manoeuvres (`kind: manoeuvres`)", ManoeuvreDatasetSpec, "manoeuvres"),
-    )
-    seen: set[type[BaseModel]] = set()
-    for title, model, prefix in parts:
-        lines += [f"## {title}", ""]
-        for section in collect_sections(model, prefix):
-            if section.model in seen and section.path != prefix:
-                continue
-            seen.add(section.model)
-            lines += _table(section)
+    lines = [_HEADER.format(regenerate=REGENERATE), "## Run configuration (`ga-nas run`)", ""]
+    for section in collect_sections(RunConfig):
+        lines += _table(section)
     return "\n".join(lines).rstrip() + "\n"
 
 

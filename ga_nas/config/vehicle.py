@@ -53,7 +53,7 @@ class LaneFriction(StrictModel):
 
     kind: Literal["lanes"]
     boundaries: list[float] = Field(min_length=1, description="lateral positions Y of the lane edges [m]")
-    mu: list[Mu] = Field(min_length=2)
+    mu: list[Mu] = Field(min_length=2, description="friction of each band, one more than boundaries")
     transition: Transition = 0.2
 
     @model_validator(mode="after")
@@ -67,7 +67,7 @@ class SegmentFriction(StrictModel):
 
     kind: Literal["segments"]
     boundaries: list[float] = Field(min_length=1, description="positions X where the surface changes [m]")
-    mu: list[Mu] = Field(min_length=2)
+    mu: list[Mu] = Field(min_length=2, description="friction of each stretch, one more than boundaries")
     transition: Transition = 0.2
 
     @model_validator(mode="after")
@@ -123,7 +123,7 @@ class _Manoeuvre(StrictModel):
     speed: float = Field(ge=1.0, le=70, description="constant forward speed [m/s]; the tyres must roll")
     lead_in: float = Field(1.0, ge=0, le=600, description="straight driving before the steering starts [s]")
     friction: FrictionMap
-    split: Literal["train", "val", "test"] = "train"
+    split: Literal["train", "val", "test"] = Field("train", description="label of the manoeuvre's rows")
 
     @field_validator("friction", mode="before")
     @classmethod
@@ -181,10 +181,10 @@ class LaneChange(_Manoeuvre):
     """
 
     kind: Literal["lane_change"]
-    amplitude: Steer | None = None
+    amplitude: Steer | None = Field(None, description="peak road-wheel steer [rad] (or lateral_offset)")
     lateral_offset: float | None = Field(None, gt=0, le=20, description="lateral offset per change [m]")
     steer_period: float = Field(gt=0.2, le=30, description="duration of one lane change's steering [s]")
-    n_changes: int = Field(1, ge=1, le=50)
+    n_changes: int = Field(1, ge=1, le=50, description="lane changes, alternating direction")
     hold: float = Field(1.0, ge=0, le=600, description="straight driving between changes [s]")
     direction: Literal["left", "right"] = Field("left", description="direction of the first change")
     duration: float | None = Field(
@@ -233,7 +233,7 @@ class RampSteer(_Timed):
 
     kind: Literal["ramp_steer"]
     steer_rate: float = Field(ge=-0.5, le=0.5, description="[rad/s]; positive: left")
-    max_steer: Steer | None = None
+    max_steer: Steer | None = Field(None, description="steer held once reached [rad]; null: no limit")
 
 
 Manoeuvre = Annotated[
@@ -281,16 +281,16 @@ class ManoeuvreDatasetSpec(StrictModel):
     """
 
     kind: Literal["manoeuvres"] = "manoeuvres"
-    name: Name
-    description: str = ""
-    seed: int = Field(0, ge=0, lt=2**63)
+    name: Name = Field(description="dataset name (default output file datasets/<name>.parquet)")
+    description: str = Field("", description="free text, kept in the sidecar")
+    seed: int = Field(0, ge=0, lt=2**63, description="seed of every random draw of the dataset")
     vehicle: str = Field("builtin:midsize_fwd", min_length=1, description="builtin:NAME or a vehicle file")
     rate: float = Field(100.0, gt=0, le=10000, description="sample rate and RK4 step rate [Hz]")
     substeps: int = Field(1, ge=1, le=100, description="RK4 steps per sample")
     load_iterations: int = Field(
         1, ge=1, le=10, description="fixed-point passes per RK4 stage for the load transfer and drive slip"
     )
-    wheels: list[Literal["FL", "FR", "RL", "RR"]] = Field(default_factory=lambda: list(WHEELS), min_length=1)
+    wheels: list[Literal["FL", "FR", "RL", "RR"]] = Field(default_factory=lambda: list(WHEELS), min_length=1, description="the wheels whose rows are written")
     manoeuvres: list[Manoeuvre] = Field(min_length=1)
     noise: dict[str, GaussianNoise] = Field(default_factory=dict)
     bias: dict[str, Bias] = Field(default_factory=dict)

@@ -1,0 +1,77 @@
+"""Paths inside a config are relative to the config file; --set paths to the working folder;
+a missing file is reported under the key that names it."""
+
+from __future__ import annotations
+
+import pytest
+from testpaths import REPO_ROOT
+
+from ga_nas.config import load_config
+from ga_nas.config.run import RunConfig
+from ga_nas.errors import ConfigError, DataError
+
+REST = "encoding: {hidden1: {max: 2}, hidden2: {max: 0}}\n"
+
+
+def _config(folder, data_line):
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "run.yaml"
+    path.write_text(f"name: x\nseed: 1\ndata: {{{data_line}, inputs: [a], outputs: [b]}}\n{REST}")
+    return path
+
+
+def test_the_thesis_config_loads_from_any_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    config = load_config(REPO_ROOT / "configs" / "thesis_run1.yaml", RunConfig)
+    assert config.data.generate.name == "manoeuvres"
+    assert config.data.generate.vehicle == "builtin:midsize_fwd"
+
+
+def test_data_path_is_relative_to_the_config_file(tmp_path, monkeypatch):
+    (tmp_path / "data.csv").write_text("a,b\n1,2\n")
+    path = _config(tmp_path / "cfg", "path: ../data.csv")
+    monkeypatch.chdir(tmp_path / "cfg")  # any folder
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    config = load_config(path, RunConfig)
+    assert config.data.path == (tmp_path / "data.csv").resolve()
+    # a --set path is relative to the working folder
+    (elsewhere / "mine.csv").write_text("a,b\n1,2\n")
+    config = load_config(path, RunConfig, ["data.path=mine.csv"])
+    assert config.data.path == (elsewhere / "mine.csv").resolve()
+
+
+def test_a_spec_file_is_relative_to_the_config_and_inlined_with_its_own_paths(tmp_path, monkeypatch):
+    spec_dir = tmp_path / "cfg" / "specs"
+    spec_dir.mkdir(parents=True)
+    tir = REPO_ROOT / "ga_nas" / "data" / "tyres" / "pacejka2012_tvd3_reference_205_60R15_MF61.tir"
+    (spec_dir / "my.tir").write_text(tir.read_text())
+    (spec_dir / "s.yaml").write_text(
+        "name: s\nseed: 1\ntyre: {kind: magic_formula, tir: my.tir}\n"
+        "parts: [{kind: random, n: 10, alpha: {uniform: [0, 0.2]}, Fz: 4000}]\n"
+    )
+    path = _config(tmp_path / "cfg", "generate: specs/s.yaml")
+    monkeypatch.chdir(tmp_path)
+    config = load_config(path, RunConfig)
+    assert config.data.generate.tyre.tir == str((spec_dir / "my.tir").resolve())
+
+
+def test_a_missing_spec_file_names_the_key_and_what_to_write(tmp_path, monkeypatch):
+    (tmp_path / "specs").mkdir()
+    (tmp_path / "specs" / "s.yaml").write_text("name: s\n")
+    path = _config(tmp_path / "cfg", "generate: specs/s.yaml")
+    monkeypatch.chdir(tmp_path)  # the file exists relative to the working folder, not to the config
+    with pytest.raises(ConfigError) as info:
+        load_config(path, RunConfig)
+    message = str(info.value)
+    assert message.startswith("data.generate: 'specs/s.yaml': no such file relative to")
+    assert "write '../specs/s.yaml'" in message
+
+
+def test_a_missing_data_file_is_named_under_data_path(tmp_path):
+    from ga_nas.runner.data import load_run_data
+
+    config = load_config(_config(tmp_path, "path: nothing.csv"), RunConfig)
+    with pytest.raises(DataError, match=r"^data.path: .*nothing.csv: no such file"):
+        load_run_data(config.data, seed=1)

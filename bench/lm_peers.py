@@ -29,6 +29,23 @@ import os
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
 
+import importlib.util  # noqa: E402
+import sys  # noqa: E402
+
+# The peers come with the bench extra; without it, say so instead of a traceback.
+def _installed(module: str) -> bool:
+    try:
+        return importlib.util.find_spec(module) is not None
+    except (ImportError, ValueError):
+        return False
+
+
+_MISSING = [m for m in ("scipy", "torch_levenberg_marquardt") if not _installed(m)]
+if _MISSING and __name__ == "__main__":
+    print(f"bench/lm_peers.py: the peers are not installed ({', '.join(_MISSING)}); "
+          "install the bench extra: pip install -e '.[bench]'", file=sys.stderr)
+    raise SystemExit(2)
+
 import argparse  # noqa: E402
 import json  # noqa: E402
 import statistics  # noqa: E402

@@ -49,6 +49,10 @@ def export_command(
     for fmt, diff in result.checks.items():
         if fmt != "safetensors":
             typer.echo(f"{fmt:<10} agrees with the network to {diff:.2g} (float64)")
+            derived = ((result.model.get("exports") or {}).get(fmt) or {}).get("derived_inputs")
+            if derived:
+                typer.echo(f"{'':<10} takes {', '.join(f'{k} = {v}' for k, v in derived.items())} as input: "
+                           "compute it before calling the graph")
     if result.retrain is not None:
         _print_retrain(result.retrain)
     typer.echo(f"wrote      {', '.join(p.name for p in result.files)} into {result.folder}")

@@ -9,7 +9,10 @@ Into the output folder go:
 - ``fitness_history.csv``: the run's ``history.csv`` (one row per finished generation);
 - ``fitness.png``, ``parameters.png``, ``accuracy_vs_size.png``: the report's plots;
 - with ``formats``: ``model.pt`` (TorchScript) and ``model.onnx``, both taking raw inputs and
-  giving outputs in original units, in float64.
+  giving outputs in original units, in float64. A derived input (``Fy_Fz = Fy / Fz`` and the
+  other load-normalised signals) is one input column of these graphs: whoever calls them computes
+  it first (``ga-nas predict`` and the estimator do); ``model.json`` lists them under
+  ``exports.<format>.derived_inputs``.
 
 Every exported form is checked before anything is written: the saved pair is loaded back and
 must equal the network bit for bit; TorchScript and ONNX are run on probe inputs spanning the
@@ -252,6 +255,13 @@ def _build(
     header = {"key": chosen.key, "run": snapshot.name, "inputs": list(arch.inputs), "outputs": list(arch.outputs)}
     units = {"input_units": [unit_of(n) for n in arch.inputs], "output_units": [unit_of(n) for n in arch.outputs]}
 
+    from ga_nas.datasets.columns import DERIVED
+
+    derived = {name: " / ".join(DERIVED[name]) for name in arch.inputs if name in DERIVED}
+    caller_computes = (
+        {"derived_inputs": derived, "note": "the caller computes each derived input from its measured signals"}
+        if derived else {}
+    )
     if "torchscript" in formats:
         import torch
 
@@ -263,7 +273,7 @@ def _build(
         exports["torchscript"] = {
             "file": TORCHSCRIPT_FILE, "dtype": "float64", "torch": torch.__version__,
             "takes": "raw inputs (n, n_inputs), any float dtype", "gives": "outputs in original units (n, n_outputs)",
-            "metadata": f"extra file {EXTRA_FILE}", "max_abs_diff": checks["torchscript"],
+            "metadata": f"extra file {EXTRA_FILE}", "max_abs_diff": checks["torchscript"], **caller_computes,
         }
     if "onnx" in formats:
         import onnx
@@ -280,7 +290,7 @@ def _build(
             "file": ONNX_FILE, "dtype": "float64", "opset": OPSET, "input": INPUT_NAME, "output": OUTPUT_NAME,
             "onnx": onnx.__version__, "onnxruntime": onnxruntime.__version__,
             "takes": "raw inputs (n, n_inputs) float64", "gives": "outputs in original units (n, n_outputs)",
-            "max_abs_diff": checks["onnx"],
+            "max_abs_diff": checks["onnx"], **caller_computes,
         }
     exports["checked_on"] = f"{len(x)} probe inputs over the training range and 10 % beyond"
 

@@ -171,7 +171,10 @@ class Distribution(StrictModel):
     uniform: Range | None = Field(None, description="[min, max]: uniform on (min, max]")
     loguniform: Annotated[tuple[FiniteFloat, FiniteFloat], AfterValidator(_positive_range)] | None = Field(None, description="[min, max]: log-uniform on (min, max], min > 0")
     normal: Normal | None = None
-    choice: Annotated[list[FiniteFloat], Field(min_length=1)] | None = Field(None, description="one of these values, each equally likely")
+    choice: Annotated[list[FiniteFloat], Field(min_length=1)] | None = Field(
+        None,
+        description="one of these values, each equally likely",
+    )
 
     @model_validator(mode="before")
     @classmethod
@@ -308,12 +311,23 @@ class ByValueSplit(StrictModel):
     """
 
     kind: Literal["by_value"]
-    column: Annotated[str, Field(min_length=1)] = Field(description="the column whose values decide the label")
-    train: list[FiniteFloat] | None = Field(None, description="values labelled train; null: every row not in val or test")
+    column: Annotated[str, Field(min_length=1)] = Field(
+        description="the column whose values decide the label",
+    )
+    train: list[FiniteFloat] | None = Field(
+        None,
+        description="values labelled train; null: every row not in val or test",
+    )
     val: list[FiniteFloat] = Field([], description="values labelled val")
     test: list[FiniteFloat] = Field([], description="values labelled test")
-    val_fraction: float = Field(0.0, ge=0, lt=1, description="share of the train rows held out at random as val")
-    tolerance: FiniteFloat = Field(0.0, ge=0, description="absolute tolerance of a value match, in the column's unit")
+    val_fraction: float = Field(
+        0.0, ge=0, lt=1,
+        description="share of the train rows held out at random as val",
+    )
+    tolerance: FiniteFloat = Field(
+        0.0, ge=0,
+        description="absolute tolerance of a value match, in the column's unit",
+    )
 
     @model_validator(mode="after")
     def _lists(self) -> ByValueSplit:
@@ -378,8 +392,14 @@ class MagicFormulaTyreSpec(StrictModel):
     """
 
     kind: Literal["magic_formula"]
-    tir: Annotated[str, Field(min_length=1)] = Field("builtin:tvd3", description="builtin:tvd3, builtin:pac2002_185_80R14 or a .tir file (relative to the spec file)")
-    pressure: Annotated[float, Field(gt=0, allow_inf_nan=False)] | None = Field(None, description="inflation pressure [Pa] for the MF 6.x pressure terms; null: the file's")
+    tir: Annotated[str, Field(min_length=1)] = Field(
+        "builtin:tvd3",
+        description="builtin:tvd3, builtin:pac2002_185_80R14 or a .tir file (relative to the spec file)",
+    )
+    pressure: Annotated[float, Field(gt=0, allow_inf_nan=False)] | None = Field(
+        None,
+        description="inflation pressure [Pa] for the MF 6.x pressure terms; null: the file's",
+    )
     limit_checks: bool = Field(True, description="refuse operating points outside the file's input ranges")
     scale_lmux: bool = Field(False, description="the friction level scales LMUX as well as LMUY")
 
@@ -398,17 +418,41 @@ class BrushTyreSpec(StrictModel):
 
     kind: Literal["brush"]
     c_p: PositiveFloat | None = Field(None, description="tread stiffness per unit length [N/m^2] (with Q)")
-    Q: PositiveFloat | None = Field(None, description="contact half-length factor, a = Q sqrt(Fz) [m/N^0.5] (with c_p)")
-    cornering_stiffness: PositiveFloat | None = Field(None, description="cornering stiffness at Fz_nominal [N/rad] (instead of c_p, Q)")
+    Q: PositiveFloat | None = Field(
+        None,
+        description="contact half-length factor, a = Q sqrt(Fz) [m/N^0.5] (with c_p)",
+    )
+    cornering_stiffness: PositiveFloat | None = Field(
+        None,
+        description="cornering stiffness at Fz_nominal [N/rad] (instead of c_p, Q)",
+    )
     half_length: PositiveFloat | None = Field(None, description="contact half-length at Fz_nominal [m]")
-    Fz_nominal: PositiveFloat | None = Field(None, description="load of cornering_stiffness and half_length [N]")
-    camber_force_ratio: FiniteFloat = Field(0.0, description="C_Fgamma / C_Falpha [-]: Fy is evaluated at alpha + ratio * gamma")
-    camber_moment_ratio: FiniteFloat = Field(0.0, description="C_Mgamma / C_Malpha [-]: the moment -t Fy is evaluated at alpha + ratio * gamma")
-    carcass_stiffness_x: PositiveFloat | None = Field(None, description="longitudinal carcass stiffness [N/m]; null: rigid carcass")
-    carcass_stiffness_y: PositiveFloat | None = Field(None, description="lateral carcass stiffness [N/m]; null: rigid carcass")
+    Fz_nominal: PositiveFloat | None = Field(
+        None,
+        description="load of cornering_stiffness and half_length [N]",
+    )
+    camber_force_ratio: FiniteFloat = Field(
+        0.0,
+        description="C_Fgamma / C_Falpha [-]: Fy is evaluated at alpha + ratio * gamma",
+    )
+    camber_moment_ratio: FiniteFloat = Field(
+        0.0,
+        description="C_Mgamma / C_Malpha [-]: the moment -t Fy is evaluated at alpha + ratio * gamma",
+    )
+    carcass_stiffness_x: PositiveFloat | None = Field(
+        None,
+        description="longitudinal carcass stiffness [N/m]; null: rigid carcass",
+    )
+    carcass_stiffness_y: PositiveFloat | None = Field(
+        None,
+        description="lateral carcass stiffness [N/m]; null: rigid carcass",
+    )
     carcass_eps_x: float = Field(1.0, ge=0, le=1, description="rolling-effect factor eps_x of Eq. 3.71 [-]")
     carcass_eps_y: float = Field(1.0, ge=0, le=1, description="rolling-effect factor eps_y of Eq. 3.71 [-]")
-    fx_offset: FiniteFloat = Field(0.0, description="offset s of the line of action of Fx (Eq. 3.71), Mz += s Fx [m]")
+    fx_offset: FiniteFloat = Field(
+        0.0,
+        description="offset s of the line of action of Fx (Eq. 3.71), Mz += s Fx [m]",
+    )
 
     @model_validator(mode="after")
     def _one_parameter_set(self) -> BrushTyreSpec:
@@ -525,7 +569,10 @@ class SweepPart(PartBase):
     kind: Literal["sweep"]
     alpha: Range = Field(description="[start, end] of the slip-angle sweep [rad]")
     n: int = Field(ge=2, le=MAX_ROWS, description="points from start to end, both included")
-    direction: Literal["one_way", "there_and_back"] = Field("there_and_back", description="one_way, or there_and_back (2 n - 1 points)")
+    direction: Literal["one_way", "there_and_back"] = Field(
+        "there_and_back",
+        description="one_way, or there_and_back (2 n - 1 points)",
+    )
     Fz: Values
     friction: Values = Field(default_factory=lambda: Values(values=[1.0]))
     gamma: Values = Field(default_factory=lambda: Values(values=[0.0]))
@@ -595,8 +642,14 @@ class OutputSpec(StrictModel):
     the current directory) and ``format`` (``parquet`` or ``csv``; default: by the suffix of
     ``path``, else parquet). A JSON sidecar ``<stem>.json`` is written next to the file."""
 
-    path: Annotated[str, Field(min_length=1)] | None = Field(None, description="output file (default datasets/<name>.<format>), relative to the working folder")
-    format: Literal["parquet", "csv"] | None = Field(None, description="parquet or csv; default: by the suffix of path, else parquet")
+    path: Annotated[str, Field(min_length=1)] | None = Field(
+        None,
+        description="output file (default datasets/<name>.<format>), relative to the working folder",
+    )
+    format: Literal["parquet", "csv"] | None = Field(
+        None,
+        description="parquet or csv; default: by the suffix of path, else parquet",
+    )
 
     @model_validator(mode="after")
     def _consistent(self) -> OutputSpec:
@@ -630,7 +683,10 @@ class DatasetSpec(StrictModel):
 
     name: Name = Field(description="dataset name (default output file datasets/<name>.parquet)")
     description: str = Field("", description="free text, kept in the sidecar")
-    seed: int = Field(ge=0, lt=2**63, description="seed of every random draw of the dataset (designs, noise, splits)")
+    seed: int = Field(
+        ge=0, lt=2**63,
+        description="seed of every random draw of the dataset (designs, noise, splits)",
+    )
     tyre: TyreSpec
     parts: Annotated[list[Part], Field(min_length=1)]
     noise: dict[ColumnName, GaussianNoise] = {}

@@ -83,8 +83,14 @@ class ActivationChoices(StrictModel):
     output: [linear]``).
     """
 
-    hidden: _ActivationList = Field(default_factory=lambda: ["linear", "logistic", "tanh"], description="activations a hidden layer may take")
-    output: _ActivationList = Field(default_factory=lambda: ["linear", "logistic", "tanh"], description="activations the output layer may take")
+    hidden: _ActivationList = Field(
+        default_factory=lambda: ["linear", "logistic", "tanh"],
+        description="activations a hidden layer may take",
+    )
+    output: _ActivationList = Field(
+        default_factory=lambda: ["linear", "logistic", "tanh"],
+        description="activations the output layer may take",
+    )
 
 
 class EncodingConfig(StrictModel):
@@ -144,7 +150,10 @@ class RankSelection(StrictModel):
     the average selection probability."""
 
     kind: Literal["rank"]
-    pressure: float = Field(1.5, ge=1.0, le=2.0, allow_inf_nan=False, description="selection pressure: expected copies of the best member (2 - pressure for the worst)")
+    pressure: float = Field(
+        1.5, ge=1.0, le=2.0, allow_inf_nan=False,
+        description="selection pressure: expected copies of the best member (2 - pressure for the worst)",
+    )
 
 
 Selection = Annotated[TournamentSelection | RouletteSelection | RankSelection, Field(discriminator="kind")]

@@ -119,7 +119,10 @@ class DataConfig(StrictModel):
     inputs: list[_Column] = Field(min_length=1, description="the candidate input signals")
     outputs: list[_Column] = Field(min_length=1, description="the estimated quantities")
     split: DataSplit = Field(default_factory=ColumnSplit)
-    scaling: Literal["minmax", "standard"] = Field("minmax", description="input and output scaling for training: min-max to [-1, 1] or standardisation")
+    scaling: Literal["minmax", "standard"] = Field(
+        "minmax",
+        description="input and output scaling for training: min-max to [-1, 1] or standardisation",
+    )
     where: dict[_Column, _Scalar | list[_Scalar]] = Field(
         default_factory=dict, description="keep only rows whose column equals (one of) the value(s)"
     )
@@ -148,7 +151,10 @@ class RunnerConfig(StrictModel):
     )
     workers: int = Field(2, ge=1, le=1024, description="worker processes (loky; dask with scheduler: local)")
     scheduler: str = Field("local", min_length=1, description="dask only: a scheduler address, or local")
-    eval_timeout_s: float | None = Field(600.0, gt=0, description="time limit of one evaluation [s]; null: none")
+    eval_timeout_s: float | None = Field(
+        600.0, gt=0,
+        description="time limit of one evaluation [s]; null: none",
+    )
     retries: int = Field(1, ge=0, le=10, description="further attempts of an evaluation that failed")
 
 
@@ -161,7 +167,11 @@ class StorageConfig(StrictModel):
 
 class RunConfig(StrictModel):
     name: _Name = Field(description="run name: the run directory is runs/<name>-<time>")
-    seed: int = Field(ge=0, lt=2**63, description="master seed: the GA, the random splits and every member's initial weights derive from it")
+    seed: int = Field(
+        ge=0, lt=2**63,
+        description="master seed: the GA, the random splits and every member's initial weights derive from "
+        "it",
+    )
     data: DataConfig
     encoding: EncodingConfig
     training: TrainingConfig = Field(default_factory=LMConfig)

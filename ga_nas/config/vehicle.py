@@ -290,7 +290,10 @@ class ManoeuvreDatasetSpec(StrictModel):
     load_iterations: int = Field(
         1, ge=1, le=10, description="fixed-point passes per RK4 stage for the load transfer and drive slip"
     )
-    wheels: list[Literal["FL", "FR", "RL", "RR"]] = Field(default_factory=lambda: list(WHEELS), min_length=1, description="the wheels whose rows are written")
+    wheels: list[Literal["FL", "FR", "RL", "RR"]] = Field(
+        default_factory=lambda: list(WHEELS), min_length=1,
+        description="the wheels whose rows are written",
+    )
     manoeuvres: list[Manoeuvre] = Field(min_length=1)
     noise: dict[str, GaussianNoise] = Field(default_factory=dict)
     bias: dict[str, Bias] = Field(default_factory=dict)

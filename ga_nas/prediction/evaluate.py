@@ -148,6 +148,8 @@ def evaluate_model_files(
     from ga_nas.estimator.evaluation import evaluate_files
 
     model_path = Path(model)
+    if split is not None and split not in (*SPLITS, ALL_ROWS):
+        raise ConfigError(f"--split {split!r}: allowed are {', '.join(SPLITS)} and {ALL_ROWS}")
     folder = Path(out) if out is not None else None
     if folder is not None:
         if folder.exists() and not folder.is_dir():

@@ -64,7 +64,7 @@ def test_a_network_whose_jacobian_does_not_fit_in_memory():
     assert cost_warnings(config, layout, 2000, cores=2, memory=8 * 2**30) == []
 
 
-def test_the_cli_prints_the_warnings_before_the_run(cli, tmp_path, monkeypatch):
+def test_the_cli_prints_the_warnings_before_the_run_and_quotes_its_hint(cli, tmp_path, monkeypatch):
     import numpy as np
     import pandas as pd
 
@@ -76,9 +76,11 @@ def test_the_cli_prints_the_warnings_before_the_run(cli, tmp_path, monkeypatch):
         "training: {epochs: 2}\nga: {population: 8, generations: 1, immigrants: 0}\nrunner: {backend: inline}\n"
     )
     monkeypatch.chdir(tmp_path)
-    code, out, err = cli("run", "c.yaml", "--run-dir", "r")
+    code, out, err = cli("run", "c.yaml", "--run-dir", "my run")
     assert code == 0, err
     assert "warning: ga.population = 8 but the search space holds only 2 distinct networks" in out + err
+    # the hint is shell-quoted: the path holds a space
+    assert "export the winner with: ga-nas export 'my run' --out 'my run/export'" in out
 
 
 @pytest.mark.parametrize("hidden", [(), (3,), (4, 2)])

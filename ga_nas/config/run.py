@@ -21,7 +21,9 @@ The schema is a contract with users' files (keys may be added, never renamed)::
 ``where: {wheel: FR}`` keeps only the rows whose column has (one of) the given value(s), and
 ``every: 10`` every tenth of those (a 100 Hz time series at 10 Hz). ``generate`` also takes a
 vehicle manoeuvre spec (``kind: manoeuvres``) or the path of a spec file, which is inlined.
-A relative ``data.path`` is relative to the folder the command runs in.
+Paths in a config file (``data.path``, a spec file under ``data.generate``, ``tyre.tir``,
+``vehicle``) are relative to the config file's folder (:mod:`ga_nas.config.paths`); the
+generated reference of every key is ``docs/configuration.md``.
 """
 
 from __future__ import annotations
@@ -45,7 +47,7 @@ class ColumnSplit(StrictModel):
     """Take the train/val/test labels from a column of the data (default ``split``)."""
 
     kind: Literal["column"] = "column"
-    column: _Column = "split"
+    column: _Column = Field("split", description="the column holding the labels train, val, test")
 
 
 def _split_shorthand(value: Any) -> Any:
@@ -110,14 +112,17 @@ GenerateSpec = Annotated[
 class DataConfig(StrictModel):
     """Where the data comes from, and which columns the networks read and estimate."""
 
-    path: Path | None = Field(None, description="a CSV or Parquet file (relative to the working folder)")
+    path: Path | None = Field(None, description="a CSV or Parquet file (relative to the config file)")
     generate: GenerateSpec | None = Field(
         None, description="a dataset spec (tyre designs or vehicle manoeuvres), inline or a spec file, to generate the data from"
     )
     inputs: list[_Column] = Field(min_length=1, description="the candidate input signals")
     outputs: list[_Column] = Field(min_length=1, description="the estimated quantities")
     split: DataSplit = Field(default_factory=ColumnSplit)
-    scaling: Literal["minmax", "standard"] = "minmax"
+    scaling: Literal["minmax", "standard"] = Field(
+        "minmax",
+        description="input and output scaling for training: min-max to [-1, 1] or standardisation",
+    )
     where: dict[_Column, _Scalar | list[_Scalar]] = Field(
         default_factory=dict, description="keep only rows whose column equals (one of) the value(s)"
     )
@@ -146,7 +151,10 @@ class RunnerConfig(StrictModel):
     )
     workers: int = Field(2, ge=1, le=1024, description="worker processes (loky; dask with scheduler: local)")
     scheduler: str = Field("local", min_length=1, description="dask only: a scheduler address, or local")
-    eval_timeout_s: float | None = Field(600.0, gt=0, description="time limit of one evaluation [s]; null: none")
+    eval_timeout_s: float | None = Field(
+        600.0, gt=0,
+        description="time limit of one evaluation [s]; null: none",
+    )
     retries: int = Field(1, ge=0, le=10, description="further attempts of an evaluation that failed")
     dashboard: str | None = Field(
         None, min_length=1, description="dask, scheduler local: address of the Dask dashboard (e.g. 127.0.0.1:8787); null: none"
@@ -161,12 +169,18 @@ class StorageConfig(StrictModel):
 
 
 class RunConfig(StrictModel):
-    name: _Name
-    seed: int = Field(ge=0, lt=2**63)
+    name: _Name = Field(description="run name: the run directory is runs/<name>-<time>")
+    seed: int = Field(
+        ge=0, lt=2**63,
+        description="master seed: the GA, the random splits and every member's initial weights derive from "
+        "it",
+    )
     data: DataConfig
     encoding: EncodingConfig
     training: TrainingConfig = Field(default_factory=LMConfig)
-    fitness: FitnessConfig = Field(default_factory=FitnessConfig)
+    fitness: FitnessConfig = Field(
+        default_factory=FitnessConfig, description="a member's fitness: validation accuracy and size penalties (Eq. 4.14)"
+    )
     ga: GaConfig = Field(default_factory=GaConfig)
     runner: RunnerConfig = Field(default_factory=RunnerConfig)
     storage: StorageConfig = Field(default_factory=StorageConfig)
@@ -187,6 +201,15 @@ class RunConfig(StrictModel):
                 "set it under data only"
             )
         return self
+
+    @classmethod
+    def resolve_file_paths(
+        cls, data: dict[str, Any], base: Path, cli_keys: list[str], source: str = "the config file"
+    ) -> dict[str, Any]:
+        """The raw config with its file references absolute (see :mod:`ga_nas.config.paths`)."""
+        from ga_nas.config.paths import resolve_run_paths
+
+        return resolve_run_paths(data, base, cli_keys=cli_keys, source=source)
 
     def trainer_config(self) -> Any:
         """The training section with the data's scaling applied."""

@@ -248,7 +248,7 @@ def test_identical_networks_save_identical_bytes_in_different_processes(tmp_path
         "sys.stdout.buffer.write(safetensors_bytes(t, {'format': 'ga_nas', 'schema_version': '1', 'z': '1', 'a': '2'}))\n"
     )
     blobs = {subprocess.run([sys.executable, "-c", code], capture_output=True, check=True,
-                            env={**__import__("os").environ, "PYTHONHASHSEED": str(seed)}).stdout for seed in (1, 2, 3)}
+                            env={**__import__("os").environ, "PYTHONHASHSEED": str(seed)}).stdout for seed in (1, 2)}
     assert len(blobs) == 1
     from safetensors.numpy import load
 

@@ -114,5 +114,5 @@ def test_a_run_into_a_log_writes_a_line_per_generation_while_it_goes(tmp_path):
     lines = log.read_text().splitlines()
     assert lines[0].startswith("generation 0 (1 of 500): max "), lines[0]
     assert lines[1].startswith("generation 1 (2 of 500): max "), lines[1]
-    assert proc.returncode == 0, err
+    assert proc.returncode == 3, err  # a run stopped by SIGTERM exits 3 (docs/operations.md)
     assert "run stopped" in log.read_text()

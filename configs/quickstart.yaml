@@ -12,7 +12,7 @@ data:
   generate:
     name: quickstart
     seed: 7
-    tyre: {kind: magic_formula, tir: builtin:tvd3}
+    tyre: {kind: magic_formula, tir: builtin:tvd3, residuals: thesis}
     parts:
       - name: random
         kind: random

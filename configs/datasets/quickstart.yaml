@@ -9,6 +9,7 @@ seed: 7
 tyre:
   kind: magic_formula
   tir: builtin:tvd3
+  residuals: thesis              # Sec. 3.3.3: residual force and moment independent of friction
 parts:
   - name: random
     kind: random

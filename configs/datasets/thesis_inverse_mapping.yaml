@@ -10,6 +10,7 @@ seed: 1997
 tyre:
   kind: magic_formula
   tir: builtin:tvd3
+  residuals: thesis              # Sec. 3.3.3: residual force and moment independent of friction
 parts:
   - name: train
     kind: random

@@ -375,6 +375,9 @@ class MagicFormulaTyreSpec(StrictModel):
     them are refused, since the model would clip them); ``false`` evaluates the formula
     anywhere, as fitted or not. ``scale_lmux``: the ``friction`` level scales LMUX as well as
     LMUY (for designs with longitudinal slip, where both peaks should follow the road).
+    ``residuals``: ``mfeval`` (default; the residual side force and moment scale with friction,
+    as MFeval) or ``thesis`` (Pasterkamp Sec. 3.3.3: independent of friction within the
+    potential mu Fz; see :mod:`ga_nas.datasets.tyres.magic_formula`).
     """
 
     kind: Literal["magic_formula"]
@@ -382,6 +385,7 @@ class MagicFormulaTyreSpec(StrictModel):
     pressure: Annotated[float, Field(gt=0, allow_inf_nan=False)] | None = None
     limit_checks: bool = True
     scale_lmux: bool = False
+    residuals: Literal["mfeval", "thesis"] = "mfeval"
 
 
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]

@@ -271,6 +271,16 @@ def _measured_columns(value: dict[str, Any], section: str) -> dict[str, Any]:
     return value
 
 
+class ManoeuvreTyre(StrictModel):
+    """Overrides of the vehicle file's tyre options for one dataset (``null``: as the file says).
+
+    ``residuals``: ``mfeval`` or ``thesis`` (Pasterkamp Sec. 3.3.3: the residual side force and
+    moment do not depend on friction), see :class:`ga_nas.datasets.tyres.MagicFormula`.
+    """
+
+    residuals: Literal["mfeval", "thesis"] | None = None
+
+
 class ManoeuvreDatasetSpec(StrictModel):
     """A dataset of simulated manoeuvres (long format: one row per time step and wheel).
 
@@ -291,6 +301,7 @@ class ManoeuvreDatasetSpec(StrictModel):
         1, ge=1, le=10, description="fixed-point passes per RK4 stage for the load transfer and drive slip"
     )
     wheels: list[Literal["FL", "FR", "RL", "RR"]] = Field(default_factory=lambda: list(WHEELS), min_length=1)
+    tyre: ManoeuvreTyre = ManoeuvreTyre()
     manoeuvres: list[Manoeuvre] = Field(min_length=1)
     noise: dict[str, GaussianNoise] = Field(default_factory=dict)
     bias: dict[str, Bias] = Field(default_factory=dict)

@@ -114,7 +114,9 @@ def build_tyre(spec: TyreSpec, *, base_dir: Path | None = None) -> Tyre:
         from ga_nas.datasets.tyres import MagicFormula
 
         tir = resolve_tir(spec.tir, base_dir)
-        model = MagicFormula.from_tir(tir, limit_checks=spec.limit_checks, scale_lmux=spec.scale_lmux)
+        model = MagicFormula.from_tir(
+            tir, limit_checks=spec.limit_checks, scale_lmux=spec.scale_lmux, residuals=spec.residuals
+        )
         evaluate = model.evaluate
         if spec.pressure is not None:
             evaluate = functools.partial(model.evaluate, pressure=spec.pressure)

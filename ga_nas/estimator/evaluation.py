@@ -284,6 +284,7 @@ def sidecar_tyre(dataset: Any) -> Any:
             described["tir"],
             limit_checks=bool(described.get("limit_checks", True)),
             scale_lmux=bool(described.get("scale_lmux", False)),
+            residuals=str(described.get("residuals", "mfeval")),
         )
     raise ConfigError(
         f"--baseline lookup: {dataset.path} has no sidecar naming its tyre; give the tyre with --tyre, "

@@ -305,3 +305,20 @@ def test_scale_lmux_lets_friction_lower_the_longitudinal_peak_too():
     )
     assert meta["tyre"]["scale_lmux"] is True
     assert np.all(np.abs(scaled["Fx"]) < np.abs(plain["Fx"]))
+
+
+def test_thesis_residuals_from_the_spec_reach_the_data_and_the_sidecar():
+    """``tyre.residuals: thesis``: at zero slip Fy, Mz equal for every friction level; recorded."""
+    spec = {
+        "name": "residuals",
+        "seed": 3,
+        "tyre": {"kind": "magic_formula", "tir": "builtin:tvd3", "residuals": "thesis"},
+        "parts": [{"kind": "grid", "alpha": [0.0], "Fz": [4000], "friction": [0.3, 0.6, 1.0, 1.2], "split": "test"}],
+    }
+    frame, meta = make_dataset(spec_of(spec))
+    assert meta["tyre"]["residuals"] == "thesis" and meta["spec"]["tyre"]["residuals"] == "thesis"
+    assert np.ptp(frame["Fy"]) < 1e-9 and np.ptp(frame["Mz"]) < 1e-9
+    frame, meta = make_dataset(spec_of(spec, tyre={"kind": "magic_formula", "tir": "builtin:tvd3"}))
+    assert meta["tyre"]["residuals"] == "mfeval" and np.ptp(frame["Fy"]) > 10.0
+    with pytest.raises(ConfigError, match="residuals"):
+        spec_of(spec, tyre={"kind": "magic_formula", "residuals": "dtm97"})

@@ -78,7 +78,8 @@ def _prefixed(exc: GaNasError, prefix: str) -> GaNasError:
 def build_model(spec: ManoeuvreDatasetSpec, *, base_dir: Path | None = None) -> TwoTrackModel:
     """The vehicle model of a spec: its vehicle file, that file's tyre, the spec's solver settings."""
     params = load_vehicle(spec.vehicle, base_dir=base_dir)
-    tyre = load_tyre(params.tyre.file)
+    residuals = spec.tyre.residuals if spec.tyre.residuals is not None else params.tyre.residuals
+    tyre = load_tyre(params.tyre.file, residuals=residuals)
     return TwoTrackModel(params, tyre, load_iterations=spec.load_iterations)
 
 

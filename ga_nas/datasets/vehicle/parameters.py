@@ -87,6 +87,11 @@ class TyreParameters(StrictModel):
         description="load at which the tyre's peak muy equals the road's mu [N]; "
         "null: the tyre's nominal load (FNOMIN), for a tyre without one the mean static wheel load",
     )
+    residuals: Literal["mfeval", "thesis"] = Field(
+        "mfeval",
+        description="Magic Formula residual force and moment: mfeval (scale with friction) or thesis "
+        "(Sec. 3.3.3: independent of friction within mu Fz)",
+    )
 
 
 class ResistanceParameters(StrictModel):

@@ -102,8 +102,9 @@ def nominal_load(tyre: Any) -> float | None:
     return None
 
 
-def load_tyre(file: str | Path) -> SteadyStateTyre:
-    """The Magic Formula tyre of a property file (``builtin:NAME`` or a path).
+def load_tyre(file: str | Path, *, residuals: str = "mfeval") -> SteadyStateTyre:
+    """The Magic Formula tyre of a property file (``builtin:NAME`` or a path), with the given
+    ``residuals`` (``"mfeval"`` or ``"thesis"``, see :class:`~ga_nas.datasets.tyres.MagicFormula`).
 
     The road's friction scales the longitudinal friction as well as the lateral one
     (``scale_lmux=True``): on a slippery road the drive force takes its share of a smaller
@@ -111,4 +112,4 @@ def load_tyre(file: str | Path) -> SteadyStateTyre:
     """
     from ga_nas.datasets.tyres import MagicFormula
 
-    return MagicFormula.from_tir(str(file), scale_lmux=True)
+    return MagicFormula.from_tir(str(file), scale_lmux=True, residuals=residuals)

@@ -230,3 +230,20 @@ def test_dataset_make_writes_a_file_that_reads_back(cli, tmp_path):
     assert data.fingerprint == data.meta["fingerprint"]
     code, _, err = cli("dataset", "make", path)
     assert code != 0 and "--force" in err
+
+
+def test_tyre_residuals_option_reaches_the_tyre_and_the_sidecar():
+    """``tyre: {residuals: thesis}`` overrides the vehicle file's tyre option (default mfeval)."""
+    from ga_nas.datasets.vehicle.dataset import build_model
+
+    spec = copy.deepcopy(SPEC)
+    assert build_model(ManoeuvreDatasetSpec.model_validate(spec)).tyre.residuals == "mfeval"
+    spec["tyre"] = {"residuals": "thesis"}
+    assert build_model(ManoeuvreDatasetSpec.model_validate(spec)).tyre.residuals == "thesis"
+    spec["manoeuvres"] = spec["manoeuvres"][:1]
+    spec["manoeuvres"][0]["duration"] = 1.0
+    _, meta = make_manoeuvre_dataset(spec)
+    assert meta["tyre"]["residuals"] == "thesis"
+    spec["tyre"] = {"residuals": "dtm97"}
+    with pytest.raises(ConfigError, match="residuals"):
+        make_manoeuvre_dataset(spec)

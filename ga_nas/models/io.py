@@ -6,8 +6,9 @@
      "inputs":  [{"name": "Fy", "unit": "N"}, ...],
      "outputs": [{"name": "alpha", "unit": "rad"}, ...],
      "scaling": {"kind": "minmax",
-                 "inputs":  {"min": [...], "max": [...]},
-                 "outputs": {"min": [...], "max": [...]}},      # "standard": "mean"/"std"
+                 "inputs":  {"min": [...], "max": [...], "range": [-1, 1]},
+                 "outputs": {"min": [...], "max": [...], "range": [0.1, 0.9]},  # "standard": "mean"/"std"
+                 "outputs_kind": "minmax"},
      "layers":  [{"weight": "layers.0.weight", "bias": "layers.0.bias", "activation": "tanh"}, ...],
      "genome": ..., "fitness": ..., "errors": ..., "seed": ..., "data_fingerprint": ...,  # optional
      "versions": {"ga_nas": "...", "torch": "...", "safetensors": "..."}}
@@ -15,7 +16,9 @@
 ``layers`` run from input to output; ``weight`` has shape ``(out, in)`` and maps the scaled
 inputs (``minmax``: ``2 (x - min) / (max - min) - 1``; ``standard``: ``(x - mean) / std``)
 forward, ``a = activation(weight @ a + bias)``; the last layer's output is unscaled with
-``scaling.outputs``. A column with ``max == min`` (``std == 0``) is constant: as input it
+``scaling.outputs`` (``minmax``: ``min + (s - lo) (max - min) / (hi - lo)`` with ``range`` =
+``[lo, hi]``, the range of the output activation, see :mod:`ga_nas.models.scaling`; files
+without ``range`` or ``outputs_kind`` have ``[-1, 1]`` and the inputs' kind). A column with ``max == min`` (``std == 0``) is constant: as input it
 scales to 0, as output it unscales to its constant (see :mod:`ga_nas.models.scaling`).
 
 Loading never unpickles; every problem raises :class:`~ga_nas.errors.ModelFileError` naming
@@ -70,6 +73,7 @@ def network_to_json(network: Network, extra: Mapping[str, Any] | None = None) ->
             "kind": network.scaling,
             "inputs": network.input_scaler.stats_to_json(),
             "outputs": network.output_scaler.stats_to_json(),
+            "outputs_kind": network.output_scaler.kind,
             "constant_columns": CONSTANT_COLUMN_RULE,
         },
         "layers": [
@@ -191,7 +195,9 @@ def load_network_with_metadata(directory: str | os.PathLike[str]) -> tuple[Netwo
     kind = check.key(scaling, "kind", str, where="scaling")
     check.that(kind in SCALING_KINDS, f"scaling.kind {kind!r} is not one of {', '.join(SCALING_KINDS)}")
     in_scaler = check.scaler(scaling, kind, "inputs", len(inputs))
-    out_scaler = check.scaler(scaling, kind, "outputs", len(outputs))
+    out_kind = scaling.get("outputs_kind", kind)  # older files: the kind of the inputs
+    check.that(out_kind in SCALING_KINDS, f"scaling.outputs_kind {out_kind!r} is not one of {', '.join(SCALING_KINDS)}")
+    out_scaler = check.scaler(scaling, out_kind, "outputs", len(outputs))
     layer_docs = check.key(doc, "layers", list)
     check.that(len(layer_docs) >= 1, "layers: at least one layer is required")
 

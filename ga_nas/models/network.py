@@ -61,8 +61,13 @@ class Network:
     def __post_init__(self) -> None:
         object.__setattr__(self, "layers", tuple(self.layers))
         arch = self.architecture
-        if self.input_scaler.kind != self.output_scaler.kind:
-            raise ValueError("input and output scaling must be of the same kind")
+        if self.input_scaler.kind != self.output_scaler.kind and not (
+            self.output_scaler.kind == "minmax" and arch.output_activation != "linear"
+        ):
+            raise ValueError(
+                "input and output scaling must be of the same kind (a bounded output activation "
+                "has minmax output scaling into its range)"
+            )
         if self.input_scaler.n_columns != len(arch.inputs):
             raise ValueError(
                 f"input scaling has {self.input_scaler.n_columns} columns, the architecture {len(arch.inputs)} inputs"

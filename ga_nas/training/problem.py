@@ -10,7 +10,7 @@ import torch
 from ga_nas.encoding import Architecture
 from ga_nas.errors import ConfigError, DataError
 from ga_nas.models.layout import ParameterLayout
-from ga_nas.models.scaling import Scaler
+from ga_nas.models.scaling import Scaler, output_scaler
 from ga_nas.training.data import SPLIT_NAMES, TrainingData
 
 #: Memory for the per-chunk Jacobian of ONE network; the chunk size (in rows) follows from it
@@ -83,7 +83,8 @@ class Problem:
         chunk_rows: int | None = None,
     ) -> Problem:
         """Select the architecture's inputs and outputs from ``data``, fit the scalers on the
-        training split and move the scaled splits to ``device``."""
+        training split (the outputs into the range of the output activation) and move the
+        scaled splits to ``device``."""
         missing_out = [n for n in architecture.outputs if n not in data.output_names]
         if missing_out:
             raise DataError(
@@ -91,7 +92,8 @@ class Problem:
             )
         data = data.select_inputs(architecture.inputs).select_outputs(architecture.outputs)
         in_scaler = Scaler.fit(scaling, data.train.X)  # type: ignore[arg-type]
-        out_scaler = Scaler.fit(scaling, data.train.Y)  # type: ignore[arg-type]
+        # outputs into the range of the output activation (Sec. 4.3.5), see ga_nas.models.scaling
+        out_scaler = output_scaler(scaling, data.train.Y, architecture.output_activation)  # type: ignore[arg-type]
         dev, dt = resolve_device(device), resolve_dtype(dtype)
 
         def tensors(name: str) -> TensorSplit | None:

@@ -42,14 +42,17 @@ def numpy_forward(folder, x):
     scaling = doc["scaling"]
     assert scaling["kind"] == "minmax"
     lo, hi = (np.array(scaling["inputs"][k]) for k in ("min", "max"))
-    a = 2.0 * (x - lo) / (hi - lo) - 1.0
+    r_lo, r_hi = scaling["inputs"].get("range", [-1.0, 1.0])
+    a = (r_hi - r_lo) * (x - lo) / (hi - lo) + r_lo
     for layer in doc["layers"]:
         w, b = tensors[layer["weight"]], tensors[layer["bias"]]
         assert w.shape == (b.shape[0], a.shape[1])  # (out, in), input side first
         z = a @ w.T + b
         a = {"linear": z, "tanh": np.tanh(z), "logistic": 1.0 / (1.0 + np.exp(-z))}[layer["activation"]]
+    assert scaling.get("outputs_kind", "minmax") == "minmax"
     lo, hi = (np.array(scaling["outputs"][k]) for k in ("min", "max"))
-    return (a + 1.0) / 2.0 * (hi - lo) + lo
+    r_lo, r_hi = scaling["outputs"].get("range", [-1.0, 1.0])
+    return (a - r_lo) / (r_hi - r_lo) * (hi - lo) + lo
 
 
 def test_export_is_the_runs_network_and_reloads_without_pickle(finished_run, tmp_path, monkeypatch):
@@ -118,12 +121,14 @@ def test_torchscript_and_onnx_give_the_networks_outputs_in_float64(finished_run,
         y_ts = module(torch.from_numpy(x)).numpy()
         y_ts32 = module(torch.from_numpy(x.astype(np.float32))).numpy()  # raw float32 inputs are accepted too
     assert y_ts.dtype == np.float64
-    with pytest.raises(Exception, match=r"expected inputs of shape \(n, 3\), columns Fy, Mz, Fz"):
-        module(torch.zeros(4, 2, dtype=torch.float64))
+    names = list(network.architecture.inputs)
+    with pytest.raises(Exception, match=rf"expected inputs of shape \(n, {len(names)}\), columns {', '.join(names)}"):
+        module(torch.zeros(4, len(names) + 1, dtype=torch.float64))
     extra = {"ga_nas.json": ""}
     torch.jit.load(str(out / "model.pt"), _extra_files=extra)
     meta = json.loads(extra["ga_nas.json"])
-    assert meta["key"] == result.key and meta["input_units"] == ["N", "N m", "N"]
+    units = {"Fy": "N", "Mz": "N m", "Fz": "N"}
+    assert meta["key"] == result.key and meta["input_units"] == [units[n] for n in names]
     np.testing.assert_allclose(y_ts, y, rtol=0, atol=1e-6)
     assert np.abs(y_ts - y).max() < 1e-12  # float64 all the way: only summation order differs
     np.testing.assert_allclose(y_ts32, network.predict(x.astype(np.float32).astype(np.float64)), rtol=0, atol=1e-12)

@@ -94,7 +94,8 @@ def test_model_json_follows_the_schema(tmp_path):
     assert doc["inputs"] == [{"name": "Fy", "unit": "N"}, {"name": "Mz", "unit": "N m"}, {"name": "Fz", "unit": "N"}]
     assert doc["outputs"] == [{"name": "alpha", "unit": "rad"}, {"name": "mu", "unit": "-"}]
     assert doc["scaling"]["kind"] == "minmax"
-    assert set(doc["scaling"]["inputs"]) == {"min", "max"} and len(doc["scaling"]["inputs"]["min"]) == 3
+    assert set(doc["scaling"]["inputs"]) == {"min", "max", "range"} and len(doc["scaling"]["inputs"]["min"]) == 3
+    assert doc["scaling"]["inputs"]["range"] == [-1.0, 1.0] and doc["scaling"]["outputs_kind"] == "minmax"
     assert [layer["activation"] for layer in doc["layers"]] == ["tanh", "logistic", "linear"]
     assert set(doc["versions"]) >= {"ga_nas", "torch"}
 

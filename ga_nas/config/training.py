@@ -10,19 +10,48 @@ training:
 The settings every trainer shares (epochs, restarts, device, dtype, scaling, initialisation,
 goal, time limit) sit in :class:`TrainerSettings`; the Levenberg-Marquardt damping factors
 live only in :class:`LMConfig`, Adam's step settings only in :class:`AdamConfig`.
+
+Each trainer's config class joins the registry with :func:`trainer_config`; the ``kind`` union
+(:data:`TrainingConfig`), :data:`TRAINER_KINDS` and :func:`parse_training_config` are derived
+from it, and the trainer of a kind is found in ``ga_nas.training.registry``. A new trainer is
+one module in ``ga_nas/training/`` plus its config class here.
 """
 
 from __future__ import annotations
 
 import re
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, TypeVar, Union, get_args
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, create_model, field_validator, model_validator
 
 from ga_nas.config.base import StrictModel
 from ga_nas.config.loading import validate
 
 _DEVICE = re.compile(r"^(cpu|cuda(:\d+)?)$")
+
+#: kind -> config class of every registered trainer, in registration order (``lm`` first: the default).
+TRAINER_CONFIGS: dict[str, type[TrainerSettings]] = {}
+
+_C = TypeVar("_C", bound="type[TrainerSettings]")
+
+
+def trainer_config(cls: _C) -> _C:
+    """Register a trainer's config class (a :class:`TrainerSettings` with a ``kind: Literal[...]``
+    field and a default for it) under its kind; returns the class (usable as a decorator)."""
+    field = cls.model_fields.get("kind")
+    kinds = get_args(field.annotation) if field is not None else ()
+    if not (isinstance(cls, type) and issubclass(cls, TrainerSettings)) or len(kinds) != 1 or field.default != kinds[0]:
+        raise TypeError(f"trainer_config: {cls!r} needs a field kind: Literal['name'] = 'name' on a TrainerSettings")
+    kind = kinds[0]
+    if TRAINER_CONFIGS.get(kind, cls) is not cls:
+        raise ValueError(f"trainer_config: kind {kind!r} is already registered by {TRAINER_CONFIGS[kind].__name__}")
+    TRAINER_CONFIGS[kind] = cls
+    return cls
+
+
+def trainer_kinds() -> tuple[str, ...]:
+    """The kinds registered now (those of :data:`TRAINER_KINDS` plus any registered later)."""
+    return tuple(TRAINER_CONFIGS)
 
 
 class TrainerSettings(StrictModel):
@@ -60,6 +89,7 @@ class TrainerSettings(StrictModel):
         return value
 
 
+@trainer_config
 class LMConfig(TrainerSettings):
     """Levenberg-Marquardt, as MATLAB's ``trainlm`` (defaults are trainlm's)."""
 
@@ -78,6 +108,7 @@ class LMConfig(TrainerSettings):
         return self
 
 
+@trainer_config
 class AdamConfig(TrainerSettings):
     """Adam (decoupled weight decay, as AdamW), full batch or mini-batch, early stopping."""
 
@@ -91,27 +122,43 @@ class AdamConfig(TrainerSettings):
     patience: int = Field(50, ge=1, description="stop after this many epochs without a better validation MSE")
 
 
-TrainingConfig = Annotated[LMConfig | AdamConfig, Field(discriminator="kind")]
+def _union(configs: tuple[type[TrainerSettings], ...]) -> Any:
+    return Annotated[Union[configs], Field(discriminator="kind")]  # noqa: UP007 - built from a tuple
 
-TRAINER_KINDS: tuple[str, ...] = ("lm", "adam")
+
+#: The ``training`` section: a union of the built-in trainers' configs, discriminated by ``kind``
+#: (what a run config accepts; built when this module is imported).
+TrainingConfig = _union(tuple(TRAINER_CONFIGS.values()))
+
+#: The built-in trainer kinds (:func:`trainer_kinds` also lists those registered later).
+TRAINER_KINDS: tuple[str, ...] = trainer_kinds()
+
+_SECTIONS: dict[tuple[type[TrainerSettings], ...], type[StrictModel]] = {}
 
 
-def parse_training_config(data: dict[str, Any], source: str | None = None) -> LMConfig | AdamConfig:
-    """Validate a ``training`` mapping (``kind`` defaults to ``lm``); errors name the key."""
+def _section() -> type[StrictModel]:
+    configs = tuple(TRAINER_CONFIGS.values())
+    if configs not in _SECTIONS:
+        _SECTIONS[configs] = create_model("TrainingSection", __base__=StrictModel, training=(_union(configs), ...))
+    return _SECTIONS[configs]
+
+
+def parse_training_config(data: dict[str, Any], source: str | None = None) -> TrainerSettings:
+    """Validate a ``training`` mapping against the registered trainers (``kind`` defaults to
+    ``lm``); errors name the key."""
     data = dict(data)
     data.setdefault("kind", "lm")
-    return validate(_TrainingSection, {"training": data}, source).training
-
-
-class _TrainingSection(StrictModel):
-    training: TrainingConfig
+    return validate(_section(), {"training": data}, source).training
 
 
 __all__ = [
+    "TRAINER_CONFIGS",
     "TRAINER_KINDS",
     "AdamConfig",
     "LMConfig",
     "TrainerSettings",
     "TrainingConfig",
     "parse_training_config",
+    "trainer_config",
+    "trainer_kinds",
 ]

@@ -1,5 +1,8 @@
 """Training of MLPs: the :class:`Trainer` protocol, Levenberg-Marquardt (:class:`LMTrainer`),
-Adam (:class:`AdamTrainer`), seeded restarts trained as one batch, and :class:`TrainResult`."""
+Adam (:class:`AdamTrainer`), seeded restarts trained as one batch, and :class:`TrainResult`.
+
+Trainers register by kind (:mod:`ga_nas.training.registry`); :func:`make_trainer` builds the one
+a ``training`` configuration names."""
 
 from ga_nas.training.adam import AdamTrainer
 from ga_nas.training.base import BatchedTrainer, RestartOutcome, Trainer, evaluate
@@ -13,16 +16,21 @@ from ga_nas.training.init import (
 )
 from ga_nas.training.lm import LMTrainer
 from ga_nas.training.problem import Problem
+from ga_nas.training.registry import TRAINERS, register_trainer
+from ga_nas.training.restarts import BatchState, RestartBook
 from ga_nas.training.result import STOP_REASONS, History, RestartSummary, SplitErrors, TrainResult
 
 __all__ = [
     "SPLIT_NAMES",
     "STOP_REASONS",
+    "TRAINERS",
     "AdamTrainer",
+    "BatchState",
     "BatchedTrainer",
     "History",
     "LMTrainer",
     "Problem",
+    "RestartBook",
     "RestartOutcome",
     "RestartSummary",
     "Split",
@@ -34,6 +42,7 @@ __all__ = [
     "initial_parameters",
     "initial_parameters_batch",
     "make_trainer",
+    "register_trainer",
     "restart_streams",
     "torch_generator",
 ]

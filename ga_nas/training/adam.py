@@ -14,157 +14,108 @@ stop on divergence (non-finite loss), ``goal``, ``epochs``, ``max_time_s`` or ``
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import torch
 
 from ga_nas.config.training import AdamConfig
-from ga_nas.training.base import BatchedTrainer, Deadline, RestartOutcome
+from ga_nas.training.base import BatchedTrainer
 from ga_nas.training.init import restart_streams, torch_generator
 from ga_nas.training.kernels import BatchedMLP
 from ga_nas.training.problem import Problem
+from ga_nas.training.registry import register_trainer
+from ga_nas.training.restarts import BatchState, RestartBook
 
 
+@register_trainer
 class AdamTrainer(BatchedTrainer):
     """Adam (``kind: adam``); see the module docstring."""
 
     name = "adam"
+    config_class = AdamConfig
     config: AdamConfig
 
     def __init__(self, config: AdamConfig | None = None) -> None:
         super().__init__(config or AdamConfig())
 
-    def fit_batch(
-        self, problem: Problem, theta0: torch.Tensor, *, seed: int, restart_ids: list[int], deadline: Deadline
-    ) -> list[RestartOutcome]:
-        cfg = self.config
-        dev = problem.device
-        layout = problem.layout
-        x_aug, y = problem.train.x_aug, problem.train.y
-        n, n_out = problem.train.n, problem.train.y.shape[1]
-        full_batch = cfg.batch_size is None or cfg.batch_size >= n
-        gn = BatchedMLP(layout, problem.train, problem.chunk_rows)
-        gn_val = BatchedMLP(layout, problem.val, problem.chunk_rows) if problem.val else None
-        n_err = problem.train.n_errors
-        n_err_val = problem.val.n_errors if problem.val else 1
-        n_rest = theta0.shape[0]
-        shufflers = (
-            None if full_batch else [torch_generator(restart_streams(seed, rid)[1]) for rid in restart_ids]
+    def start(
+        self, problem: Problem, theta0: torch.Tensor, book: RestartBook, *, seed: int, restart_ids: list[int]
+    ) -> _AdamBatch:
+        return _AdamBatch(self.config, problem, theta0, book, seed, restart_ids)
+
+
+class _AdamBatch(BatchState):
+    """The moments, step count and mini-batch shufflers of a batch of restarts."""
+
+    def __init__(
+        self, cfg: AdamConfig, problem: Problem, theta0: torch.Tensor, book: RestartBook, seed: int,
+        restart_ids: list[int],
+    ) -> None:
+        self.cfg, self.book = cfg, book
+        self.x_aug, self.y = problem.train.x_aug, problem.train.y
+        self.n, self.n_out = problem.train.n, problem.train.y.shape[1]
+        self.full_batch = cfg.batch_size is None or cfg.batch_size >= self.n
+        self.gn = BatchedMLP(problem.layout, problem.train, problem.chunk_rows)
+        self.gn_val = BatchedMLP(problem.layout, problem.val, problem.chunk_rows) if problem.val else None
+        self.n_err = problem.train.n_errors
+        self.n_err_val = problem.val.n_errors if problem.val else 1
+        # each restart shuffles its mini-batches with its own generator (its seed stream's second child)
+        self.shufflers = (
+            None if self.full_batch else [torch_generator(restart_streams(seed, rid)[1]) for rid in restart_ids]
         )
+        self.theta = theta0.clone()
+        self.m = torch.zeros_like(self.theta)
+        self.v = torch.zeros_like(self.theta)
+        self.grad: torch.Tensor | None = None  # full batch: the gradient at the recorded weights
+        self.steps = 0
 
-        theta = theta0.clone()
-        m = torch.zeros_like(theta)
-        v = torch.zeros_like(theta)
-        ids = list(range(n_rest))
-        steps = 0
-        epoch = np.zeros(n_rest, dtype=np.int64)
-        wait = np.zeros(n_rest, dtype=np.int64)
-        best_perf = np.full(n_rest, math.inf)
-        best_vperf = np.full(n_rest, math.inf) if gn_val else None
-        best_epoch = np.zeros(n_rest, dtype=np.int64)
-        best_theta = theta.clone()
-        hist_train: list[list[float]] = [[] for _ in range(n_rest)]
-        hist_val: list[list[float]] = [[] for _ in range(n_rest)]
-        reason: list[str | None] = [None] * n_rest
-        first = True
+    def losses(self) -> tuple[np.ndarray, np.ndarray | None, Mapping[str, np.ndarray]]:
+        if self.full_batch:
+            sse, self.grad = self.gn.sse_and_gradient(self.theta)
+            perf = sse / self.n_err
+        else:
+            perf = self.gn.sse(self.theta) / self.n_err
+        vperf = None
+        if self.gn_val is not None:
+            vperf = (self.gn_val.sse(self.theta) / self.n_err_val).cpu().numpy().astype(np.float64)
+        return perf.cpu().numpy().astype(np.float64), vperf, {}
 
-        while ids:
-            # -- the current weights: losses, best, stopping criteria --------------------------
-            if full_batch:
-                sse_t, grad = gn.sse_and_gradient(theta)
-                perf_t = sse_t / n_err
-            else:
-                perf_t = gn.sse(theta) / n_err
-            perf = perf_t.cpu().numpy().astype(np.float64)
-            vperf = None
-            if gn_val is not None:
-                vperf = (gn_val.sse(theta) / n_err_val).cpu().numpy().astype(np.float64)
-            improved = []
-            for j, r in enumerate(ids):
-                hist_train[r].append(float(perf[j]))
-                if vperf is not None:
-                    hist_val[r].append(float(vperf[j]))
-                    better = vperf[j] < best_vperf[r] or (first and math.isfinite(vperf[j]))
-                else:
-                    better = perf[j] < best_perf[r] or first
-                if better:
-                    improved.append(j)
-                    wait[r] = 0
-                elif not first:
-                    wait[r] += 1
-            if improved:
-                rows = torch.as_tensor(improved, dtype=torch.long, device=dev)
-                targets = torch.as_tensor([ids[j] for j in improved], dtype=torch.long, device=dev)
-                best_theta.index_copy_(0, targets, theta.index_select(0, rows))
-                for j in improved:
-                    r = ids[j]
-                    best_perf[r] = perf[j]
-                    best_epoch[r] = epoch[r]
-                    if best_vperf is not None:
-                        best_vperf[r] = vperf[j]
-            first = False
-            expired = deadline.expired()
-            stopped: dict[int, str] = {}
-            for j, r in enumerate(ids):
-                if not math.isfinite(perf[j]):
-                    stopped[r] = "diverged"
-                elif perf[j] <= cfg.goal:
-                    stopped[r] = "goal"
-                elif epoch[r] >= cfg.epochs:
-                    stopped[r] = "epochs"
-                elif expired:
-                    stopped[r] = "time"
-                elif gn_val is not None and wait[r] >= cfg.patience:
-                    stopped[r] = "patience"
-            if stopped:
-                for r, why in stopped.items():
-                    reason[r] = why
-                keep = [j for j, r in enumerate(ids) if r not in stopped]
-                ids = [ids[j] for j in keep]
-                if not ids:
-                    break
-                index = torch.as_tensor(keep, dtype=torch.long, device=dev)
-                theta, m, v = (t.index_select(0, index) for t in (theta, m, v))
-                if full_batch:
-                    grad = grad.index_select(0, index)
-                if shufflers is not None:
-                    shufflers = [shufflers[j] for j in keep]
-            # -- one epoch of Adam steps --------------------------------------------------------
-            if full_batch:
-                steps += 1
-                theta = self._step(theta, grad / n_err, m, v, steps)
-            else:
-                assert shufflers is not None and cfg.batch_size is not None
-                order = torch.stack([torch.randperm(n, generator=g) for g in shufflers]).to(dev)
-                for start in range(0, n, cfg.batch_size):
-                    idx = order[:, start : start + cfg.batch_size]
-                    _, grad = gn.sse_and_gradient(theta, x_aug[idx], y[idx])
-                    steps += 1
-                    theta = self._step(theta, grad / (idx.shape[1] * n_out), m, v, steps)
-            for r in ids:
-                epoch[r] += 1
+    def checks(self) -> dict[int, str]:
+        """``patience``: epochs in a row without a better validation MSE (with a validation split)."""
+        book = self.book
+        if not book.has_val:
+            return {}
+        return {r: "patience" for r in book.ids if book.failures[r] >= self.cfg.patience}
 
-        return [
-            RestartOutcome(
-                status="diverged" if reason[r] == "diverged" else "ok",
-                stop_reason=reason[r] or "epochs",
-                epochs=int(epoch[r]),
-                best_epoch=int(best_epoch[r]),
-                best_train_mse=float(best_perf[r]),
-                best_val_mse=None if best_vperf is None else float(best_vperf[r]),
-                theta=best_theta[r].clone(),
-                train_mse=hist_train[r],
-                val_mse=hist_val[r],
-                mu=[],
-            )
-            for r in range(n_rest)
-        ]
+    def keep(self, positions: Sequence[int]) -> None:
+        index = self.book.rows(positions)
+        self.theta, self.m, self.v = (t.index_select(0, index) for t in (self.theta, self.m, self.v))
+        if self.grad is not None:
+            self.grad = self.grad.index_select(0, index)
+        if self.shufflers is not None:
+            self.shufflers = [self.shufflers[j] for j in positions]
+
+    def epoch(self) -> None:
+        """One epoch of Adam steps: one full-batch step, or one step per mini-batch."""
+        if self.full_batch:
+            assert self.grad is not None
+            self.steps += 1
+            self.theta = self._step(self.theta, self.grad / self.n_err, self.m, self.v, self.steps)
+            return
+        assert self.shufflers is not None and self.cfg.batch_size is not None
+        order = torch.stack([torch.randperm(self.n, generator=g) for g in self.shufflers]).to(self.theta.device)
+        for start in range(0, self.n, self.cfg.batch_size):
+            idx = order[:, start : start + self.cfg.batch_size]
+            _, grad = self.gn.sse_and_gradient(self.theta, self.x_aug[idx], self.y[idx])
+            self.steps += 1
+            self.theta = self._step(self.theta, grad / (idx.shape[1] * self.n_out), self.m, self.v, self.steps)
 
     def _step(self, theta: torch.Tensor, grad: torch.Tensor, m: torch.Tensor, v: torch.Tensor, t: int) -> torch.Tensor:
         """One Adam step (torch.optim.Adam's arithmetic; AdamW's decoupled weight decay),
         written with single-rounding operations only (no fused multiply-adds), so that it
         rounds the same whatever the batch of restarts."""
-        cfg = self.config
+        cfg = self.cfg
         m.mul_(cfg.beta1).add_(grad * (1.0 - cfg.beta1))
         v.mul_(cfg.beta2).add_(grad * grad * (1.0 - cfg.beta2))
         bias1 = 1.0 - cfg.beta1**t

@@ -1,10 +1,14 @@
 """The :class:`Trainer` protocol and the base class that owns a training call's bookkeeping.
 
-A trainer is one file plus its own config class: it subclasses :class:`BatchedTrainer` and
-implements :meth:`BatchedTrainer.fit_batch`, which trains ``R`` same-shape networks (the
-restarts) from given initial parameters as one batch and says how each one ended. The base
-class prepares the data (scaling fitted on the training split), draws the seeded initial
-weights, picks the winning restart and turns it into a :class:`~ga_nas.training.TrainResult`.
+A trainer is one file plus its own config class: it subclasses :class:`BatchedTrainer`, sets
+``name`` and ``config_class``, joins the registry with
+:func:`~ga_nas.training.registry.register_trainer` and implements :meth:`BatchedTrainer.start`,
+which returns its optimiser for ``R`` same-shape networks (the restarts) as a
+:class:`~ga_nas.training.restarts.BatchState`. The base class prepares the data (scaling fitted
+on the training split), draws the seeded initial weights, runs the epochs with the restart
+bookkeeping of :class:`~ga_nas.training.restarts.RestartBook` (losses, best weights, history,
+the shared stopping criteria), picks the winning restart and turns it into a
+:class:`~ga_nas.training.TrainResult`.
 """
 
 from __future__ import annotations
@@ -12,7 +16,6 @@ from __future__ import annotations
 import math
 import time
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
 from typing import ClassVar, Protocol, runtime_checkable
 
 import numpy as np
@@ -26,6 +29,7 @@ from ga_nas.training.data import TrainingData
 from ga_nas.training.init import check_seed, initial_parameters_batch
 from ga_nas.training.kernels import workspace_bytes
 from ga_nas.training.problem import Problem
+from ga_nas.training.restarts import BatchState, Failure, RestartBook, RestartOutcome
 from ga_nas.training.result import History, RestartSummary, SplitErrors, TrainResult
 
 #: CPU workspace for one batch of restarts (see :meth:`BatchedTrainer.restart_batch`).
@@ -48,26 +52,6 @@ class Trainer(Protocol):
     def train(self, architecture: Architecture, data: TrainingData, *, seed: int) -> TrainResult: ...
 
 
-@dataclass
-class RestartOutcome:
-    """How one restart of a batch ended (filled in by :meth:`BatchedTrainer.fit_batch`).
-
-    ``theta`` is the returned parameter vector (best validation, or last), ``(P,)``.
-    History entry 0 belongs to the initial weights.
-    """
-
-    status: str
-    stop_reason: str
-    epochs: int
-    best_epoch: int
-    best_train_mse: float
-    best_val_mse: float | None
-    theta: torch.Tensor
-    train_mse: list[float]
-    val_mse: list[float]
-    mu: list[float]
-
-
 class Deadline:
     """``max_time_s`` after the start of a call; ``expired()`` is always false without a limit."""
 
@@ -82,6 +66,11 @@ class BatchedTrainer(ABC):
     """Base of the trainers: data preparation, seeded restarts, choice of the winner, result."""
 
     name: ClassVar[str]
+    config_class: ClassVar[type[TrainerSettings]]
+    #: what counts as a failed validation check (see :mod:`ga_nas.training.restarts`)
+    validation_failure: ClassVar[Failure] = "not_better"
+    #: the trainer's own per-epoch series, recorded in ``TrainResult.history.extra``
+    extra_history: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, config: TrainerSettings) -> None:
         self.config = config
@@ -149,10 +138,27 @@ class BatchedTrainer(ABC):
 
     # -- for subclasses -----------------------------------------------------------------
     @abstractmethod
+    def start(
+        self, problem: Problem, theta0: torch.Tensor, book: RestartBook, *, seed: int, restart_ids: list[int]
+    ) -> BatchState:
+        """The optimiser for the ``R`` networks ``theta0`` ``(R, P)`` (on ``problem.device``,
+        ``problem.dtype``); ``restart_ids`` name their seed streams."""
+
+    # -- the epochs ---------------------------------------------------------------------
     def fit_batch(
         self, problem: Problem, theta0: torch.Tensor, *, seed: int, restart_ids: list[int], deadline: Deadline
     ) -> list[RestartOutcome]:
-        """Train the ``R`` networks ``theta0`` ``(R, P)`` (on ``problem.device``, ``problem.dtype``)."""
+        """Train the ``R`` networks ``theta0`` ``(R, P)`` as one batch and say how each ended
+        (the loop of :mod:`ga_nas.training.restarts`)."""
+        book = RestartBook(theta0, has_val=problem.val is not None, failure=self.validation_failure,
+                           extra=self.extra_history)
+        state = self.start(problem, theta0, book, seed=seed, restart_ids=restart_ids)
+        book.record(state.theta, *state.losses())
+        while book.stop(book.limits(self.config, deadline.expired()), state) and book.stop(state.checks(), state):
+            state.epoch()
+            book.advance()
+            book.record(state.theta, *state.losses())
+        return book.outcomes()
 
     # -- bookkeeping --------------------------------------------------------------------
     def _run(self, problem: Problem, theta0: torch.Tensor, seed: int, ids: list[int], start: float) -> TrainResult:
@@ -197,7 +203,7 @@ class BatchedTrainer(ABC):
             n_params=problem.layout.n_params,
             best_restart=ids[best],
             restarts=summaries,
-            history=History(tuple(won.train_mse), tuple(won.val_mse), tuple(won.mu)),
+            history=History(tuple(won.train_mse), tuple(won.val_mse), {k: tuple(v) for k, v in won.extra.items()}),
             network=network,
             seed=seed,
             config=self.config.model_dump(),

@@ -27,179 +27,137 @@ the batch, so the cost follows the restarts still running.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
+
 import numpy as np
 import torch
 
 from ga_nas.config.training import LMConfig
-from ga_nas.training.base import BatchedTrainer, Deadline, RestartOutcome
+from ga_nas.training.base import BatchedTrainer
 from ga_nas.training.kernels import BatchedMLP
 from ga_nas.training.problem import Problem
+from ga_nas.training.registry import register_trainer
+from ga_nas.training.restarts import BatchState, RestartBook
 
 MU_FLOOR = 1e-20  # trainlm: mu = max(mu * mu_dec, 1e-20)
 
 
+@register_trainer
 class LMTrainer(BatchedTrainer):
     """Levenberg-Marquardt (``kind: lm``); see the module docstring for the algorithm."""
 
     name = "lm"
+    config_class = LMConfig
     config: LMConfig
+    validation_failure = "worse"  # trainlm: val_fail grows only when the validation MSE rises
+    extra_history = ("mu",)
 
     def __init__(self, config: LMConfig | None = None) -> None:
         super().__init__(config or LMConfig())
 
-    def fit_batch(
-        self, problem: Problem, theta0: torch.Tensor, *, seed: int, restart_ids: list[int], deadline: Deadline
-    ) -> list[RestartOutcome]:
-        cfg = self.config
-        dev, dt = problem.device, problem.dtype
-        gn = BatchedMLP(problem.layout, problem.train, problem.chunk_rows)
-        gn_val = BatchedMLP(problem.layout, problem.val, problem.chunk_rows) if problem.val else None
-        n_err = problem.train.n_errors
-        n_err_val = problem.val.n_errors if problem.val else 1
-        n_rest = theta0.shape[0]
+    def start(
+        self, problem: Problem, theta0: torch.Tensor, book: RestartBook, *, seed: int, restart_ids: list[int]
+    ) -> _LMBatch:
+        return _LMBatch(self.config, problem, theta0, book)
 
-        theta = theta0.clone()  # the active restarts' parameters (rows follow `ids`)
-        ids = list(range(n_rest))
-        # SSEs are kept on the host (in the training dtype) for the accept test and bookkeeping
-        np_dtype = np.float32 if dt == torch.float32 else np.float64
-        sse_all = gn.sse(theta).cpu().numpy().astype(np_dtype)  # indexed by restart
-        perf = sse_all.astype(np.float64) / n_err
-        vperf = (gn_val.sse(theta) / n_err_val).cpu().numpy().astype(np.float64) if gn_val else None
-        mu = np.full(n_rest, cfg.mu)
-        epoch = np.zeros(n_rest, dtype=np.int64)
-        val_fail = np.zeros(n_rest, dtype=np.int64)
-        best_perf = perf.copy()
-        best_vperf = vperf.copy() if vperf is not None else None
-        best_epoch = np.zeros(n_rest, dtype=np.int64)
-        best_theta = theta.clone()
-        hist_train = [[float(p)] for p in perf]
-        hist_val = [[float(v)] for v in vperf] if vperf is not None else [[] for _ in range(n_rest)]
-        hist_mu = [[cfg.mu] for _ in range(n_rest)]
-        reason: list[str | None] = [None] * n_rest
 
-        def rows(positions) -> torch.Tensor:
-            return torch.as_tensor(np.asarray(positions, dtype=np.int64), device=dev)
+class _LMBatch(BatchState):
+    """The damping factors, SSEs and Gauss-Newton system of a batch of restarts."""
 
-        while ids:
-            # -- 1. stopping criteria that need no Jacobian (trainlm order) ---------------
-            expired = deadline.expired()
-            stopped: dict[int, str] = {}
-            for r in ids:
-                if not np.isfinite(perf[r]):
-                    stopped[r] = "diverged"
-                elif perf[r] <= cfg.goal:
-                    stopped[r] = "goal"
-                elif epoch[r] >= cfg.epochs:
-                    stopped[r] = "epochs"
-                elif expired:
-                    stopped[r] = "time"
-            if stopped:
-                keep = [j for j, r in enumerate(ids) if r not in stopped]
-                for r, why in stopped.items():
-                    reason[r] = why
-                ids = [ids[j] for j in keep]
-                if not ids:
-                    break
-                theta = theta.index_select(0, rows(keep))
-            # -- 2. the Gauss-Newton system, once per epoch --------------------------------
-            jtj, jte, _ = gn.system(theta)
-            # A non-finite Jacobian entry makes its column's diagonal entry (a sum of squares)
-            # non-finite, so the diagonal's sum and |J^T e| are enough to check.
-            checks = torch.stack([torch.linalg.vector_norm(jte, dim=1), jtj.diagonal(dim1=1, dim2=2).sum(dim=1)])
-            checks = checks.cpu().numpy().astype(np.float64)
-            finite = np.isfinite(checks).all(axis=0)
-            gradient = 2.0 * checks[0] / n_err
-            for j, r in enumerate(ids):
-                if not finite[j]:
-                    stopped[r] = "diverged"
-                elif gradient[j] <= cfg.min_grad:
-                    stopped[r] = "min_grad"
-                elif mu[r] >= cfg.mu_max:
-                    stopped[r] = "mu_max"
-                elif gn_val is not None and val_fail[r] >= cfg.max_fail:
-                    stopped[r] = "max_fail"
-            if any(r in stopped for r in ids):
-                keep = [j for j, r in enumerate(ids) if r not in stopped]
-                for r in ids:
-                    if r in stopped:
-                        reason[r] = stopped[r]
-                ids = [ids[j] for j in keep]
-                if not ids:
-                    break
-                index = rows(keep)
-                theta, jtj, jte = theta.index_select(0, index), jtj.index_select(0, index), jte.index_select(0, index)
-            # -- 3. damped steps: raise mu until the SSE falls ------------------------------
-            active = np.asarray(ids)
-            n_act = len(ids)
-            accepted = np.zeros(n_act, dtype=bool)
-            pending = np.arange(n_act)
-            while pending.size:
-                whole = pending.size == n_act
-                index = None if whole else rows(pending)
-                damped = jtj.clone() if whole else jtj.index_select(0, index)
-                damped.diagonal(dim1=1, dim2=2).add_(torch.as_tensor(mu[active[pending]], dtype=dt, device=dev)[:, None])
-                factor, info = torch.linalg.cholesky_ex(damped)
-                rhs = (jte if whole else jte.index_select(0, index)).unsqueeze(-1)
-                step = torch.cholesky_solve(rhs, factor).squeeze(-1)
-                trial = (theta if whole else theta.index_select(0, index)) - step
-                trial_sse = gn.sse(trial, remember=True)
-                host = torch.stack([trial_sse, info.to(trial_sse.dtype)]).cpu().numpy()
-                new_sse = host[0].astype(np_dtype)
-                ok = (host[1] == 0) & np.isfinite(new_sse) & (new_sse < sse_all[active[pending]])
-                if ok.all() and whole:
-                    theta = trial
-                elif ok.any():
-                    theta.index_copy_(0, rows(pending[ok]), trial.index_select(0, rows(np.nonzero(ok)[0])))
-                sse_all[active[pending[ok]]] = new_sse[ok]
-                accepted[pending[ok]] = True
-                rs = active[pending]
-                mu[rs] = np.where(ok, np.maximum(mu[rs] * cfg.mu_dec, MU_FLOOR), mu[rs] * cfg.mu_inc)
-                pending = pending[~ok & (mu[active[pending]] <= cfg.mu_max)]
-            # -- 4. bookkeeping: validation checks and the best weights ---------------------
-            epoch[active] += 1
-            perf[active] = sse_all[active].astype(np.float64) / n_err
-            if gn_val is not None and accepted.any():
-                moved = np.nonzero(accepted)[0]
-                moved_theta = theta if moved.size == n_act else theta.index_select(0, rows(moved))
-                vperf[active[moved]] = (gn_val.sse(moved_theta) / n_err_val).cpu().numpy()
-            improved = []
-            for j, r in enumerate(ids):
-                if gn_val is not None:
-                    if vperf[r] < best_vperf[r]:
-                        improved.append(j)
-                        val_fail[r] = 0
-                    elif vperf[r] > best_vperf[r]:
-                        val_fail[r] += 1
-                    hist_val[r].append(float(vperf[r]))
-                elif perf[r] < best_perf[r]:
-                    improved.append(j)
-                hist_train[r].append(float(perf[r]))
-                hist_mu[r].append(float(mu[r]))
-            if improved:
-                source = theta if len(improved) == n_act else theta.index_select(0, rows(improved))
-                best_theta.index_copy_(0, rows(active[improved]), source)
-                for j in improved:
-                    r = ids[j]
-                    best_perf[r] = perf[r]
-                    best_epoch[r] = epoch[r]
-                    if best_vperf is not None:
-                        best_vperf[r] = vperf[r]
+    def __init__(self, cfg: LMConfig, problem: Problem, theta0: torch.Tensor, book: RestartBook) -> None:
+        self.cfg, self.book = cfg, book
+        self.dtype, self.device = problem.dtype, problem.device
+        self.gn = BatchedMLP(problem.layout, problem.train, problem.chunk_rows)
+        self.gn_val = BatchedMLP(problem.layout, problem.val, problem.chunk_rows) if problem.val else None
+        self.n_err = problem.train.n_errors
+        self.n_err_val = problem.val.n_errors if problem.val else 1
+        self.theta = theta0.clone()
+        # SSEs are kept on the host (in the training dtype) for the accept test, by restart
+        self.np_dtype = np.float32 if self.dtype == torch.float32 else np.float64
+        self.sse = self.gn.sse(self.theta).cpu().numpy().astype(self.np_dtype)
+        self.vperf = self._val_mse(self.theta) if self.gn_val else None
+        self.mu = np.full(theta0.shape[0], cfg.mu)
+        self.accepted: np.ndarray | None = None  # after an epoch: which running restarts moved
+        self.jtj: torch.Tensor | None = None
+        self.jte: torch.Tensor | None = None
 
-        outcomes = []
-        for r in range(n_rest):
-            why = reason[r] or "epochs"
-            outcomes.append(
-                RestartOutcome(
-                    status="diverged" if why == "diverged" else "ok",
-                    stop_reason=why,
-                    epochs=int(epoch[r]),
-                    best_epoch=int(best_epoch[r]),
-                    best_train_mse=float(best_perf[r]),
-                    best_val_mse=None if best_vperf is None else float(best_vperf[r]),
-                    theta=best_theta[r].clone(),
-                    train_mse=hist_train[r],
-                    val_mse=hist_val[r],
-                    mu=hist_mu[r],
-                )
+    def _val_mse(self, theta: torch.Tensor) -> np.ndarray:
+        assert self.gn_val is not None
+        return (self.gn_val.sse(theta) / self.n_err_val).cpu().numpy().astype(np.float64)
+
+    def losses(self) -> tuple[np.ndarray, np.ndarray | None, Mapping[str, np.ndarray]]:
+        active = np.asarray(self.book.ids)
+        if self.vperf is not None and self.accepted is not None and self.accepted.any():
+            moved = np.nonzero(self.accepted)[0]
+            theta = self.theta if moved.size == active.size else self.theta.index_select(0, self.book.rows(moved))
+            self.vperf[active[moved]] = self._val_mse(theta)
+        perf = self.sse[active].astype(np.float64) / self.n_err
+        vperf = None if self.vperf is None else self.vperf[active]
+        return perf, vperf, {"mu": self.mu[active]}
+
+    def checks(self) -> dict[int, str]:
+        """Build ``J^T J`` and ``J^T e`` once per epoch; stop on a non-finite system,
+        ``min_grad``, ``mu_max`` and ``max_fail`` (trainlm's order)."""
+        cfg, book = self.cfg, self.book
+        self.jtj, self.jte, _ = self.gn.system(self.theta)
+        # A non-finite Jacobian entry makes its column's diagonal entry (a sum of squares)
+        # non-finite, so the diagonal's sum and |J^T e| are enough to check.
+        checks = torch.stack(
+            [torch.linalg.vector_norm(self.jte, dim=1), self.jtj.diagonal(dim1=1, dim2=2).sum(dim=1)]
+        )
+        checks = checks.cpu().numpy().astype(np.float64)
+        finite = np.isfinite(checks).all(axis=0)
+        gradient = 2.0 * checks[0] / self.n_err
+        stopped: dict[int, str] = {}
+        for j, r in enumerate(book.ids):
+            if not finite[j]:
+                stopped[r] = "diverged"
+            elif gradient[j] <= cfg.min_grad:
+                stopped[r] = "min_grad"
+            elif self.mu[r] >= cfg.mu_max:
+                stopped[r] = "mu_max"
+            elif book.has_val and book.failures[r] >= cfg.max_fail:
+                stopped[r] = "max_fail"
+        return stopped
+
+    def keep(self, positions: Sequence[int]) -> None:
+        index = self.book.rows(positions)
+        self.theta = self.theta.index_select(0, index)
+        if self.jtj is not None and self.jte is not None:
+            self.jtj, self.jte = self.jtj.index_select(0, index), self.jte.index_select(0, index)
+
+    def epoch(self) -> None:
+        """Damped steps: raise mu until the SSE falls (or mu passes mu_max)."""
+        cfg, rows = self.cfg, self.book.rows
+        jtj, jte, mu, sse = self.jtj, self.jte, self.mu, self.sse
+        assert jtj is not None and jte is not None
+        active = np.asarray(self.book.ids)
+        n_act = active.size
+        accepted = np.zeros(n_act, dtype=bool)
+        pending = np.arange(n_act)
+        while pending.size:
+            whole = pending.size == n_act
+            index = None if whole else rows(pending)
+            damped = jtj.clone() if whole else jtj.index_select(0, index)
+            damped.diagonal(dim1=1, dim2=2).add_(
+                torch.as_tensor(mu[active[pending]], dtype=self.dtype, device=self.device)[:, None]
             )
-        return outcomes
+            factor, info = torch.linalg.cholesky_ex(damped)
+            rhs = (jte if whole else jte.index_select(0, index)).unsqueeze(-1)
+            step = torch.cholesky_solve(rhs, factor).squeeze(-1)
+            trial = (self.theta if whole else self.theta.index_select(0, index)) - step
+            trial_sse = self.gn.sse(trial, remember=True)
+            host = torch.stack([trial_sse, info.to(trial_sse.dtype)]).cpu().numpy()
+            new_sse = host[0].astype(self.np_dtype)
+            ok = (host[1] == 0) & np.isfinite(new_sse) & (new_sse < sse[active[pending]])
+            if ok.all() and whole:
+                self.theta = trial
+            elif ok.any():
+                self.theta.index_copy_(0, rows(pending[ok]), trial.index_select(0, rows(np.nonzero(ok)[0])))
+            sse[active[pending[ok]]] = new_sse[ok]
+            accepted[pending[ok]] = True
+            rs = active[pending]
+            mu[rs] = np.where(ok, np.maximum(mu[rs] * cfg.mu_dec, MU_FLOOR), mu[rs] * cfg.mu_inc)
+            pending = pending[~ok & (mu[active[pending]] <= cfg.mu_max)]
+        self.accepted = accepted
+        self.jtj = self.jte = None

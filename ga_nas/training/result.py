@@ -69,19 +69,19 @@ class History:
     Attributes:
         train_mse: training MSE of the scaled outputs (the mean over rows and outputs).
         val_mse: validation MSE (empty without a validation split).
-        mu: LM damping factor after each epoch (empty for Adam).
+        extra: the trainer's own per-epoch series by name (LM: ``mu``, the damping factor
+            after each epoch; none for Adam).
     """
 
     train_mse: tuple[float, ...]
     val_mse: tuple[float, ...] = ()
-    mu: tuple[float, ...] = ()
+    extra: Mapping[str, tuple[float, ...]] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
-        return {
-            "train_mse": _list(self.train_mse),
-            "val_mse": _list(self.val_mse),
-            "mu": _list(self.mu),
-        }
+        """``train_mse``, ``val_mse`` and each series of ``extra`` under its name."""
+        out: dict[str, Any] = {"train_mse": _list(self.train_mse), "val_mse": _list(self.val_mse)}
+        out.update({name: _list(values) for name, values in self.extra.items()})
+        return out
 
 
 @dataclass(frozen=True)

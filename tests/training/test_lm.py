@@ -33,7 +33,7 @@ def test_training_loss_never_increases_and_mu_follows_trainlm(smooth_data):
     loss = np.array(result.history.train_mse)
     assert len(loss) == result.epochs + 1
     assert np.all(np.diff(loss) <= 0.0)
-    mu = np.array(result.history.mu)
+    mu = np.array(result.history.extra["mu"])
     assert mu[0] == 1e-3
     ratios = mu[1:] / mu[:-1]
     # an accepted step after k rejections: mu * 10**k * 0.1; never more than mu_max
@@ -82,7 +82,7 @@ def test_every_stop_reason_is_reachable(smooth_data, reason, config, use_val):
     if reason in ("min_grad", "time"):
         assert result.epochs == 0
     if reason == "mu_max":
-        assert result.history.mu[-1] >= 0.05
+        assert result.history.extra["mu"][-1] >= 0.05
 
 
 def test_divergence_is_a_status_not_an_exception(smooth_data):

@@ -8,31 +8,14 @@ import torch
 
 from ga_nas.encoding import Architecture
 from ga_nas.models import ParameterLayout, batched_forward
+from ga_nas.testing.trainer_contract import smooth_training_data
 from ga_nas.training import TrainingData
-
-INPUTS = ("Fy", "Mz", "Fz")
-
-
-def _smooth(x: np.ndarray) -> np.ndarray:
-    return np.column_stack([np.sin(x @ [1.0, 2.0, 0.5]), x[:, 0] * x[:, 1] + 0.3 * x[:, 2]])
-
 
 @pytest.fixture
 def smooth_data():
-    """``make(n_train, n_val, n_test, seed)``: a smooth 3 -> 2 map, inputs in [-1, 1]."""
-
-    def make(n_train: int = 200, n_val: int = 60, n_test: int = 60, seed: int = 0, noise: float = 0.0):
-        rng = np.random.default_rng(seed)
-
-        def part(n):
-            if n == 0:
-                return None
-            x = rng.uniform(-1, 1, size=(n, 3))
-            return x, _smooth(x) + noise * rng.normal(size=(n, 2))
-
-        return TrainingData.from_arrays(INPUTS, ("alpha", "mu"), part(n_train), part(n_val), part(n_test))
-
-    return make
+    """``make(n_train, n_val, n_test, seed, noise)``: a smooth 3 -> 2 map, inputs in [-1, 1]
+    (the data of the trainer contract suite)."""
+    return smooth_training_data
 
 
 @pytest.fixture

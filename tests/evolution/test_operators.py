@@ -6,11 +6,10 @@ import random
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from ga_nas.config.ga import GaConfig
 from ga_nas.encoding import Genome
+from ga_nas.testing.operator_contract import CrossoverContract, MutationContract
 from ga_nas.evolution import (
     CROSSOVERS,
     MUTATIONS,
@@ -31,47 +30,16 @@ def test_every_registered_operator_is_in_the_contract_suite():
     assert {type(op) for op in ALL_MUTATIONS} == set(MUTATIONS.values())
 
 
-def pairs_of_genomes(min_size: int = 0, max_size: int = 40):
-    return st.integers(min_size, max_size).flatmap(
-        lambda n: st.tuples(
-            *(st.lists(st.integers(0, 1), min_size=n, max_size=n).map(Genome) for _ in range(2))
-        )
-    )
+class TestCrossovers(CrossoverContract):
+    @pytest.fixture(params=ALL_CROSSOVERS, ids=repr)
+    def crossover(self, request):
+        return request.param
 
 
-@pytest.mark.parametrize("crossover", ALL_CROSSOVERS, ids=repr)
-@settings(max_examples=60, deadline=None)
-@given(parents=pairs_of_genomes(), seed=st.integers(0, 2**32))
-def test_crossover_contract(crossover, parents, seed):
-    a, b = parents
-    a_bits, b_bits = a.to_str(), b.to_str()
-    random_state = random.getstate()
-    child_a, child_b = crossover(a, b, np.random.default_rng(seed))
-    assert random.getstate() == random_state  # the global generator is left alone
-    assert (a.to_str(), b.to_str()) == (a_bits, b_bits)  # parents unchanged
-    assert len(child_a) == len(child_b) == len(a)
-    # Bits are exchanged position by position: each position keeps its pair of values.
-    for i in range(len(a)):
-        assert sorted((child_a[i], child_b[i])) == sorted((a[i], b[i]))
-    # Deterministic given the stream.
-    assert crossover(a, b, np.random.default_rng(seed)) == (child_a, child_b)
-
-
-@pytest.mark.parametrize("mutation", ALL_MUTATIONS, ids=repr)
-@settings(max_examples=60, deadline=None)
-@given(genome=st.lists(st.integers(0, 1), max_size=40).map(Genome), seed=st.integers(0, 2**32))
-def test_mutation_contract(mutation, genome, seed):
-    bits = genome.to_str()
-    random_state = random.getstate()
-    child = mutation(genome, np.random.default_rng(seed))
-    assert random.getstate() == random_state
-    assert genome.to_str() == bits
-    assert len(child) == len(genome)
-    assert mutation(genome, np.random.default_rng(seed)) == child
-    if mutation.bit_prob == 0.0:
-        assert child == genome
-    if mutation.bit_prob == 1.0:
-        assert child.hamming(genome) == len(genome)
+class TestMutations(MutationContract):
+    @pytest.fixture(params=ALL_MUTATIONS, ids=repr)
+    def mutation(self, request):
+        return request.param
 
 
 # Thesis Fig. 4.10: the last four bits of A and B are swapped.

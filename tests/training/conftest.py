@@ -11,6 +11,7 @@ from ga_nas.models import ParameterLayout, batched_forward
 from ga_nas.testing.trainer_contract import smooth_training_data
 from ga_nas.training import TrainingData
 
+
 @pytest.fixture
 def smooth_data():
     """``make(n_train, n_val, n_test, seed, noise)``: a smooth 3 -> 2 map, inputs in [-1, 1]

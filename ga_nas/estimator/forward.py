@@ -21,20 +21,16 @@ from typing import Any
 
 import numpy as np
 
-ACTIVATIONS = ("linear", "logistic", "tanh")
+from ga_nas.activations import ACTIVATION_TABLE
+
+#: The activations a layer may use (those of the activation table, ``ga_nas.activations``).
+ACTIVATIONS = tuple(ACTIVATION_TABLE)
 
 
 def _activate_inplace(name: str, z: np.ndarray) -> None:
-    if name == "tanh":
-        np.tanh(z, out=z)
-    elif name == "logistic":
-        # 0.5 (1 + tanh(z / 2)): the logistic function without overflow, as ga_nas.models
-        z *= 0.5
-        np.tanh(z, out=z)
-        z += 1.0
-        z *= 0.5
-    elif name != "linear":  # pragma: no cover - checked at construction
-        raise ValueError(f"unknown activation {name!r}")
+    """``f(z)`` in place: the in-place numpy form of the activation table (logistic as
+    ``0.5 (1 + tanh(z / 2))``, as in training)."""
+    ACTIVATION_TABLE[name].numpy_(z)
 
 
 @dataclass(frozen=True, eq=False)

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import torch
 
-from ga_nas.models import activations
+from ga_nas.activations import activation
 from ga_nas.models.layout import ParameterLayout
 
 
@@ -48,5 +48,5 @@ def batched_forward(layout: ParameterLayout, theta: torch.Tensor, x: torch.Tenso
     a = x if x.dim() == 3 else x.unsqueeze(0).expand(r, *x.shape)
     for slot in layout.layers:
         a_aug = torch.cat([a, torch.ones_like(a[..., :1])], dim=2)
-        a = activations.apply_torch(slot.activation, bmm(a_aug, layout.block(theta, slot)))
+        a = activation(slot.activation).torch(bmm(a_aug, layout.block(theta, slot)))
     return a

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ga_nas.activations import activation
 from ga_nas.encoding import Architecture
 from ga_nas.models import activations
 from ga_nas.models.layout import ParameterLayout
@@ -35,7 +36,7 @@ class Layer:
         b = np.array(self.bias, dtype=np.float64, copy=True)
         if w.ndim != 2 or b.shape != (w.shape[0],):
             raise ValueError(f"layer: weight {w.shape} and bias {b.shape} do not fit (out, in) / (out,)")
-        activations.check_activation(self.activation)
+        activation(self.activation)  # a ValueError for an unknown name
         w.setflags(write=False)
         b.setflags(write=False)
         object.__setattr__(self, "weight", w)
@@ -62,7 +63,7 @@ class Network:
         object.__setattr__(self, "layers", tuple(self.layers))
         arch = self.architecture
         if self.input_scaler.kind != self.output_scaler.kind and not (
-            self.output_scaler.kind == "minmax" and arch.output_activation != "linear"
+            self.output_scaler.kind == "minmax" and activation(arch.output_activation).bounded
         ):
             raise ValueError(
                 "input and output scaling must be of the same kind (a bounded output activation "
@@ -121,7 +122,7 @@ class Network:
         """Scaled inputs ``(n, n_inputs)`` -> scaled outputs ``(n, n_outputs)``."""
         a = np.asarray(xs, dtype=np.float64)
         for layer in self.layers:
-            a = activations.apply_numpy(layer.activation, a @ layer.weight.T + layer.bias)
+            a = activation(layer.activation).numpy(a @ layer.weight.T + layer.bias)
         return a
 
     def predict(self, x: np.ndarray) -> np.ndarray:

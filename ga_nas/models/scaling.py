@@ -37,15 +37,14 @@ import math
 
 import numpy as np
 
+from ga_nas.activations import ACTIVATION_TABLE
+
 SCALING_KINDS: tuple[str, ...] = ("minmax", "standard")
 ScalingKind = Literal["minmax", "standard"]
 
-#: Target range of the min-max output scaling per output activation (see the module docstring).
-OUTPUT_RANGES: dict[str, tuple[float, float]] = {
-    "linear": (-1.0, 1.0),
-    "logistic": (0.1, 0.9),
-    "tanh": (-0.8, 0.8),
-}
+#: Target range of the min-max output scaling per output activation (see the module docstring;
+#: from the activation table, ``Activation.target_range``).
+OUTPUT_RANGES: dict[str, tuple[float, float]] = {n: a.target_range for n, a in ACTIVATION_TABLE.items()}
 DEFAULT_RANGE: tuple[float, float] = (-1.0, 1.0)
 
 _RELATIVE_CONSTANT = 1e-12
@@ -208,10 +207,10 @@ class Scaler:
 def output_scaler(kind: ScalingKind, y: np.ndarray, activation: str) -> Scaler:
     """The scaler of a network's outputs for its output ``activation``: a linear output as the
     inputs (``kind``), a bounded one (logistic, tanh) min-max into :data:`OUTPUT_RANGES`."""
-    if activation == "linear":
-        return Scaler.fit(kind, y)
-    if activation not in OUTPUT_RANGES:
+    if activation not in ACTIVATION_TABLE:
         raise ValueError(f"no output range for activation {activation!r}; known: {', '.join(OUTPUT_RANGES)}")
+    if not ACTIVATION_TABLE[activation].bounded:
+        return Scaler.fit(kind, y)
     return Scaler.fit("minmax", y, range=OUTPUT_RANGES[activation])
 
 

@@ -10,24 +10,22 @@ import numpy as np
 import torch
 from torch import nn
 
+from ga_nas.activations import activation
 from ga_nas.encoding import Architecture
-from ga_nas.models import activations
 
 if TYPE_CHECKING:  # pragma: no cover
     from ga_nas.models.network import Network
 
 
 class _Activation(nn.Module):
+    """A layer's activation as a module: the torch form of the activation table (as in training)."""
+
     def __init__(self, name: str) -> None:
         super().__init__()
-        self.name = activations.check_activation(name)
+        self.name = activation(name).name
 
     def forward(self, z: torch.Tensor) -> torch.Tensor:
-        if self.name == "tanh":
-            return torch.tanh(z)
-        if self.name == "logistic":
-            return torch.tanh(z * 0.5).add(1.0).mul(0.5)  # as in training (ga_nas.models.activations)
-        return z
+        return activation(self.name).torch(z)
 
     def extra_repr(self) -> str:
         return self.name

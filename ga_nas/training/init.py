@@ -24,7 +24,7 @@ import numpy as np
 import torch
 
 from ga_nas.errors import ConfigError
-from ga_nas.models.activations import ACTIVE_INPUT_RANGE, OUTPUT_RANGE
+from ga_nas.activations import activation
 from ga_nas.models.layout import LayerSlot, ParameterLayout
 
 INIT_METHODS: tuple[str, ...] = ("nguyen_widrow", "uniform")
@@ -56,7 +56,7 @@ def _uniform(generator: torch.Generator, shape: tuple[int, ...], low: float, hig
 
 def _layer_init(slot: LayerSlot, input_range: tuple[float, float], method: str, g: torch.Generator):
     s, r = slot.n_out, slot.n_in
-    active = ACTIVE_INPUT_RANGE[slot.activation]
+    active = activation(slot.activation).active_input_range
     if method == "nguyen_widrow" and active is not None:
         magnitude = 0.7 * s ** (1.0 / r)
         direction = _uniform(g, (s, r), -1.0, 1.0)
@@ -90,7 +90,7 @@ def initial_parameters(layout: ParameterLayout, method: str, generator: torch.Ge
     input_range = (-1.0, 1.0)
     for slot in layout.layers:
         parts.append(_layer_init(slot, input_range, method, generator))
-        input_range = OUTPUT_RANGE[slot.activation]
+        input_range = activation(slot.activation).output_range
     return torch.cat(parts)
 
 

@@ -45,7 +45,7 @@ from __future__ import annotations
 
 import torch
 
-from ga_nas.models import activations
+from ga_nas.activations import activation
 from ga_nas.models.functional import baddbmm_, bmm
 from ga_nas.models.layout import LayerSlot, ParameterLayout
 from ga_nas.training.problem import TensorSplit
@@ -139,7 +139,7 @@ class BatchedMLP:
         self.out_width = out.n_in + 1
         self.p_hidden = out.start
         self.n_params = layout.n_params
-        self.linear_out = out.activation == "linear"
+        self.linear_out = activation(out.activation).derivative is None  # the identity
         # Kronecker treatment of the last hidden layer (linear output only).
         self.kron = self.linear_out and len(layout.hidden) > 0
         self.p_early = layout.hidden[-1].start if self.kron else self.p_hidden
@@ -159,7 +159,7 @@ class BatchedMLP:
         last = len(self.layout.layers) - 1
         for slot in self.layout.layers:
             inputs.append(a_aug)
-            a = activations.apply_torch_(slot.activation, bmm(a_aug, self.layout.block(theta, slot)))
+            a = activation(slot.activation).torch_(bmm(a_aug, self.layout.block(theta, slot)))
             if slot.index < last:
                 a_aug = torch.cat([a, torch.ones_like(a[..., :1])], dim=2)
         return inputs, a
@@ -172,7 +172,8 @@ class BatchedMLP:
         """``f'(z)`` of every layer from its output (the next layer's input, without the ones)."""
         layers = self.layout.layers
         outputs = [inputs[slot.index + 1][..., :-1] for slot in layers[:-1]] + [out]
-        return [activations.derivative_from_output_torch(slot.activation, a) for slot, a in zip(layers, outputs, strict=True)]
+        derivatives = [activation(slot.activation).derivative for slot in layers]
+        return [None if d is None else d(a) for d, a in zip(derivatives, outputs, strict=True)]
 
     def outputs(self, theta: torch.Tensor) -> torch.Tensor:
         """Scaled outputs ``(R, N, K)``."""

@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 
 from ga_nas.cli.app import app
+from ga_nas.config.training import TRAINER_KINDS
 
 
 @app.command("train")
@@ -23,7 +24,7 @@ def train(
         str, typer.Option("--activation", help="Hidden activation(s): one for all or one per layer (linear, logistic, tanh).")
     ] = "tanh",
     output_activation: Annotated[str, typer.Option("--output-activation", help="Output activation.")] = "linear",
-    trainer: Annotated[str | None, typer.Option("--trainer", help="lm (Levenberg-Marquardt, default) or adam.")] = None,
+    trainer: Annotated[str | None, typer.Option("--trainer", help=f"Trainer kind: {', '.join(TRAINER_KINDS)} (default lm).")] = None,
     epochs: Annotated[int | None, typer.Option("--epochs", help="Maximum epochs.")] = None,
     restarts: Annotated[int | None, typer.Option("--restarts", help="Seeded initialisations; the best on val is kept.")] = None,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the initial weights (and mini-batches).")] = 0,

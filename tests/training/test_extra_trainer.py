@@ -10,8 +10,14 @@ import numpy as np
 import pytest
 from pydantic import Field
 
-from ga_nas.config.training import TRAINER_CONFIGS, TRAINER_KINDS, TrainerSettings, parse_training_config
-from ga_nas.config.training import trainer_config, trainer_kinds
+from ga_nas.config.training import (
+    TRAINER_CONFIGS,
+    TRAINER_KINDS,
+    TrainerSettings,
+    parse_training_config,
+    trainer_config,
+    trainer_kinds,
+)
 from ga_nas.encoding import Architecture
 from ga_nas.testing.trainer_contract import ARCH, TrainerContract, smooth_training_data
 from ga_nas.training import TRAINERS, BatchedTrainer, BatchState, make_trainer, register_trainer

@@ -389,6 +389,9 @@ class MagicFormulaTyreSpec(StrictModel):
     them are refused, since the model would clip them); ``false`` evaluates the formula
     anywhere, as fitted or not. ``scale_lmux``: the ``friction`` level scales LMUX as well as
     LMUY (for designs with longitudinal slip, where both peaks should follow the road).
+    ``residuals``: ``mfeval`` (default; the residual side force and moment scale with friction,
+    as MFeval) or ``thesis`` (Pasterkamp Sec. 3.3.3: independent of friction within the
+    potential mu Fz; see :mod:`ga_nas.datasets.tyres.magic_formula`).
     """
 
     kind: Literal["magic_formula"]
@@ -402,6 +405,10 @@ class MagicFormulaTyreSpec(StrictModel):
     )
     limit_checks: bool = Field(True, description="refuse operating points outside the file's input ranges")
     scale_lmux: bool = Field(False, description="the friction level scales LMUX as well as LMUY")
+    residuals: Literal["mfeval", "thesis"] = Field(
+        "mfeval",
+        description="mfeval: SVy and Mzr scale with LMUY as MFeval does; thesis: residual force and torque independent of friction (Sec. 3.3.3)",
+    )
 
 
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]

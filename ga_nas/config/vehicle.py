@@ -21,12 +21,21 @@ from ga_nas.config.dataset import Bias, GaussianNoise, Name, OutputSpec
 #: The wheels, in the thesis's order (1..4: left front, right front, left rear, right rear).
 WHEELS: tuple[str, ...] = ("FL", "FR", "RL", "RR")
 
+#: The suspension sensors of the front wheels (thesis Sec. 5.4.1), columns of a spec with
+#: ``suspension: true`` (see :mod:`ga_nas.datasets.vehicle.suspension`).
+SUSPENSION_COLUMNS: tuple[str, ...] = (
+    "steer_wheel", "wishbone", "wishbone_other", "kingpin_Fx", "kingpin_Fy", "link_force",
+)
 #: Columns that can carry measurement noise and bias: what a test vehicle's sensors measure.
+#: (``wishbone_other`` is the other wheel's ``wishbone`` sensor and carries its errors.)
 NOISY_COLUMNS: tuple[str, ...] = (
     "alpha", "gamma", "Fz", "Fx", "Fy", "Mz", "speed", "yaw_rate", "ay", "steer",
+    "steer_wheel", "wishbone", "kingpin_Fx", "kingpin_Fy", "link_force",
 )
 #: Of these, the signals of the vehicle (one sensor, the same for all four wheels' rows).
 VEHICLE_SIGNALS: tuple[str, ...] = ("speed", "yaw_rate", "ay", "steer")
+#: Vehicle sensors of a spec with ``suspension: true`` (the steering-wheel potentiometer).
+SUSPENSION_VEHICLE_SIGNALS: tuple[str, ...] = ("steer_wheel",)
 
 Mu = Annotated[float, Field(gt=0, le=2.0, description="road friction coefficient [-]")]
 Transition = Annotated[
@@ -263,6 +272,11 @@ class Validation(StrictModel):
 
 
 def _measured_columns(value: dict[str, Any], section: str) -> dict[str, Any]:
+    if "wishbone_other" in value:
+        raise ValueError(
+            f"{section} on wishbone_other: it is the other front wheel's wishbone sensor and carries that "
+            f"sensor's errors; give them under {section}.wishbone"
+        )
     unknown = sorted(set(value) - set(NOISY_COLUMNS))
     if unknown:
         raise ValueError(
@@ -291,6 +305,11 @@ class ManoeuvreDatasetSpec(StrictModel):
         1, ge=1, le=10, description="fixed-point passes per RK4 stage for the load transfer and drive slip"
     )
     wheels: list[Literal["FL", "FR", "RL", "RR"]] = Field(default_factory=lambda: list(WHEELS), min_length=1)
+    suspension: bool = Field(
+        False,
+        description="add the front suspension's sensor signals (SUSPENSION_COLUMNS; the vehicle file needs a "
+        "suspension section); wheels must then be front wheels",
+    )
     manoeuvres: list[Manoeuvre] = Field(min_length=1)
     noise: dict[str, GaussianNoise] = Field(default_factory=dict)
     bias: dict[str, Bias] = Field(default_factory=dict)
@@ -321,6 +340,22 @@ class ManoeuvreDatasetSpec(StrictModel):
         return [w for w in WHEELS if w in value]
 
     @model_validator(mode="after")
+    def _suspension_signals(self) -> ManoeuvreDatasetSpec:
+        if self.suspension:
+            rear = [w for w in self.wheels if w not in ("FL", "FR")]
+            if rear:
+                raise ValueError(
+                    f"wheels: {', '.join(rear)} with suspension: true; the suspension sensors are at the front "
+                    "wheels, so wheels must be FL and/or FR"
+                )
+        else:
+            for section in ("noise", "bias", "sensor_bias"):
+                named = [c for c in getattr(self, section) if c in SUSPENSION_COLUMNS]
+                if named:
+                    raise ValueError(f"{section} on {', '.join(named)}: a suspension signal; set suspension: true")
+        return self
+
+    @model_validator(mode="after")
     def _unique_names(self) -> ManoeuvreDatasetSpec:
         seen: set[str] = set()
         for m in self.manoeuvres:
@@ -343,6 +378,8 @@ class ManoeuvreDatasetSpec(StrictModel):
 __all__ = [
     "MANOEUVRE_KINDS",
     "NOISY_COLUMNS",
+    "SUSPENSION_COLUMNS",
+    "SUSPENSION_VEHICLE_SIGNALS",
     "VEHICLE_SIGNALS",
     "WHEELS",
     "ConstantSteer",

@@ -42,6 +42,13 @@ _COLUMNS = [
     Column("yaw_rate", "rad/s", "vehicle yaw rate"),
     Column("ay", "m/s^2", "vehicle lateral acceleration"),
     Column("steer", "rad", "road-wheel steering angle"),
+    # suspension sensors of the front wheels (thesis Sec. 5.4.1; ga_nas.datasets.vehicle.suspension)
+    Column("steer_wheel", "rad", "steering-wheel angle (the potentiometer at the steering wheel)"),
+    Column("wishbone", "rad", "sway angle of this wheel's lower arm relative to the body (positive: wheel up)"),
+    Column("wishbone_other", "rad", "the other front wheel's wishbone angle (for the anti-roll bar)"),
+    Column("kingpin_Fx", "N", "force at the gauged lower ball joint along the wheel carrier's x axis"),
+    Column("kingpin_Fy", "N", "force at the gauged lower ball joint along the wheel carrier's y axis"),
+    Column("link_force", "N", "axial force in the steering link (tension positive)"),
     # load-normalised signals (thesis Eq. 3.26), derived from the measured ones on demand
     Column("Fx_Fz", "-", "Fx / Fz, the load-normalised longitudinal force"),
     Column("Fy_Fz", "-", "Fy / Fz, the load-normalised side force (Eq. 3.26a)"),

@@ -62,6 +62,41 @@ steering:
   caster: 0.035           # [rad] (2 deg): steering the front wheels leans them towards the turn
                           #   (camber change -sin(caster) sin(steer) at both front wheels, ISO-W)
 
+suspension:               # front MacPherson struts: the measurement model of the suspension sensors
+                          # (ga_nas.datasets.vehicle.suspension, thesis Sec. 5.4.1, Figs. 5.9-5.14).
+                          # Design position (static load, straight ahead), left wheel, vehicle axes,
+                          # origin at the contact-patch centre; the right wheel is the mirror image.
+                          # The thesis gives no dimensions of the Volvo 460's suspension: these are
+                          # typical values for a MacPherson front axle of a mid-size FWD car of the
+                          # 1990s (Reimpell, Stoll & Betzler, The Automotive Chassis, 2001, ch. 3:
+                          # king-pin inclination 10-15 deg, caster 1-3 deg, scrub radius -20..+30 mm,
+                          # trail 10-30 mm for FWD cars), chosen so that the king-pin lies "almost at
+                          # the centre of the wheel" (Sec. 5.4.1): 44 mm inboard of the wheel plane.
+                          # The caster is steering.caster below (2 deg).
+  kingpin_inclination: 0.227      # [rad] (13 deg): steering axis tilt in the y-z plane, top inboard
+  scrub_radius: 0.015             # [m]: the axis meets the road 15 mm inboard of the contact centre
+  mechanical_trail: 0.015         # [m]: ... and 15 mm ahead of it (caster 2 deg through the wheel
+                                  #   centre would give 10 mm; a small forward offset added)
+  ball_joint_height: 0.12         # [m]: lower ball joint above the road (wheel centre at 0.295 m)
+  strut_mount_height: 0.72        # [m]: upper strut mount (the top of the inner wing)
+  wishbone_length: 0.36           # [m]: lower arm, pivot axis to ball joint
+  wishbone_inclination: 0.0       # [rad]: the arm is level in the design position
+  steering_arm_height: 0.20       # [m]: outer joint of the steering link (tie rod)
+  steering_arm_length: 0.13       # [m]: ... 130 mm behind the steering axis (rack behind the axle)
+  tie_rod_length: 0.33            # [m]: steering link, level and lateral in the design position
+  steering_ratio: 18.0            # [-]: steering-wheel angle per road-wheel angle (rack and pinion,
+                                  #   typical 16-20 for a car of this class)
+  steering_compliance: 4.0e-5     # [rad/(N m)]: road-wheel angle per moment about the two steering
+                                  #   axes (a steering stiffness of 25 kN m/rad at the road wheels,
+                                  #   column, rack mounts and bushings together)
+  tyre_vertical_stiffness: 209651 # [N/m]: VERTICAL_STIFFNESS of the TVD3 tyre file
+  anti_roll_bar:                  # linked to the struts by drop links (Sec. 5.4.1)
+    torsional_stiffness: 300.0    # [N m/rad]: gives a roll stiffness of k_t (d_f / arm)^2 = 10 kN m/rad,
+                                  #   a third of front.roll_stiffness (the springs the rest)
+    arm_length: 0.25              # [m]: bar axis to drop link
+    link_height: 0.45             # [m]: drop-link joint on the strut above the road
+    link_offset: 0.10             # [m]: ... 100 mm ahead of the steering axis (a bar ahead of the axle)
+
 tyre:                     # the same tyre at all four wheels (mirrored on the right-hand side)
   file: builtin:tvd3      # TVD3 205/60R15 91V reference tyre, Pacejka & Besselink (2012), MF 6.1
   relaxation_length: 0.60 # l_rel [m] at the reference load (thesis Sec. 3.4: 0.60 m at 4000 N)

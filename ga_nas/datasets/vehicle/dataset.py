@@ -43,7 +43,14 @@ import pandas as pd
 
 from ga_nas.config.dataset import MAX_ROWS
 from ga_nas.config.loading import validate
-from ga_nas.config.vehicle import VEHICLE_SIGNALS, WHEELS, LaneChange, ManoeuvreDatasetSpec
+from ga_nas.config.vehicle import (
+    SUSPENSION_COLUMNS,
+    SUSPENSION_VEHICLE_SIGNALS,
+    VEHICLE_SIGNALS,
+    WHEELS,
+    LaneChange,
+    ManoeuvreDatasetSpec,
+)
 from ga_nas.datasets.columns import TYRE_COLUMNS, unit_of
 from ga_nas.datasets.io import SIDECAR_SCHEMA, column_summary, fingerprint
 from ga_nas.datasets.noise import apply_measurement_errors, resolve_measurement_errors
@@ -61,6 +68,7 @@ from ga_nas.datasets.vehicle.manoeuvres import (
 from ga_nas.datasets.vehicle.model import TwoTrackModel
 from ga_nas.datasets.vehicle.parameters import VehicleParameters, load_vehicle
 from ga_nas.datasets.vehicle.simulate import ManoeuvreInput, Trajectory, simulate
+from ga_nas.datasets.vehicle.suspension import SuspensionGeometry, suspension_signals
 from ga_nas.datasets.vehicle.tyres import load_tyre
 from ga_nas.errors import ConfigError, DataError, GaNasError
 
@@ -133,24 +141,33 @@ def make_manoeuvre_dataset(
         _check_finite(traj, f"{source}: manoeuvre {m.name!r}")
 
     clean, vehicle = _long_frame(spec, trajectories)
+    if spec.suspension:
+        try:
+            geometry = SuspensionGeometry.of_vehicle(model.params)
+            _add_suspension_signals(model, geometry, trajectories, clean, vehicle, spec)
+        except GaNasError as exc:
+            raise _prefixed(exc, source) from exc
     labels = _split_labels(spec, trajectories)
 
     # Measurement errors on the full four-wheel table, vehicle signals once per time step.
     errors = resolve_measurement_errors(clean, spec.noise, spec.bias, source=source)
     noise_seed = derive(spec.seed, NOISE)
-    wheel_errors = {c: e for c, e in errors.items() if c not in VEHICLE_SIGNALS}
-    vehicle_errors = {c: e for c, e in errors.items() if c in VEHICLE_SIGNALS}
+    vehicle_sensors = (*VEHICLE_SIGNALS, *SUSPENSION_VEHICLE_SIGNALS)
+    wheel_errors = {c: e for c, e in errors.items() if c not in vehicle_sensors}
+    vehicle_errors = {c: e for c, e in errors.items() if c in vehicle_sensors}
     frame = apply_measurement_errors(clean, wheel_errors, noise_seed)
     if vehicle_errors:
         noisy = apply_measurement_errors(vehicle, vehicle_errors, noise_seed)
         for column in vehicle_errors:
             frame[column] = np.repeat(noisy[column].to_numpy(), len(WHEELS))
     sensor_offsets = _add_sensor_bias(spec, frame, n_samples)
+    if spec.suspension:
+        frame["wishbone_other"] = _other_front_wheel(frame["wishbone"].to_numpy())
     frame["split"] = pd.Series(np.repeat(labels, len(WHEELS)), dtype=object)
 
     keep = frame["wheel"].isin(spec.wheels).to_numpy()
     frame = frame.loc[keep].reset_index(drop=True)
-    frame = frame[list(MANOEUVRE_COLUMNS)]
+    frame = frame[list(manoeuvre_columns(spec.suspension))]
 
     records = _manoeuvre_records(spec, trajectories, labels, amplitudes, len(spec.wheels))
     describe = getattr(model.tyre, "describe", None)
@@ -210,6 +227,57 @@ def _long_frame(spec: ManoeuvreDatasetSpec, trajectories: Sequence[Trajectory]) 
     return pd.DataFrame(columns), vehicle
 
 
+def manoeuvre_columns(suspension: bool = False) -> tuple[str, ...]:
+    """The columns of a manoeuvre dataset, in order (with the suspension signals before ``split``)."""
+    if not suspension:
+        return MANOEUVRE_COLUMNS
+    return (*MANOEUVRE_COLUMNS[:-1], *SUSPENSION_COLUMNS, MANOEUVRE_COLUMNS[-1])
+
+
+def _add_suspension_signals(
+    model: TwoTrackModel,
+    geometry: SuspensionGeometry,
+    trajectories: Sequence[Trajectory],
+    clean: pd.DataFrame,
+    vehicle: pd.DataFrame,
+    spec: ManoeuvreDatasetSpec,
+) -> None:
+    """The clean suspension signals into the four-wheel table (NaN on the rear rows, which are
+    dropped: the spec's wheels are front wheels) and ``steer_wheel`` into the vehicle table."""
+    n_w = len(WHEELS)
+    per_wheel = {name: [] for name in SUSPENSION_COLUMNS if name not in ("steer_wheel", "wishbone_other")}
+    steer_wheel = []
+    front = [WHEELS.index("FL"), WHEELS.index("FR")]
+    for tr, m in zip(trajectories, spec.manoeuvres, strict=True):
+        try:
+            signals = suspension_signals(
+                geometry, model.params, float(model.Fz_static[front[0]]),
+                steer=tr.vehicle["steer"], roll=tr.vehicle["roll"],
+                **{k: tr.wheel[k][:, front] for k in ("Fx", "Fy", "Fz", "Mz")},
+            )
+        except GaNasError as exc:
+            raise _prefixed(exc, f"manoeuvre {m.name!r}") from exc
+        for name, parts in per_wheel.items():
+            full = np.full((tr.n_samples, n_w), np.nan)
+            full[:, front] = signals[name]
+            parts.append(full.ravel())
+        steer_wheel.append(signals["steer_wheel"][:, 0])
+    for name, parts in per_wheel.items():
+        clean[name] = np.concatenate(parts)
+    vehicle["steer_wheel"] = np.concatenate(steer_wheel)
+    clean["steer_wheel"] = np.repeat(vehicle["steer_wheel"].to_numpy(), n_w)
+
+
+def _other_front_wheel(wishbone: np.ndarray) -> np.ndarray:
+    """In the four-wheel layout: the FR value on the FL rows and the FL value on the FR rows
+    (NaN on the rear rows); the other wheel's sensor, with its measurement errors."""
+    table = wishbone.reshape(-1, len(WHEELS))
+    out = np.full_like(table, np.nan)
+    fl, fr = WHEELS.index("FL"), WHEELS.index("FR")
+    out[:, fl], out[:, fr] = table[:, fr], table[:, fl]
+    return out.ravel()
+
+
 def _split_labels(spec: ManoeuvreDatasetSpec, trajectories: Sequence[Trajectory]) -> np.ndarray:
     """One label per time step of every manoeuvre (the wheels of a time step share it)."""
     parts = []
@@ -239,7 +307,7 @@ def _add_sensor_bias(spec: ManoeuvreDatasetSpec, frame: pd.DataFrame, n_samples:
         record: dict[str, Any] = {}
         for m, start, stop in zip(spec.manoeuvres, starts[:-1], starts[1:], strict=True):
             rng = generator(derive(spec.seed, SENSOR_BIAS, column, m.name))
-            if column in VEHICLE_SIGNALS:
+            if column in VEHICLE_SIGNALS or column in SUSPENSION_VEHICLE_SIGNALS:
                 offset = float(rng.normal(0.0, setting.std))
                 values[start:stop] += offset
                 record[m.name] = offset
@@ -333,7 +401,8 @@ def wide_view(frame: pd.DataFrame, *, wheels: Sequence[str] | None = None) -> pd
         raise DataError(f"wide_view: no rows for wheel(s) {', '.join(missing)}; the frame has {', '.join(present)}")
     keys = ["manoeuvre", "t"]
     first = frame[frame["wheel"] == chosen[0]]
-    shared = [c for c in ("t", "manoeuvre", *VEHICLE_SIGNALS, "split") if c in frame.columns]
+    shared = [c for c in ("t", "manoeuvre", *VEHICLE_SIGNALS, *SUSPENSION_VEHICLE_SIGNALS, "split")
+              if c in frame.columns]
     out = first[shared].reset_index(drop=True)
     wheel_columns = [c for c in frame.columns if c not in set(shared) | {"wheel"}]
     for w in chosen:

@@ -71,6 +71,77 @@ class SteeringParameters(StrictModel):
     caster: float = Field(0.0, ge=-0.2, le=0.35, description="caster angle of the steering axis [rad]")
 
 
+class AntiRollBarParameters(StrictModel):
+    """The front anti-roll bar: a torsion bar linked to the struts by drop links (thesis Sec. 5.4.1)."""
+
+    torsional_stiffness: float = Field(
+        ge=0, le=1e5, description="torsional stiffness of the bar between its two arms [N m/rad]"
+    )
+    arm_length: float = Field(gt=0.02, le=1.0, description="length of each arm, bar axis to drop link [m]")
+    link_height: float = Field(
+        gt=0, le=1.5, description="height of the drop link's joint on the strut above the road, design position [m]"
+    )
+    link_offset: float = Field(
+        ge=-0.3, le=0.3,
+        description="distance of that joint ahead of the steering axis (negative: behind) [m]",
+    )
+
+
+class SuspensionParameters(StrictModel):
+    """The kinematics of the front (MacPherson strut) suspension: the measurement model of the
+    car's suspension sensors (:mod:`ga_nas.datasets.vehicle.suspension`, thesis Sec. 5.4.1).
+
+    Lengths are in the design position (static load, straight ahead), in vehicle axes of the
+    left wheel with the origin at the centre of its contact patch; the right wheel is the
+    mirror image. The caster angle is the vehicle's ``steering.caster``.
+    """
+
+    kingpin_inclination: float = Field(
+        ge=0, le=0.4, description="king-pin inclination: the steering axis's tilt in the y-z plane, top inboard [rad]"
+    )
+    scrub_radius: float = Field(
+        ge=-0.1, le=0.1,
+        description="where the steering axis meets the road, inboard of the contact-patch centre (negative: outboard) [m]",
+    )
+    mechanical_trail: float = Field(
+        ge=-0.1, le=0.15,
+        description="where the steering axis meets the road, ahead of the contact-patch centre [m]",
+    )
+    ball_joint_height: float = Field(gt=0, le=0.5, description="height of the lower ball joint (king-pin) [m]")
+    strut_mount_height: float = Field(gt=0.2, le=1.5, description="height of the upper strut mount [m]")
+    wishbone_length: float = Field(
+        gt=0.1, le=1.0, description="lower arm: from its pivot axis on the subframe to the ball joint [m]"
+    )
+    wishbone_inclination: float = Field(
+        0.0, ge=-0.5, le=0.5, description="lower arm's angle to the horizontal, outer end up, design position [rad]"
+    )
+    steering_arm_height: float = Field(gt=0, le=1.0, description="height of the steering link's outer joint [m]")
+    steering_arm_length: float = Field(
+        ge=-0.4, le=0.4,
+        description="distance of that joint behind the steering axis (negative: ahead) [m]",
+    )
+    tie_rod_length: float = Field(gt=0.05, le=1.0, description="length of the steering link (tie rod) [m]")
+    steering_ratio: float = Field(gt=1, le=50, description="steering-wheel angle per road-wheel angle [-]")
+    steering_compliance: float = Field(
+        ge=0, le=1e-2,
+        description="road-wheel angle per moment about the steering axes of the two front wheels "
+        "(between the steering wheel and the road wheels) [rad/(N m)]",
+    )
+    tyre_vertical_stiffness: float = Field(
+        gt=1e4, le=1e7, description="tyre radial stiffness, for the suspension travel from the load [N/m]"
+    )
+    anti_roll_bar: AntiRollBarParameters
+
+    @model_validator(mode="after")
+    def _ordered(self) -> SuspensionParameters:
+        if not self.ball_joint_height < self.strut_mount_height:
+            raise ValueError(
+                f"ball_joint_height ({self.ball_joint_height} m) must be below strut_mount_height "
+                f"({self.strut_mount_height} m)"
+            )
+        return self
+
+
 class TyreParameters(StrictModel):
     """The tyre fitted at all four wheels, and how the model uses it."""
 
@@ -113,6 +184,9 @@ class VehicleParameters(StrictModel):
     front: AxleParameters
     rear: AxleParameters
     steering: SteeringParameters = SteeringParameters()
+    suspension: SuspensionParameters | None = Field(
+        None, description="front suspension kinematics, for the suspension sensor signals (optional)"
+    )
     tyre: TyreParameters
     resistance: ResistanceParameters = ResistanceParameters()
     drive: DriveParameters = DriveParameters()

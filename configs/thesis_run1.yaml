@@ -1,20 +1,23 @@
-# The first GA run of thesis Sec. 5.4.5 (Figs. 5.23, 5.24): choose the inputs (of six
-# candidate signals of the right front wheel), the hidden nodes (at most 16 and 8) and the
-# activation of the hidden and output layers (linear, logistic or tanh); population 20,
-# 20 generations, INI = 0, HNI1 = 0.05, HNI2 = 0.1 (Eq. 5.12).
-# The data: vehicle manoeuvres of the two-track model (configs/datasets/manoeuvres.yaml,
-# generated when the run starts), the right front wheel, thinned from 100 Hz to 10 Hz; the
-# test set is the thesis's (slaloms on high and low friction, the sweep on low friction,
-# lane changes between high and low friction).
-#   ga-nas run configs/thesis_run1.yaml
+# The first GA run of Pasterkamp Sec. 5.4.5 (Figs. 5.23, 5.24) on the signals the car measures.
+# Candidate inputs: the six suspension sensor signals of the right front wheel (Sec. 5.4.1):
+# steering-wheel angle, both wishbone angles, the two king-pin forces, the steering-link force.
+# Outputs: alpha, mu_u and mu (the merged network of Fig. 5.17, the three outputs of
+# Figs. 5.18-5.22). The GA chooses the inputs, the hidden nodes (at most 16 and 8) and the
+# activations of the hidden and output layers (linear, logistic or tanh); population 20,
+# 20 generations; fitness Eq. 5.12 with INI = 0, HNI1 = 0.05, HNI2 = 0.1.
+# The data: configs/datasets/manoeuvres_thesis.yaml (generated when the run starts): two road
+# surfaces of mu 0.8 and 0.4, the right front wheel, thinned from 100 Hz to 10 Hz; the test set
+# of Sec. 5.4.4 (slalom high, slalom low, slalom of increasing frequency on low, lane changes
+# between low and high). Where the workbench departs from the thesis: docs/thesis_comparison.md.
+#   ga-nas run configs/thesis_run1.yaml --workers 2
 name: thesis-run1
 seed: 1
 data:
-  generate: configs/datasets/manoeuvres.yaml
+  generate: configs/datasets/manoeuvres_thesis.yaml
   where: {wheel: FR}
   every: 10
-  inputs: [Fy, Mz, Fz, Fx, gamma, ay]
-  outputs: [alpha, mu_u]
+  inputs: [steer_wheel, wishbone, wishbone_other, kingpin_Fx, kingpin_Fy, link_force]
+  outputs: [alpha, mu_u, mu]
   split: {column: split}
   scaling: minmax
 encoding:

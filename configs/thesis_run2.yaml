@@ -1,17 +1,18 @@
-# The second GA run of thesis Sec. 5.4.5 (Figs. 5.25, 5.26): after run 1 showed that a linear
-# output layer is needed and tanh and logistic hidden layers do equally well, only the inputs
-# and the hidden nodes are searched (at most 32 and 8), with tanh hidden layers and a linear
-# output; population 20, 20 generations, the same fitness (Eq. 5.12). The thesis's outcome:
-# one hidden layer of 30 nodes. Same data as configs/thesis_run1.yaml.
-#   ga-nas run configs/thesis_run2.yaml
+# The second GA run of Pasterkamp Sec. 5.4.5 (Figs. 5.25, 5.26) on the signals the car measures:
+# after run 1 showed that the output layer must be linear and that tanh and logistic hidden
+# layers do equally well, only the inputs and the hidden nodes are searched (at most 32 and 8),
+# with tanh hidden layers and a linear output; population 20, 20 generations, the same fitness
+# (Eq. 5.12). The thesis's outcome: one hidden layer of 30 nodes. Same data, inputs and outputs
+# as configs/thesis_run1.yaml; comparison with the thesis: docs/thesis_comparison.md.
+#   ga-nas run configs/thesis_run2.yaml --workers 2
 name: thesis-run2
 seed: 1
 data:
-  generate: configs/datasets/manoeuvres.yaml
+  generate: configs/datasets/manoeuvres_thesis.yaml
   where: {wheel: FR}
   every: 10
-  inputs: [Fy, Mz, Fz, Fx, gamma, ay]
-  outputs: [alpha, mu_u]
+  inputs: [steer_wheel, wishbone, wishbone_other, kingpin_Fx, kingpin_Fy, link_force]
+  outputs: [alpha, mu_u, mu]
   split: {column: split}
   scaling: minmax
 encoding:

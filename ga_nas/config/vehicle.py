@@ -361,7 +361,7 @@ class ManoeuvreDatasetSpec(StrictModel):
                 )
         else:
             for section in ("noise", "bias", "sensor_bias"):
-                named = [c for c in getattr(self, section) if c in SUSPENSION_COLUMNS]
+                named = sorted(c for c in getattr(self, section) if c in SUSPENSION_COLUMNS)
                 if named:
                     raise ValueError(f"{section} on {', '.join(named)}: a suspension signal; set suspension: true")
         return self

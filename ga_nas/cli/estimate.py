@@ -80,7 +80,7 @@ def evaluate(
     series: Annotated[str, typer.Option("--series", help=_SERIES_HELP)] = "auto",
     bins: Annotated[int, typer.Option("--bins", min=1, max=1000, help="Number of bins of |mu_u| from 0 to 1.")] = 10,
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as one JSON object.")] = False,
-    out: Annotated[Path | None, typer.Option("--out", "-o", help="Folder for accuracy.csv and accuracy.png.")] = None,
+    out: Annotated[Path | None, typer.Option("--out", "-o", help="Folder for accuracy.csv, accuracy.png and, for time series, one timeseries_<manoeuvre>.png each.")] = None,
     force: Annotated[bool, typer.Option("--force", help="Overwrite existing files in --out.")] = False,
 ) -> None:
     """Accuracy by utilised friction (Pasterkamp Fig. 5.33).

@@ -173,7 +173,9 @@ def evaluate_files(
     ``builtin:tvd3`` -- or from the tyre named in the data's sidecar) or the path of a saved
     estimator; its table goes under ``"baseline"``. ``out``: a folder to write
     ``accuracy.csv`` (every table, an ``estimator`` column naming each) and ``accuracy.png``
-    into; existing files are refused unless ``force``.
+    into, and for time series (columns ``t`` and ``manoeuvre``) one figure per manoeuvre of the
+    estimator's estimates (:mod:`ga_nas.estimator.timeseries`, Figs. 5.19-5.22); existing files
+    are refused unless ``force``.
     """
     from ga_nas.datasets.io import read_dataset
 
@@ -217,11 +219,19 @@ def evaluate_files(
         report["baseline"] = {"kind": baseline if baseline == "lookup" else "file",
                               **evaluations["baseline"].to_dict()}
     if targets:
+        from ga_nas.estimator.timeseries import plot_timeseries, timeseries_targets
+
+        # Figs. 5.19-5.22: one time-series figure per manoeuvre, refused if present before anything is written
+        rows = dataset.frame.loc[evaluations["estimator"].estimates.index]
+        existing = [str(p) for p in timeseries_targets(rows, targets[0].parent).values() if p.exists()]
+        if existing and not force:
+            raise OutputExistsError(f"{', '.join(existing)} already exist; use --force to overwrite")
         tables = {ev.label if k == "estimator" else f"baseline: {ev.label}": ev.table for k, ev in evaluations.items()}
         targets[0].parent.mkdir(parents=True, exist_ok=True)
         write_csv(tables, targets[0])
         plot_accuracy(tables, targets[1], title=f"{Path(name).name}, split {split or SPLIT_ALL}: absolute error "
                                                   "by utilised friction (last bin includes |mu_u| >= 1)")
+        targets += plot_timeseries(rows, evaluations["estimator"].estimates, targets[0].parent, title=Path(name).name)
         report["files"] = [str(p) for p in targets]
     return report
 

@@ -1,0 +1,101 @@
+"""The thesis's vehicle experiment (Sec. 5.4.5): the run configs name the car's six signals and the three
+outputs with the thesis's settings, and a cut-down run -> export -> evaluation draws the time-series
+figures of Figs. 5.19-5.22, one per test manoeuvre."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+import yaml
+from testpaths import REPO_ROOT
+
+from ga_nas.config import load_config
+from ga_nas.config.run import RunConfig
+
+SIX = ["steer_wheel", "wishbone", "wishbone_other", "kingpin_Fx", "kingpin_Fy", "link_force"]
+THESIS_TEST_SET = {"slalom_high", "slalom_low", "sweep_low", "lane_changes_high_low"}
+
+
+@pytest.mark.parametrize(("name", "maxima"), [("thesis_run1", (16, 8)), ("thesis_run2", (32, 8))])
+def test_thesis_configs_name_the_six_car_signals_and_three_outputs(name, maxima, monkeypatch):
+    monkeypatch.chdir(REPO_ROOT)
+    cfg = load_config(REPO_ROOT / "configs" / f"{name}.yaml", RunConfig)
+    assert list(cfg.data.inputs) == SIX
+    assert list(cfg.data.outputs) == ["alpha", "mu_u", "mu"]
+    assert cfg.encoding.select_inputs
+    assert (cfg.encoding.hidden1.max, cfg.encoding.hidden2.max) == maxima
+    assert (cfg.ga.population, cfg.ga.generations) == (20, 20)
+    assert (cfg.fitness.INI, cfg.fitness.HNI1, cfg.fitness.HNI2) == (0.0, 0.05, 0.1)
+    if name == "thesis_run2":
+        assert list(cfg.encoding.activations.hidden) == ["tanh"]
+        assert list(cfg.encoding.activations.output) == ["linear"]
+    spec = cfg.data.generate
+    assert spec.suspension and spec.tyre.residuals == "thesis"
+    assert {m.name for m in spec.manoeuvres if m.split == "test"} == THESIS_TEST_SET
+    levels = set()
+    for m in spec.manoeuvres:
+        f = m.friction
+        levels |= {f.mu} if f.kind == "uniform" else set(f.mu)
+    assert levels == {0.4, 0.8}  # two surfaces (Sec. 5.4.5)
+
+
+SMALL_SPEC = {
+    "kind": "manoeuvres",
+    "name": "thesis_small",
+    "seed": 3,
+    "rate": 50,
+    "wheels": ["FR"],
+    "suspension": True,
+    "tyre": {"residuals": "thesis"},
+    "manoeuvres": [
+        {"name": "slalom_high", "kind": "slalom", "split": "test", "speed": 20, "friction": 0.8,
+         "amplitude": 0.035, "frequency": 0.5, "lead_in": 0.5, "duration": 4},
+        {"name": "slalom_low", "kind": "slalom", "split": "test", "speed": 20, "friction": 0.4,
+         "amplitude": 0.035, "frequency": 0.5, "lead_in": 0.5, "duration": 4},
+        {"name": "slalom_high_train", "kind": "slalom", "speed": 20, "friction": 0.8,
+         "amplitude": 0.045, "frequency": 0.4, "lead_in": 0.5, "duration": 4},
+        {"name": "slalom_low_train", "kind": "slalom", "speed": 20, "friction": 0.4,
+         "amplitude": 0.03, "frequency": 0.6, "lead_in": 0.5, "duration": 4},
+    ],
+    "validation": {"fraction": 0.25, "block": 1.0},
+    "noise": {"wishbone": {"std": 0.0005}, "link_force": {"std": 10}},
+    "output": {"path": "datasets/thesis_small.parquet"},
+}
+
+
+def test_a_small_thesis_run_and_its_evaluation_draw_the_time_series(tmp_path, monkeypatch, cli):
+    monkeypatch.chdir(tmp_path)
+    doc = yaml.safe_load((REPO_ROOT / "configs" / "thesis_run2.yaml").read_text())
+    del doc["data"]["generate"]
+    doc["data"]["path"] = "datasets/thesis_small.parquet"  # made first: one simulation, not two
+    doc["data"]["every"] = 2
+    doc["ga"].update(population=4, generations=1)
+    doc["training"].update(epochs=15, restarts=1)
+    doc["runner"].update(backend="inline", workers=1)
+    (tmp_path / "run.yaml").write_text(yaml.safe_dump(doc))
+    (tmp_path / "spec.yaml").write_text(yaml.safe_dump(SMALL_SPEC))
+    for args in (
+        ("dataset", "make", "spec.yaml"),
+        ("run", "run.yaml", "--run-dir", "runs/small", "-q"),
+        ("export", "runs/small", "--out", "runs/small/export", "--format", "safetensors"),
+    ):
+        code, _, err = cli(*args)
+        assert code == 0, (args, err)
+    code, out, err = cli("evaluate", "runs/small/export", "datasets/thesis_small.parquet", "--out", "evaluation",
+                         "--json")
+    assert code == 0, err
+    report = json.loads(out)
+    assert report["estimator"]["inputs"] and set(report["estimator"]["inputs"]) <= set(SIX)
+    assert report["estimator"]["gives"] == ["alpha", "mu_u", "mu"]
+    figures = sorted(p.name for p in (tmp_path / "evaluation").glob("timeseries_*.png"))
+    assert figures == ["timeseries_slalom_high.png", "timeseries_slalom_low.png"]
+    for name in figures:
+        assert (tmp_path / "evaluation" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # a second evaluation into the same folder is refused (the figures too), and writes nothing
+    for name in ("accuracy.csv", "accuracy.png"):
+        (tmp_path / "evaluation" / name).unlink()
+    before = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "evaluation").iterdir()}
+    code, _, err = cli("evaluate", "runs/small/export", "datasets/thesis_small.parquet", "--out", "evaluation")
+    assert code == 2 and "timeseries_slalom_high.png" in err and "already exist" in err
+    assert {p.name: p.stat().st_mtime_ns for p in (tmp_path / "evaluation").iterdir()} == before

@@ -20,7 +20,7 @@ encoding:
   hidden1: {max: 32}
   hidden2: {max: 8}
   activations: {hidden: [tanh], output: [linear]}
-training: {kind: lm, epochs: 200, restarts: 2}
+training: {kind: lm, epochs: 200, restarts: 1}   # one initialisation per member, as Matlab's trainlm
 fitness: {accuracy: inverse_nrmse, INI: 0.0, HNI1: 0.05, HNI2: 0.1}
 ga:
   population: 20

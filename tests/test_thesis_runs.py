@@ -99,3 +99,24 @@ def test_a_small_thesis_run_and_its_evaluation_draw_the_time_series(tmp_path, mo
     code, _, err = cli("evaluate", "runs/small/export", "datasets/thesis_small.parquet", "--out", "evaluation")
     assert code == 2 and "timeseries_slalom_high.png" in err and "already exist" in err
     assert {p.name: p.stat().st_mtime_ns for p in (tmp_path / "evaluation").iterdir()} == before
+
+
+@pytest.mark.slow
+def test_the_suspension_network_meets_the_five_percent_target(tmp_path, monkeypatch, cli):
+    """Sec. 5.4.2 / Fig. 5.16: the documented `ga-nas train` command on configs/datasets/suspension_slaloms.yaml;
+    the test RMSE of Fy and Fz is below 5 % of their test range."""
+    import pandas as pd
+
+    (tmp_path / "configs").symlink_to(REPO_ROOT / "configs")
+    monkeypatch.chdir(tmp_path)
+    code, _, err = cli("dataset", "make", "configs/datasets/suspension_slaloms.yaml")
+    assert code == 0, err
+    code, out, err = cli("train", "--data", "datasets/suspension_slaloms.parquet", "--inputs", ",".join(SIX),
+                         "--outputs", "Fx,Fy,Fz,Mz", "--hidden", "10", "--activation", "tanh", "--epochs", "300",
+                         "--restarts", "3", "--seed", "1", "--threads", "1", "--json")
+    assert code == 0, err
+    rmse = json.loads(out)["test"]  # test RMSE per output [N, N m]
+    frame = pd.read_parquet("datasets/suspension_slaloms.parquet")
+    test = frame[frame["split"] == "test"]
+    for name in ("Fy", "Fz"):
+        assert rmse[name] < 0.05 * (test[name].max() - test[name].min()), (name, rmse[name])

@@ -84,6 +84,16 @@ def errors(model: str, data: str, split: str, settings: FilterSettings) -> dict:
     out["all"] = {k: float(v.mean()) for k, v in err.items()}
     out["all"]["mu_where_abs_mu_u_above_threshold"] = float(err["mu"][above].mean())
     out["all"]["share_abs_mu_u_above_threshold"] = float(above.mean())
+    # by road surface: the road's mu is the tyre's friction scale times its reference peak mu (about 0.4 or 0.8)
+    high = rows["friction"] > 0.5 * (rows["friction"].min() + rows["friction"].max())
+    out["surfaces"] = {}
+    for label, part in (("high", rows[high]), ("low", rows[~high])):
+        if len(part):
+            out["surfaces"][label] = {
+                "rows": len(part),
+                "mean_abs_mu_u_true": float(np.abs(true_utilisation(part)).mean()),
+                **{k: float(v.loc[part.index].mean()) for k, v in err.items()},
+            }
     for name, part in rows.groupby("manoeuvre", sort=False):
         idx = part.index
         out["manoeuvres"][name] = {

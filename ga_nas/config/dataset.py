@@ -377,7 +377,9 @@ class MagicFormulaTyreSpec(StrictModel):
     LMUY (for designs with longitudinal slip, where both peaks should follow the road).
     ``residuals``: ``mfeval`` (default; the residual side force and moment scale with friction,
     as MFeval) or ``thesis`` (Pasterkamp Sec. 3.3.3: independent of friction within the
-    potential mu Fz; see :mod:`ga_nas.datasets.tyres.magic_formula`).
+    potential mu Fz; see :mod:`ga_nas.datasets.tyres.magic_formula`). ``utilisation``: the
+    definition of the ``mu_u`` label, ``lateral`` (default, Eq. 3.22: ``Fy / (mu Fz)``) or
+    ``resultant`` (``hypot(Fx, Fy) / (mu Fz)``).
     """
 
     kind: Literal["magic_formula"]
@@ -386,6 +388,7 @@ class MagicFormulaTyreSpec(StrictModel):
     limit_checks: bool = True
     scale_lmux: bool = False
     residuals: Literal["mfeval", "thesis"] = "mfeval"
+    utilisation: Literal["lateral", "resultant"] = "lateral"
 
 
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
@@ -413,6 +416,7 @@ class BrushTyreSpec(StrictModel):
     carcass_eps_x: float = Field(1.0, ge=0, le=1)
     carcass_eps_y: float = Field(1.0, ge=0, le=1)
     fx_offset: FiniteFloat = 0.0
+    utilisation: Literal["lateral", "resultant"] = "lateral"
 
     @model_validator(mode="after")
     def _one_parameter_set(self) -> BrushTyreSpec:
@@ -450,6 +454,7 @@ class BrushTyreSpec(StrictModel):
             "carcass_eps_x": self.carcass_eps_x,
             "carcass_eps_y": self.carcass_eps_y,
             "fx_offset": self.fx_offset,
+            "utilisation": self.utilisation,
         }
 
 

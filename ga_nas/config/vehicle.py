@@ -275,10 +275,12 @@ class ManoeuvreTyre(StrictModel):
     """Overrides of the vehicle file's tyre options for one dataset (``null``: as the file says).
 
     ``residuals``: ``mfeval`` or ``thesis`` (Pasterkamp Sec. 3.3.3: the residual side force and
-    moment do not depend on friction), see :class:`ga_nas.datasets.tyres.MagicFormula`.
+    moment do not depend on friction), see :class:`ga_nas.datasets.tyres.MagicFormula`;
+    ``utilisation``: the ``mu_u`` label, ``lateral`` (Eq. 3.22, ``Fy / (mu Fz)``) or ``resultant``.
     """
 
     residuals: Literal["mfeval", "thesis"] | None = None
+    utilisation: Literal["lateral", "resultant"] | None = None
 
 
 class ManoeuvreDatasetSpec(StrictModel):

@@ -115,7 +115,11 @@ def build_tyre(spec: TyreSpec, *, base_dir: Path | None = None) -> Tyre:
 
         tir = resolve_tir(spec.tir, base_dir)
         model = MagicFormula.from_tir(
-            tir, limit_checks=spec.limit_checks, scale_lmux=spec.scale_lmux, residuals=spec.residuals
+            tir,
+            limit_checks=spec.limit_checks,
+            scale_lmux=spec.scale_lmux,
+            residuals=spec.residuals,
+            utilisation=spec.utilisation,
         )
         evaluate = model.evaluate
         if spec.pressure is not None:

@@ -79,6 +79,10 @@ class BaseFrictionEstimator(ABC):
     gives: tuple[str, ...]
     source: str
     reliability: ReliabilitySettings
+    #: How ``mu`` and ``mu_u`` relate (:data:`ga_nas.datasets.tyres.base.UTILISATIONS`): ``lateral``
+    #: (Eq. 3.22, ``mu_u = Fy / (mu Fz)``, ``Fx`` is not used) or ``resultant`` (``hypot(Fx, Fy)``).
+    #: It must be the definition the estimator was made with; subclasses set it.
+    utilisation: str = "lateral"
 
     def __init__(self, *, reliability: ReliabilitySettings | None = None) -> None:
         self.reliability = reliability or ReliabilitySettings()
@@ -101,7 +105,7 @@ class BaseFrictionEstimator(ABC):
     def describe(self) -> dict[str, Any]:
         """JSON-ready summary: kind, source, inputs, outputs."""
         return {"kind": type(self).__name__, "source": self.source, "inputs": list(self.inputs),
-                "gives": list(self.gives)}
+                "gives": list(self.gives), "utilisation": self.utilisation}
 
     # ------------------------------------------------------------------ signals
 
@@ -176,7 +180,9 @@ class BaseFrictionEstimator(ABC):
     ) -> dict[str, np.ndarray]:
         raw = self.raw_estimates([signals[name] for name in self.inputs])
         valid = raw.pop("valid", None)
-        cand = candidates(raw, signals["Fx"], signals["Fy"], signals["Fz"], self.reliability, valid)
+        # lateral (Eq. 3.22): the planar force is Fy alone (sqrt(Fy * Fy) == |Fy| exactly)
+        Fx = signals["Fx"] if self.utilisation == "resultant" else np.zeros_like(signals["Fy"])
+        cand = candidates(raw, Fx, signals["Fy"], signals["Fz"], self.reliability, valid)
         fallback = last_where(cand.reliable, cand.mu, self.reliability.initial_mu, codes)
         out = finish(cand, fallback)
         if filter is not None:
@@ -223,7 +229,7 @@ class EstimateStream:
             ]
             Fy = float(sample["Fy"])
             Fz = float(sample["Fz"])
-            Fx = float(sample.get("Fx", 0.0))
+            Fx = float(sample.get("Fx", 0.0)) if self.estimator.utilisation == "resultant" else 0.0
         except KeyError as exc:
             raise DataError(
                 f"sample: missing signal {exc.args[0]!r} (the estimator {self.estimator.source} reads "

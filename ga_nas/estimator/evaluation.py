@@ -285,6 +285,7 @@ def sidecar_tyre(dataset: Any) -> Any:
             limit_checks=bool(described.get("limit_checks", True)),
             scale_lmux=bool(described.get("scale_lmux", False)),
             residuals=str(described.get("residuals", "mfeval")),
+            utilisation=str(described.get("utilisation", "resultant")),  # before it was recorded: resultant
         )
     raise ConfigError(
         f"--baseline lookup: {dataset.path} has no sidecar naming its tyre; give the tyre with --tyre, "

@@ -107,6 +107,9 @@ class LookupTableEstimator(BaseFrictionEstimator):
         self._flat = {k: np.ascontiguousarray(self.table[k], dtype=np.float64).reshape(-1)
                       for k in ("alpha", "mu", "slope_mz", "slope_fy")}
         self._domain = np.ascontiguousarray(self.table["domain"], dtype=bool).reshape(-1)
+        tyre = self.header.get("tyre")
+        utilisation = tyre.get("utilisation") if isinstance(tyre, Mapping) else None
+        self.utilisation = utilisation if utilisation in ("lateral", "resultant") else "lateral"
 
     # ------------------------------------------------------------------ building
 

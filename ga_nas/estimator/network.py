@@ -61,6 +61,7 @@ class FrictionEstimator(BaseFrictionEstimator):
         reliability: ReliabilitySettings | None = None,
         source: str = "network",
         metadata: Mapping[str, Any] | None = None,
+        utilisation: str | None = None,
     ) -> None:
         super().__init__(reliability=reliability)
         arch = network.architecture
@@ -72,6 +73,7 @@ class FrictionEstimator(BaseFrictionEstimator):
         self.gives = tuple(arch.outputs)
         self.network = network
         self.metadata: dict[str, Any] = dict(metadata or {})
+        self.utilisation = _utilisation(utilisation, self.metadata, source)
         self._mlp = LeanMLP.from_network(network)
         self._index = {name: i for i, name in enumerate(self.gives)}
 
@@ -123,6 +125,20 @@ class FrictionEstimator(BaseFrictionEstimator):
             "fitness": self.metadata.get("fitness"),
             "data_fingerprint": self.metadata.get("data_fingerprint"),
         }
+
+
+def _utilisation(given: str | None, metadata: Mapping[str, Any], source: str) -> str:
+    """The ``mu_u`` definition of a network: as given, else ``model.json``'s ``utilisation`` (the
+    training data's), else ``resultant`` for a saved model from before it was recorded (the only
+    definition then), else ``lateral`` (Eq. 3.22)."""
+    from ga_nas.datasets.tyres.base import UTILISATIONS
+
+    value = given if given is not None else metadata.get("utilisation")
+    if value is None:
+        value = "resultant" if "schema_version" in metadata else "lateral"
+    if value not in UTILISATIONS:
+        raise ModelFileError(f"{source}: utilisation {value!r} is not one of {', '.join(UTILISATIONS)}")
+    return str(value)
 
 
 def check_network_signals(inputs: Sequence[str], outputs: Sequence[str]) -> list[str]:

@@ -339,6 +339,9 @@ def _model_extra(
         "errors_meaning": "RMSE of each output in its original units, per split; the fitness uses val only",
         "seed": record.get("seed"),
         "data_fingerprint": info.get("data_fingerprint"),
+        # the mu_u definition of the training data (Eq. 3.22 lateral, or resultant); the estimator
+        # derives mu with it. Data without a record: lateral; runs from before it was recorded: resultant.
+        "utilisation": (info.get("data_utilisation") or "lateral") if "data_utilisation" in info else "resultant",
         "key": chosen.key,
         "rank": chosen.rank,
         "generation": record.get("generation"),

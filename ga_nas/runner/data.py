@@ -19,13 +19,15 @@ class RunData:
     """The training data of a run and where it came from.
 
     ``training`` is a :class:`ga_nas.training.TrainingData` with all candidate inputs;
-    ``fingerprint`` identifies the source data (file or generated frame) for resume checks.
+    ``fingerprint`` identifies the source data (file or generated frame) for resume checks;
+    ``utilisation`` is the ``mu_u`` definition its sidecar records (``None``: not recorded).
     """
 
     training: Any
     fingerprint: str
     source: str
     n_rows: dict[str, int]
+    utilisation: str | None = None
 
 
 def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = None) -> RunData:
@@ -47,6 +49,7 @@ def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = No
     if config.path is not None:
         dataset = read_dataset(config.path, columns=needed)
         frame, fingerprint, source = dataset.frame, dataset.fingerprint, str(config.path)
+        utilisation = _sidecar_utilisation(dataset.meta)
     else:
         from ga_nas.datasets.make import make_dataset
         from ga_nas.errors import GaNasError
@@ -54,6 +57,7 @@ def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = No
         try:
             # paths inside the spec were made absolute when the run started
             frame, _sidecar = make_dataset(config.generate)
+            utilisation = _sidecar_utilisation(_sidecar)
         except GaNasError as exc:
             raise type(exc)(f"data.generate ({config.generate.name}): {exc}") from None
         missing = [c for c in needed if c not in frame.columns]
@@ -83,7 +87,16 @@ def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = No
             "(label some rows 'val', or use data.split: {fractions: [0.7, 0.15, 0.15]})"
         )
     counts = {"train": training.train.n, "val": training.val.n, "test": training.test.n}
-    return RunData(training=training, fingerprint=fingerprint, source=source, n_rows=counts)
+    return RunData(training=training, fingerprint=fingerprint, source=source, n_rows=counts, utilisation=utilisation)
+
+
+def _sidecar_utilisation(meta: Any) -> str | None:
+    """The ``mu_u`` definition a dataset sidecar records for its tyre, if any."""
+    from collections.abc import Mapping
+
+    tyre = meta.get("tyre") if isinstance(meta, Mapping) else None
+    value = tyre.get("utilisation") if isinstance(tyre, Mapping) else None
+    return value if isinstance(value, str) else None
 
 
 def _where(frame: pd.DataFrame, where: dict[str, Any], source: str) -> pd.DataFrame:

@@ -500,6 +500,7 @@ def start_run(
         "data_fingerprint": data.fingerprint,
         "data_source": data.source,
         "data_rows": data.n_rows,
+        "data_utilisation": data.utilisation,
         "genome_length": layout.length,
         "versions": _versions(),
         "status": "running",

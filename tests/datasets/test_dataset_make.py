@@ -322,3 +322,18 @@ def test_thesis_residuals_from_the_spec_reach_the_data_and_the_sidecar():
     assert meta["tyre"]["residuals"] == "mfeval" and np.ptp(frame["Fy"]) > 10.0
     with pytest.raises(ConfigError, match="residuals"):
         spec_of(spec, tyre={"kind": "magic_formula", "residuals": "dtm97"})
+
+
+@pytest.mark.parametrize("utilisation", ["lateral", "resultant"])
+def test_utilisation_from_the_spec_defines_the_labels_and_is_recorded(utilisation):
+    spec = {
+        "name": "combined",
+        "seed": 3,
+        "tyre": {"kind": "magic_formula", "tir": "builtin:tvd3", "scale_lmux": True, "utilisation": utilisation},
+        "parts": [{"kind": "grid", "alpha": [0.02, 0.1], "kappa": [-0.05, 0.05], "Fz": [4000],
+                   "friction": [0.5, 1.0], "split": "test"}],
+    }
+    frame, meta = make_dataset(spec_of(spec))
+    assert meta["tyre"]["utilisation"] == utilisation
+    force = frame["Fy"].abs() if utilisation == "lateral" else np.hypot(frame["Fx"], frame["Fy"])
+    np.testing.assert_allclose(frame["mu_u"].abs(), force / (frame["mu"] * frame["Fz"]), rtol=1e-14)

@@ -44,16 +44,29 @@ def test_true_mu_gives_back_the_true_mu_u(data):
     np.testing.assert_array_equal(est["reliable"], expect)
 
 
-def test_combined_slip_uses_the_planar_force():
-    # Fx enters |F|: at kappa != 0 mu = sqrt(Fx^2 + Fy^2) / (|mu_u| Fz)
-    from estimator_helpers import tvd3
+def test_combined_slip_uses_the_definition_of_mu_u():
+    """lateral (Eq. 3.22, the default): mu = |Fy| / (|mu_u| Fz), Fx is not used; resultant:
+    mu = sqrt(Fx^2 + Fy^2) / (|mu_u| Fz)."""
+    from ga_nas.datasets.tyres import MagicFormula
 
-    out = pd.DataFrame(tvd3().evaluate(np.full(7, 0.05), 4000.0, kappa=np.linspace(-0.1, 0.1, 7)))
-    est = OracleEstimator(("alpha", "mu_u")).predict(out)
-    assert est["reliable"].all()
-    np.testing.assert_allclose(est["mu_hat"], out["mu"], rtol=1e-13)
-    without_fx = OracleEstimator(("alpha", "mu_u")).predict(out.drop(columns="Fx"))
-    assert not np.allclose(without_fx["mu_hat"], out["mu"], rtol=1e-3)  # Fx matters here
+    kappa = np.linspace(-0.1, 0.1, 7)
+    for utilisation in ("lateral", "resultant"):
+        tyre = MagicFormula.from_tir("builtin:tvd3", utilisation=utilisation)
+        out = pd.DataFrame(tyre.evaluate(np.full(7, 0.05), 4000.0, kappa=kappa))
+        oracle = OracleEstimator(("alpha", "mu_u"))
+        oracle.utilisation = utilisation
+        est = oracle.predict(out)
+        assert est["reliable"].all()
+        np.testing.assert_allclose(est["mu_hat"], out["mu"], rtol=1e-13)
+        without_fx = oracle.predict(out.drop(columns="Fx"))
+        if utilisation == "lateral":
+            np.testing.assert_array_equal(without_fx["mu_hat"], est["mu_hat"])  # Fx plays no part
+        else:
+            assert not np.allclose(without_fx["mu_hat"], out["mu"], rtol=1e-3)  # Fx matters here
+        # the mismatched definition gets mu wrong where Fx is large
+        other = OracleEstimator(("alpha", "mu_u"))
+        other.utilisation = "resultant" if utilisation == "lateral" else "lateral"
+        assert not np.allclose(other.predict(out)["mu_hat"], out["mu"], rtol=1e-3)
 
 
 def test_ill_posed_rows_fall_back_to_the_last_reliable_value():

@@ -147,7 +147,7 @@ def trained(tmp_path_factory):
 
     data = sweeps(n=81, load_variation=0.25, noise=(50.0, 1.5, 20.0), seed=2)
     net = train_network(data, ("alpha", "mu_u"), hidden=8, epochs=150, seed=3)
-    folder = save_network(net, tmp_path_factory.mktemp("model") / "m")
+    folder = save_network(net, tmp_path_factory.mktemp("model") / "m", extra={"utilisation": "lateral"})
     return net, FrictionEstimator.load(folder), data
 
 

@@ -340,3 +340,10 @@ def test_export_from_a_run_in_progress(run_copy, tmp_path):
     doc = json.loads((tmp_path / "out" / "model.json").read_text())
     assert doc["run"]["status"] == "interrupted" and doc["run"]["generations_done"] == 1
     assert (tmp_path / "out" / "fitness_history.csv").read_text().count("\n") == 2
+
+
+def test_model_json_records_the_mu_u_definition_of_the_runs_data(finished_run, tmp_path):
+    """The run's generated tyre data are labelled with Eq. 3.22 (lateral); the export says so."""
+    assert read_run(finished_run).info["data_utilisation"] == "lateral"
+    export_member(finished_run, tmp_path / "out")
+    assert json.loads((tmp_path / "out" / "model.json").read_text())["utilisation"] == "lateral"

@@ -24,8 +24,9 @@ Fx         N      longitudinal force
 Fy         N      lateral force
 Mz         N m    aligning moment
 mu         \\-     the actual (peak) friction coefficient at this load, camber, pressure
-mu_u       \\-     utilised friction ``hypot(Fx, Fy) / (mu Fz)``, with the sign of ``Fy``
-                  (``+`` where ``Fy == 0``)
+mu_u       \\-     utilised friction: ``Fy / (mu Fz)`` (``utilisation = "lateral"``, the
+                  default, Pasterkamp Eq. 3.22) or ``hypot(Fx, Fy) / (mu Fz)`` with the
+                  sign of ``Fy`` (``+`` where ``Fy == 0``) (``"resultant"``)
 trail      m      pneumatic trail ``t``
 friction   \\-     the friction level of the design (brush: ``mu``; Magic Formula: the LMUY factor)
 ========== ====== =============================================================================
@@ -52,6 +53,19 @@ from numpy.typing import ArrayLike
 
 from ga_nas.datasets.columns import TYRE_COLUMNS
 from ga_nas.errors import DataError
+
+#: Definitions of the utilised friction ``mu_u`` (a tyre model's ``utilisation``): ``lateral``
+#: is Pasterkamp's Eq. 3.22, ``mu_u = Fy / (mu Fz)``; ``resultant`` uses the planar force,
+#: ``sgn(Fy) hypot(Fx, Fy) / (mu Fz)``. They differ only where ``Fx != 0``.
+UTILISATIONS: tuple[str, ...] = ("lateral", "resultant")
+
+
+def check_utilisation(value: str) -> str:
+    """``value`` if it is one of :data:`UTILISATIONS`, else :class:`DataError` naming them."""
+    if value not in UTILISATIONS:
+        raise DataError(f"utilisation must be one of {', '.join(UTILISATIONS)}; got {value!r}")
+    return value
+
 
 #: Keys of the mapping returned by ``stiffnesses``.
 STIFFNESS_KEYS: tuple[str, ...] = ("C_Falpha", "C_Malpha", "C_Fgamma", "C_Mgamma")
@@ -183,13 +197,18 @@ def assemble_output(
     mu: np.ndarray,
     trail: np.ndarray,
     friction: np.ndarray,
+    utilisation: str = "lateral",
 ) -> dict[str, np.ndarray]:
     """The ``evaluate`` result keyed by ``TYRE_COLUMNS``: inputs, outputs and ``mu_u``.
 
-    ``mu_u = hypot(Fx, Fy) / (mu Fz)`` carries the sign of ``Fy`` (``+`` where ``Fy == 0``).
+    ``utilisation``: ``"lateral"`` (Eq. 3.22), ``mu_u = Fy / (mu Fz)``, or ``"resultant"``,
+    ``mu_u = hypot(Fx, Fy) / (mu Fz)`` with the sign of ``Fy`` (``+`` where ``Fy == 0``).
     """
     Fz = inputs["Fz"]
-    mu_u = np.hypot(Fx, Fy) / (mu * Fz) * sign_plus(Fy)
+    if check_utilisation(utilisation) == "lateral":
+        mu_u = Fy / (mu * Fz)
+    else:
+        mu_u = np.hypot(Fx, Fy) / (mu * Fz) * sign_plus(Fy)
     values = {
         "alpha": inputs["alpha"],
         "kappa": inputs["kappa"],
@@ -212,7 +231,9 @@ def assemble_output(
 
 __all__ = [
     "STIFFNESS_KEYS",
+    "UTILISATIONS",
     "TyreModel",
+    "check_utilisation",
     "as_finite_array",
     "assemble_output",
     "camber_equivalent_slip",

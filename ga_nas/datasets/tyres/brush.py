@@ -49,6 +49,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ga_nas.datasets.tyres.base import (
+    UTILISATIONS,
     assemble_output,
     prepare_inputs,
     require_in_range,
@@ -89,6 +90,9 @@ class BrushTyre:
         Rolling-effect factors ``eps_x``, ``eps_y`` of Eq. 3.71 [-] (0..1).
     fx_offset:
         Offset ``s`` [m] of the line of action of ``Fx`` (Eq. 3.71), ``Mz += s Fx``.
+    utilisation:
+        ``"lateral"`` (Eq. 3.22, ``mu_u = Fy / (mu Fz)``) or ``"resultant"``
+        (``hypot(Fx, Fy) / (mu Fz)``).
     """
 
     c_p: float
@@ -100,10 +104,15 @@ class BrushTyre:
     carcass_eps_x: float = 1.0
     carcass_eps_y: float = 1.0
     fx_offset: float = 0.0
+    utilisation: str = "lateral"
 
     name = "brush"
 
     def __post_init__(self) -> None:
+        if self.utilisation not in UTILISATIONS:
+            raise ConfigError(
+                f"brush tyre parameter 'utilisation' must be one of {', '.join(UTILISATIONS)}; got {self.utilisation!r}"
+            )
         for field in ("c_p", "Q"):
             value = getattr(self, field)
             if not _is_finite_number(value) or value <= 0:
@@ -194,7 +203,7 @@ class BrushTyre:
 
         trail = self.contact_half_length(Fz_) * trail_ratio(psi_m)  # Eq. 3.70
         Mz = -trail * Fy_m + Fx * Fy * self._carcass_compliance + self.fx_offset * Fx  # Eq. 3.71
-        return assemble_output(x, Fx=Fx, Fy=Fy, Mz=Mz, mu=mu, trail=trail, friction=mu)
+        return assemble_output(x, Fx=Fx, Fy=Fy, Mz=Mz, mu=mu, trail=trail, friction=mu, utilisation=self.utilisation)
 
     @staticmethod
     def _slip_forces(

@@ -60,7 +60,13 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ga_nas.datasets.columns import TYRE_COLUMNS
-from ga_nas.datasets.tyres.base import STIFFNESS_KEYS, assemble_output, prepare_inputs, require_positive
+from ga_nas.datasets.tyres.base import (
+    STIFFNESS_KEYS,
+    assemble_output,
+    check_utilisation,
+    prepare_inputs,
+    require_positive,
+)
 from ga_nas.datasets.tyres.base import sign_plus as sgn
 from ga_nas.datasets.tyres.tir import TirFile, read_tir
 from ga_nas.errors import DataError, TyreFileError
@@ -188,10 +194,12 @@ class MagicFormula:
     limit_checks: bool = True
     scale_lmux: bool = False
     residuals: str = "mfeval"
+    utilisation: str = "lateral"
 
     name = "magic_formula"
 
     def __post_init__(self) -> None:
+        check_utilisation(self.utilisation)
         if self.residuals not in RESIDUALS:
             raise DataError(
                 f"Magic Formula residuals must be one of {', '.join(RESIDUALS)}; got {self.residuals!r}"
@@ -201,19 +209,27 @@ class MagicFormula:
 
     @classmethod
     def from_tir(
-        cls, path: str | Path, *, limit_checks: bool = True, scale_lmux: bool = False, residuals: str = "mfeval"
+        cls,
+        path: str | Path,
+        *,
+        limit_checks: bool = True,
+        scale_lmux: bool = False,
+        residuals: str = "mfeval",
+        utilisation: str = "lateral",
     ) -> MagicFormula:
         """The model of a .tir file: a path, or ``builtin:tvd3`` / ``builtin:pac2002_185_80R14``.
 
         ``residuals``: ``"mfeval"`` (default: the residual side force SVy and moment Mzr scale
         with the friction level, as MFeval and the MFeval oracles) or ``"thesis"`` (Pasterkamp
         Sec. 3.3.3: they do not depend on friction while within the potential ``mu Fz``; see
-        the module docstring).
+        the module docstring). ``utilisation``: how ``mu_u`` is defined, ``"lateral"``
+        (Eq. 3.22, ``Fy / (mu Fz)``) or ``"resultant"`` (``hypot(Fx, Fy) / (mu Fz)``).
 
         Raises :class:`TyreFileError` for an unreadable file, non-SI units, an unsupported
         FITTYP, or a missing or non-numeric coefficient (naming file, coefficient and section).
         """
-        return cls(read_tir(path), limit_checks=limit_checks, scale_lmux=scale_lmux, residuals=residuals)
+        return cls(read_tir(path), limit_checks=limit_checks, scale_lmux=scale_lmux, residuals=residuals,
+                   utilisation=utilisation)
 
     # ------------------------------------------------------------------ identity
 
@@ -253,7 +269,7 @@ class MagicFormula:
         return (
             f"MagicFormula({self.tir.source!r}, MF {self.version}, FITTYP {self.fittyp}, "
             f"sha256 {self.sha256[:12]}..., limit_checks={self.limit_checks}, scale_lmux={self.scale_lmux}, "
-            f"residuals={self.residuals!r})"
+            f"residuals={self.residuals!r}, utilisation={self.utilisation!r})"
         )
 
     def describe(self) -> dict[str, Any]:
@@ -268,6 +284,7 @@ class MagicFormula:
             "pressure": self.default_pressure,
             "scale_lmux": self.scale_lmux,
             "residuals": self.residuals,
+            "utilisation": self.utilisation,
             "friction": "multiplies LMUY of the file" + (" and LMUX" if self.scale_lmux else ""),
         }
 
@@ -336,6 +353,7 @@ class MagicFormula:
             mu=state["mu"],
             trail=state["trail"],
             friction=x["friction"],
+            utilisation=self.utilisation,
         )
         for key, value in state.items():
             if key not in out:

@@ -79,7 +79,8 @@ def build_model(spec: ManoeuvreDatasetSpec, *, base_dir: Path | None = None) -> 
     """The vehicle model of a spec: its vehicle file, that file's tyre, the spec's solver settings."""
     params = load_vehicle(spec.vehicle, base_dir=base_dir)
     residuals = spec.tyre.residuals if spec.tyre.residuals is not None else params.tyre.residuals
-    tyre = load_tyre(params.tyre.file, residuals=residuals)
+    utilisation = spec.tyre.utilisation if spec.tyre.utilisation is not None else params.tyre.utilisation
+    tyre = load_tyre(params.tyre.file, residuals=residuals, utilisation=utilisation)
     return TwoTrackModel(params, tyre, load_iterations=spec.load_iterations)
 
 

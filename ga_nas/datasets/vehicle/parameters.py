@@ -92,6 +92,11 @@ class TyreParameters(StrictModel):
         description="Magic Formula residual force and moment: mfeval (scale with friction) or thesis "
         "(Sec. 3.3.3: independent of friction within mu Fz)",
     )
+    utilisation: Literal["lateral", "resultant"] = Field(
+        "lateral",
+        description="definition of the mu_u label: lateral (Eq. 3.22, Fy / (mu Fz)) or resultant "
+        "(hypot(Fx, Fy) / (mu Fz))",
+    )
 
 
 class ResistanceParameters(StrictModel):

@@ -102,9 +102,10 @@ def nominal_load(tyre: Any) -> float | None:
     return None
 
 
-def load_tyre(file: str | Path, *, residuals: str = "mfeval") -> SteadyStateTyre:
+def load_tyre(file: str | Path, *, residuals: str = "mfeval", utilisation: str = "lateral") -> SteadyStateTyre:
     """The Magic Formula tyre of a property file (``builtin:NAME`` or a path), with the given
-    ``residuals`` (``"mfeval"`` or ``"thesis"``, see :class:`~ga_nas.datasets.tyres.MagicFormula`).
+    ``residuals`` (``"mfeval"`` or ``"thesis"``) and ``utilisation`` (``"lateral"`` or
+    ``"resultant"``), see :class:`~ga_nas.datasets.tyres.MagicFormula`.
 
     The road's friction scales the longitudinal friction as well as the lateral one
     (``scale_lmux=True``): on a slippery road the drive force takes its share of a smaller
@@ -112,4 +113,4 @@ def load_tyre(file: str | Path, *, residuals: str = "mfeval") -> SteadyStateTyre
     """
     from ga_nas.datasets.tyres import MagicFormula
 
-    return MagicFormula.from_tir(str(file), scale_lmux=True, residuals=residuals)
+    return MagicFormula.from_tir(str(file), scale_lmux=True, residuals=residuals, utilisation=utilisation)

@@ -204,7 +204,8 @@ def test_combined_slip_signs_friction_circle_and_moment_terms():
     out = tyre.evaluate(alpha, Fz, kappa=kappa, friction=mu)
     assert np.all(np.sign(out["Fx"]) == np.sign(kappa))  # driving kappa > 0 -> Fx > 0
     assert np.all(np.hypot(out["Fx"], out["Fy"]) <= mu * Fz * (1 + 1e-14))
-    np.testing.assert_allclose(np.abs(out["mu_u"]), np.hypot(out["Fx"], out["Fy"]) / (mu * Fz), rtol=1e-14)
+    np.testing.assert_allclose(out["mu_u"], out["Fy"] /  # Eq. 3.22 (lateral, the default)
+         (mu * Fz), rtol=1e-14)
     # Longitudinal slip reduces the side force (friction circle).
     pure = tyre.evaluate(alpha, Fz, friction=mu)
     assert np.all(np.abs(out["Fy"]) <= np.abs(pure["Fy"]) + 1e-9)

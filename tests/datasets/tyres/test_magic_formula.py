@@ -95,7 +95,8 @@ def test_output_contract(tvd3):
     assert tuple(out) == TYRE_COLUMNS
     assert all(v.shape == (3, 2) and v.dtype == np.float64 for v in out.values())
     assert np.all(out["friction"] == 1.0) and np.all(out["gamma"] == 0.01)
-    np.testing.assert_allclose(np.abs(out["mu_u"]), np.hypot(out["Fx"], out["Fy"]) / (out["mu"] * out["Fz"]), rtol=1e-15)
+    np.testing.assert_allclose(out["mu_u"], out["Fy"] /  # Eq. 3.22 (lateral, the default)
+         (out["mu"] * out["Fz"]), rtol=1e-15)
     assert np.all(np.sign(out["mu_u"]) == np.where(out["Fy"] < 0, -1, 1))
     scalar = tvd3.evaluate(0.05, 4000.0)
     assert all(v.shape == () for v in scalar.values())

@@ -49,7 +49,8 @@ def test_evaluate_broadcasts_and_returns_the_tyre_columns(model):
     for key in TYRE_COLUMNS:
         assert single[key] == pytest.approx(out[key][1, 1, 2], rel=1e-13, abs=1e-12), key
     np.testing.assert_array_equal(out["friction"][0, 0], friction)
-    np.testing.assert_allclose(np.abs(out["mu_u"]), np.hypot(out["Fx"], out["Fy"]) / (out["mu"] * out["Fz"]))
+    np.testing.assert_allclose(out["mu_u"], out["Fy"] /  # Eq. 3.22 (lateral, the default)
+         (out["mu"] * out["Fz"]))
 
 
 def test_iso_w_signs(model):

@@ -247,3 +247,17 @@ def test_tyre_residuals_option_reaches_the_tyre_and_the_sidecar():
     spec["tyre"] = {"residuals": "dtm97"}
     with pytest.raises(ConfigError, match="residuals"):
         make_manoeuvre_dataset(spec)
+
+
+def test_manoeuvre_labels_use_eq_3_22_unless_resultant_is_asked_for():
+    spec = copy.deepcopy(SPEC)
+    spec["manoeuvres"] = spec["manoeuvres"][1:2]
+    spec["manoeuvres"][0]["duration"] = 1.5
+    for utilisation in ("lateral", "resultant"):
+        spec["tyre"] = {"utilisation": utilisation}
+        frame, meta = make_manoeuvre_dataset({**spec, "noise": {}, "bias": {}, "sensor_bias": {}})
+        assert meta["tyre"]["utilisation"] == utilisation
+        driven = frame[frame["Fx"].abs() > 50]
+        assert len(driven) > 10  # the drive force of the front wheels
+        force = driven["Fy"].abs() if utilisation == "lateral" else np.hypot(driven["Fx"], driven["Fy"])
+        np.testing.assert_allclose(driven["mu_u"].abs(), force / (driven["mu"] * driven["Fz"]), rtol=1e-12)

@@ -256,8 +256,11 @@ def test_a_lane_change_saturates_the_front_tyres_on_low_friction_only(car, tvd3)
     gain = LinearSingleTrack.from_model(model, aligning=True).curvature_gain(20.0)
     steer = steering_profile(spec, curvature_gain=gain)
     high, low = run(model, [(20.0, steer, 0.8, 5.0), (20.0, steer, 0.4, 5.0)])
-    front_high = np.abs(high.wheel["mu_u"][:, :2]).max()
-    front_low = np.abs(low.wheel["mu_u"][:, :2]).max()
+    def saturation(tr):  # the share of the friction circle used, drive force included
+        w = tr.wheel
+        return (np.hypot(w["Fx"], w["Fy"]) / (w["mu"] * w["Fz"]))[:, :2].max()
+
+    front_high, front_low = saturation(high), saturation(low)
     assert front_low > 0.95
     assert front_high < 0.8
     # on high friction the car does change lanes (about 3.5 m, quasi-static design)

@@ -80,7 +80,8 @@ class RichProgress:
         if self.enabled:
             self.console.print(
                 f"generation {row['generation']}: max {row['max_fitness']:.5f}  mean {row['mean_fitness']:.5f}  "
-                f"new {row['n_new_keys']}  cached {row['cache_hits']}  failed {row['failures']}  "
+                f"new {row['n_new_keys']}  cached {row['cache_hits']}  trained {row.get('trainings')}  "
+                f"failed {row['failures']}  "
                 f"{row['time_s']:.1f} s  best {row['best_key']}"
             )
 

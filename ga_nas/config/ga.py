@@ -119,6 +119,11 @@ class FitnessConfig(StrictModel):
     INI: float = Field(0.0, ge=0.0, allow_inf_nan=False, description="input node influence factor")
     HNI1: float = Field(0.05, ge=0.0, allow_inf_nan=False, description="hidden node influence, layer 1")
     HNI2: float = Field(0.1, ge=0.0, allow_inf_nan=False, description="hidden node influence, layer 2")
+    cache: bool = Field(
+        True,
+        description="true: a network is trained once per run and keeps that fitness; false (thesis "
+        "Sec. 4.3.6): every member of every generation is trained anew, seeded by (seed, key, generation)",
+    )
 
 
 # --------------------------------------------------------------------------------------------

@@ -23,7 +23,7 @@ from ga_nas.evolution.operators import (
     crossover_from_config,
     mutation_from_config,
 )
-from ga_nas.evolution.seeding import Purpose, breeding_rng, deap_random, evaluation_seed
+from ga_nas.evolution.seeding import Purpose, breeding_rng, deap_random, evaluation_seed, training_seed
 from ga_nas.evolution.selection import (
     SELECTIONS,
     LinearRanking,
@@ -74,6 +74,7 @@ __all__ = [
     "crossover_from_config",
     "deap_random",
     "evaluation_seed",
+    "training_seed",
     "evolve",
     "linear_ranking_probabilities",
     "mean_pairwise_hamming",

@@ -111,6 +111,10 @@ class GeneticAlgorithm:
         selection, crossover, mutation: operators replacing the ones the config names.
         terminations: extra stopping criteria, checked before the config's (fitness goal,
             stagnation, generation count); the generation count always applies, so a run ends.
+        cache: ``True`` (default): a network evaluated before gets that fitness again;
+            ``False`` (thesis Sec. 4.3.6: "each network in the population of each generation
+            has to be trained"): every member of every generation, elites included, is pending
+            in its batch, and :meth:`tell` takes its new fitness.
     """
 
     def __init__(
@@ -123,7 +127,9 @@ class GeneticAlgorithm:
         crossover: Crossover | None = None,
         mutation: Mutation | None = None,
         terminations: Sequence[Termination] | None = None,
+        cache: bool = True,
     ) -> None:
+        self.cache = bool(cache)
         self.layout = layout
         self.config = config
         self.seed = check_seed(seed)
@@ -186,7 +192,7 @@ class GeneticAlgorithm:
                 raise ValueError(f"tell(): the fitness of {key!r} must be a number, got {value!r}") from None
             if not math.isfinite(number):
                 raise ValueError(f"tell(): the fitness of {key!r} must be finite, got {number!r}")
-            known = self._evaluated.get(key)
+            known = self._evaluated.get(key) if self.cache else None
             if known is not None and number != known:
                 raise ValueError(
                     f"tell(): {key!r} already has fitness {known!r} in this run, got {number!r} "
@@ -283,7 +289,7 @@ class GeneticAlgorithm:
         immigrants = [self.layout.random(new_members_rng) for _ in range(n_immigrants)]
 
         members = (
-            *(replace(m, origin="elite") for m in elites),
+            *(replace(m, origin="elite", fitness=m.fitness if self.cache else None) for m in elites),
             *(self._member(g, "offspring") for g in children),
             *(self._member(g, "immigrant") for g in immigrants),
         )
@@ -295,7 +301,7 @@ class GeneticAlgorithm:
                 f"an operator produced a genome of {len(genome)} bits, expected {self.layout.length}"
             )
         architecture = self.layout.decode(genome)
-        return Member(genome, architecture, origin, self._evaluated.get(architecture.key))
+        return Member(genome, architecture, origin, self._evaluated.get(architecture.key) if self.cache else None)
 
     def _elites(self, k: int) -> list[Member]:
         """The ``k`` fittest members: distinct networks first, then repeats; ties to the earlier member."""
@@ -369,6 +375,7 @@ class GeneticAlgorithm:
             "hall_of_fame": self._hall_of_fame.to_list(),
             "history": [r.to_dict() for r in self._history],
             "evaluated": dict(self._evaluated),
+            "cache": self.cache,
             "versions": {"deap": deap.__version__, "numpy": np.__version__},
         }
 
@@ -424,6 +431,7 @@ class GeneticAlgorithm:
                 crossover=crossover,
                 mutation=mutation,
                 terminations=terminations,
+                cache=bool(state.get("cache", True)),
             )
             population = []
             for i, entry in enumerate(state["population"]):

@@ -72,6 +72,18 @@ def evaluation_seed(master_seed: int, key: str) -> int:
     return int.from_bytes(hashlib.sha256(message).digest()[:8], "big") >> 1
 
 
+def training_seed(master_seed: int, key: str, generation: int, occurrence: int = 0) -> int:
+    """The seed of one training of network ``key`` in ``generation`` when the fitness cache is
+    off (``fitness.cache: false``): :func:`evaluation_seed` of the master seed and
+    ``"<key>|generation=<g>"`` (and ``"|occurrence=<j>"`` for the ``j``-th further member with the
+    same key in that generation), so every training draws its own initial weights and the
+    result does not depend on workers or interruptions."""
+    if not isinstance(generation, int) or generation < 0 or not isinstance(occurrence, int) or occurrence < 0:
+        raise ValueError(f"training_seed: generation and occurrence must be integers >= 0; got {generation!r}, {occurrence!r}")
+    tag = f"{key}|generation={generation}" + (f"|occurrence={occurrence}" if occurrence else "")
+    return evaluation_seed(master_seed, tag)
+
+
 _GLOBAL_RANDOM_LOCK = threading.Lock()
 
 

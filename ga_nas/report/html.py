@@ -177,11 +177,19 @@ def _history_table(s: RunSnapshot) -> list[str]:
     out = ["<h2>Generations</h2>"]
     if not s.history:
         return [*out, "<p>No generation has finished yet.</p>"]
+    cache = ((s.config.get("fitness") or {}) if isinstance(s.config, Mapping) else {}).get("cache", True)
+    out.append(
+        "<p>Fitness cache on: a network is trained once per run and keeps that fitness.</p>" if cache else
+        "<p>Fitness cache off (<code>fitness.cache: false</code>, thesis Sec. 4.3.6): every member of every "
+        "generation was trained anew; a key's fitness in a generation is the best of its trainings there, "
+        "and its record is its best training of the run.</p>"
+    )
     columns = [
         ("generation", "generation", None), ("max_fitness", "max fitness", 5), ("mean_fitness", "mean", 5),
         ("min_fitness", "min", 5), ("std_fitness", "std", 4), ("best_fitness_so_far", "best so far", 5),
         ("unique_fraction", "unique", 3), ("mean_hamming", "mean Hamming", 3), ("n_new_keys", "new networks", None),
-        ("cache_hits", "cached", None), ("failures", "failed", None), ("time_s", "time [s]", 3),
+        ("cache_hits", "cached", None), ("trainings", "trainings", None), ("failures", "failed", None),
+        ("time_s", "time [s]", 3),
     ]
     out.append("<table><tr>" + "".join(f"<th>{escape(h)}</th>" for _, h, _ in columns) + "<th>best member</th></tr>")
     for row in s.history:

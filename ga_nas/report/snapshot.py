@@ -39,7 +39,7 @@ from ga_nas.storage import RunDirectory, RunLock
 
 #: Columns of ``history.csv`` that hold text; the others are numbers.
 _TEXT_COLUMNS = frozenset({"best_key", "best_genome"})
-_INT_COLUMNS = frozenset({"generation", "n_members", "n_requested", "n_new_keys", "cache_hits", "failures"})
+_INT_COLUMNS = frozenset({"generation", "n_members", "n_requested", "n_new_keys", "cache_hits", "failures", "trainings"})
 
 #: Record statuses of a trained network (``failed``: the evaluation itself failed).
 TRAINED_STATUSES = ("ok", "diverged")
@@ -283,8 +283,18 @@ def _journal(path: Path, problems: list[str]) -> dict[str, dict[str, Any]]:
         if not isinstance(key, str):
             problems.append(f"{path}: line {number} is not an evaluation record; skipped")
             continue
-        records.setdefault(key, record)
+        old = records.get(key)
+        # fitness.cache: false journals every training of a key: the key's record is its best
+        # (ties: the smaller training id), as the runner keeps it
+        if old is None or ("training" in record and _training_order(record) < _training_order(old)):
+            records[key] = record
     return records
+
+
+def _training_order(record: Mapping[str, Any]) -> tuple[float, str]:
+    fitness = record.get("fitness")
+    value = float(fitness) if isinstance(fitness, (int, float)) and math.isfinite(fitness) else 0.0
+    return (-value, str(record.get("training", "")))
 
 
 def _weights(folder: Path, problems: list[str]) -> dict[str, Path]:

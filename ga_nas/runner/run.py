@@ -25,6 +25,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
+import math
 import os
 import signal
 import threading
@@ -42,7 +43,7 @@ from ga_nas.config import validate
 from ga_nas.config.run import RESUMABLE_CHANGES, RunConfig
 from ga_nas.encoding import Architecture, GenomeLayout
 from ga_nas.errors import CheckpointError, ConfigError
-from ga_nas.evolution import GeneticAlgorithm, evaluation_seed
+from ga_nas.evolution import GeneticAlgorithm, evaluation_seed, training_seed
 from ga_nas.fitness.evaluate import EvaluationContext, EvaluationTask, evaluate_member, failed_record
 from ga_nas.fitness.penalty import FitnessFunction
 from ga_nas.runner.data import RunData, load_run_data
@@ -54,7 +55,7 @@ CHECKPOINT_SCHEMA = "ga_nas.run.checkpoint/1"
 HISTORY_COLUMNS = (
     "generation", "max_fitness", "mean_fitness", "min_fitness", "std_fitness", "best_key", "best_genome",
     "best_fitness_so_far", "unique_fraction", "mean_hamming", "n_members", "n_requested", "n_new_keys",
-    "cache_hits", "failures", "time_s",
+    "cache_hits", "failures", "time_s", "trainings",
 )
 #: History columns that measure the machine, not the search; left out of reproducibility checks.
 TIMING_COLUMNS = ("time_s",)
@@ -167,6 +168,10 @@ class _Session:
         self.journal = run_dir.journal()
         self.checkpoints = run_dir.checkpoints(keep=config.storage.keep_checkpoints)
         self.records: dict[str, dict[str, Any]] = {}  # key -> record of every finished evaluation
+        # fitness.cache: false: training id -> record of every training (a key's record above is
+        # its best training); see _member_trainings
+        self.cache = config.fitness.cache
+        self.trainings: dict[str, dict[str, Any]] = {}
         self.best_keys: list[str] = []  # keys whose networks are kept, best first
         self.populations: list[dict[str, Any]] = []
         self.stats: list[dict[str, Any]] = []
@@ -175,7 +180,7 @@ class _Session:
 
     # -- setup --------------------------------------------------------------------------------
     def fresh(self) -> None:
-        self.ga = GeneticAlgorithm(self.layout, self.config.ga, seed=self.config.seed)
+        self.ga = GeneticAlgorithm(self.layout, self.config.ga, seed=self.config.seed, cache=self.cache)
 
     def restore(self, payload: Mapping[str, Any], journal_records: list[dict[str, Any]]) -> int:
         """Restore the state of a checkpoint; returns how many journaled records it adds."""
@@ -186,12 +191,21 @@ class _Session:
         self.best_keys = list(payload["best_keys"])
         self.populations = list(payload["populations"])
         self.stats = list(payload["stats"])
+        self.trainings = {k: dict(v) for k, v in (payload.get("trainings") or {}).items()}
         return self.absorb_journal(journal_records)
 
     def absorb_journal(self, journal_records: list[dict[str, Any]]) -> int:
         added = 0
         for record in journal_records:
             key = record.get("key")
+            if not self.cache:
+                tid = record.get("training")
+                if (isinstance(key, str) and isinstance(tid, str) and tid not in self.trainings
+                        and record.get("status") in ("ok", "diverged", "failed")):
+                    self.trainings[tid] = record
+                    self._keep_best_training(record)
+                    added += 1
+                continue
             if isinstance(key, str) and key not in self.records and record.get("status") in ("ok", "diverged", "failed"):
                 self.records[key] = record
                 added += 1
@@ -208,6 +222,19 @@ class _Session:
             while not ga.done and not self.stop.requested:
                 started = time.perf_counter()
                 batch = ga.ask()
+                if not self.cache:
+                    holder = [pool]
+                    self._run_trainings(batch, pool_factory, stack, holder)
+                    pool = holder[0]
+                    trainings = self._member_trainings(batch)
+                    if self.stop.requested and any(t not in self.trainings for t in trainings):
+                        break
+                    fitness: dict[str, float] = {}
+                    for tid, (key, _, _) in trainings.items():
+                        fitness[key] = max(fitness.get(key, -math.inf), float(self.trainings[tid]["fitness"]))
+                    record = ga.tell(fitness)
+                    self._generation_done(batch, record, started)
+                    continue
                 pending = batch.pending()
                 # Keys evaluated before: in earlier generations (the GA's cache gives their
                 # fitness) or, after a resume, in the journal of the interrupted generation.
@@ -229,17 +256,63 @@ class _Session:
         status = "stopped" if self.stop.requested and not ga.done else "finished"
         return self._summary(status)
 
-    def _task(self, key: str, arch: Architecture, batch: Any) -> EvaluationTask:
+    def _task(self, key: str, arch: Architecture, batch: Any, occurrence: int | None = None) -> EvaluationTask:
         genome = next(m.genome for m in batch.members if m.key == key)
+        seed = (
+            evaluation_seed(self.config.seed, key)
+            if occurrence is None
+            else training_seed(self.config.seed, key, batch.generation, occurrence)
+        )
         return EvaluationTask(
             key=key,
             genome=genome.to_str(),
             architecture=arch.to_dict(),
-            seed=evaluation_seed(self.config.seed, key),
+            seed=seed,
             generation=batch.generation,
         )
 
-    def _finish(self, outcome: TaskOutcome, task: EvaluationTask, generation: int) -> dict[str, Any]:
+    # -- fitness.cache: false -------------------------------------------------------------------
+    @staticmethod
+    def _member_trainings(batch: Any) -> dict[str, tuple[str, Architecture, int]]:
+        """Training id -> (key, architecture, occurrence) of every member of ``batch``: the
+        ``j``-th member with a key (from 0) is trained as ``"<key>@<generation>#<j>"``."""
+        seen: dict[str, int] = {}
+        out: dict[str, tuple[str, Architecture, int]] = {}
+        for m in batch.members:
+            j = seen.get(m.key, 0)
+            seen[m.key] = j + 1
+            out[f"{m.key}@{batch.generation}#{j}"] = (m.key, m.architecture, j)
+        return out
+
+    def _run_trainings(self, batch: Any, pool_factory: Callable[[], Any], stack: Any, holder: list[Any]) -> None:
+        """Train every member of ``batch`` not trained yet (in the journal after a resume)."""
+        trainings = self._member_trainings(batch)
+        todo = {t: v for t, v in trainings.items() if t not in self.trainings}
+        self.progress.on_generation_start(batch.generation, self.config.ga.generations, len(todo))
+        if not todo:
+            return
+        if holder[0] is None:
+            holder[0] = stack.enter_context(pool_factory())
+        tasks = {t: self._task(key, arch, batch, occurrence=j) for t, (key, arch, j) in todo.items()}
+        for outcome in holder[0].map(evaluate_member, tasks.items(), stop=lambda: self.stop.requested):
+            if not outcome.ok and self.stop.requested:
+                continue
+            record = self._finish(outcome, tasks[outcome.task_id], batch.generation, training=outcome.task_id)
+            self.progress.on_evaluation(record)
+
+    def _keep_best_training(self, record: dict[str, Any]) -> bool:
+        """Make ``record`` its key's record if it is the key's best training so far (ties: the
+        smaller training id, so that the choice does not depend on the order trainings finish)."""
+        key = record["key"]
+        old = self.records.get(key)
+        if old is not None and _training_rank(old) <= _training_rank(record):
+            return False
+        self.records[key] = record
+        return True
+
+    def _finish(
+        self, outcome: TaskOutcome, task: EvaluationTask, generation: int, training: str | None = None
+    ) -> dict[str, Any]:
         if outcome.ok:
             result = outcome.value
             record = dict(result.record)
@@ -253,6 +326,17 @@ class _Session:
         record["attempts"] = outcome.attempts
         record["failures"] = list(outcome.failures)
         record["wall_time_s"] = outcome.time_s
+        if training is not None:
+            record["training"] = training
+            best_of_key = (
+                task.key not in self.records or _training_rank(record) < _training_rank(self.records[task.key])
+            )
+            if network is not None and best_of_key and self._enters_best(record):
+                self._save_network(record, network)
+            self.journal.append(record)  # every training is journaled
+            self.trainings[training] = record
+            self._keep_best_training(record)
+            return record
         if network is not None and self._enters_best(record):
             self._save_network(record, network)
         self.journal.append(record)  # after the weights: a journaled best member always has them
@@ -288,7 +372,7 @@ class _Session:
         # overwrite: a run killed between saving these weights and journaling the member
         # trains it again on resume, to the same weights
         save_network(network, self.rd.weights_path(slug), extra=extra, overwrite=True)
-        keys = [*self.best_keys, record["key"]]
+        keys = [*(k for k in self.best_keys if k != record["key"]), record["key"]]
         keys.sort(key=lambda k: self._rank(record if k == record["key"] else self.records[k]))
         self.best_keys = keys[: self.config.storage.keep_best]
         for dropped in keys[self.config.storage.keep_best :]:
@@ -325,7 +409,13 @@ class _Session:
             "cache_hits": row["n_requested"] - row["n_new_keys"],
             "failures": sum(self.records[k]["status"] == "failed" for k in new_keys),
             "time_s": round(time.perf_counter() - started, 3),
+            "trainings": row["n_new_keys"],
         }
+        if not self.cache:
+            done = [self.trainings[t] for t in self._member_trainings(batch)]
+            stats["cache_hits"] = 0
+            stats["failures"] = sum(r["status"] == "failed" for r in done)
+            stats["trainings"] = len(done)
         self.stats.append(stats)
         self._write_history()
         atomic_write_json(self.rd.path / "generations.json", self.populations, indent=None)
@@ -360,6 +450,7 @@ class _Session:
             "best_keys": self.best_keys,
             "populations": self.populations,
             "stats": self.stats,
+            **({"trainings": self.trainings} if not self.cache else {}),
             "config_hash": config_hash(self.config),
             "data_fingerprint": self.data.fingerprint,
         }
@@ -380,6 +471,11 @@ class _Session:
             best=best,
             history=self.history_rows(),
         )
+
+
+def _training_rank(record: Mapping[str, Any]) -> tuple[float, str]:
+    """Best first: the higher fitness, then the smaller training id."""
+    return (-float(record["fitness"]), str(record.get("training", "")))
 
 
 def weights_slug(key: str) -> str:

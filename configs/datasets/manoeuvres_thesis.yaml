@@ -21,7 +21,7 @@ description: >-
   roads; the thesis's test set (Sec. 5.4.4) as test.
 seed: 1997
 vehicle: builtin:midsize_fwd
-tyre: {residuals: thesis}
+tyre: {residuals: thesis, utilisation: lateral}   # Sec. 3.3.3 residuals; mu_u = Fy / (mu Fz), Eq. 3.22
 rate: 100                         # Hz: RK4 step and sample rate (the runs keep every 10th: 10 Hz)
 wheels: [FR]                      # the thesis instrumented the right front wheel only
 suspension: true

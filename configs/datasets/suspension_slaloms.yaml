@@ -15,7 +15,7 @@ description: >-
   wheel's suspension sensor signals and tyre forces, 100 Hz.
 seed: 542
 vehicle: builtin:midsize_fwd
-tyre: {residuals: thesis}
+tyre: {residuals: thesis, utilisation: lateral}   # Sec. 3.3.3 residuals; mu_u = Fy / (mu Fz), Eq. 3.22
 rate: 100
 wheels: [FR]
 suspension: true

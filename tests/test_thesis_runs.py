@@ -31,7 +31,8 @@ def test_thesis_configs_name_the_six_car_signals_and_three_outputs(name, maxima,
         assert list(cfg.encoding.activations.hidden) == ["tanh"]
         assert list(cfg.encoding.activations.output) == ["linear"]
     spec = cfg.data.generate
-    assert spec.suspension and spec.tyre.residuals == "thesis"
+    assert spec.suspension and spec.tyre.residuals == "thesis" and spec.tyre.utilisation == "lateral"
+    assert cfg.training.restarts == 1 and cfg.fitness.cache
     assert {m.name for m in spec.manoeuvres if m.split == "test"} == THESIS_TEST_SET
     levels = set()
     for m in spec.manoeuvres:

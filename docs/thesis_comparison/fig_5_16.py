@@ -39,7 +39,7 @@ fig = Figure(figsize=(10, 8), dpi=90)
 FigureCanvasAgg(fig)
 axes = fig.subplots(4, 1, sharex=True)
 t = np.arange(len(test)) / 100.0  # the test slaloms one after the other, 100 Hz
-for ax, (j, name) in zip(axes, enumerate(["Fx", "Fy", "Mz", "Fz"]), strict=True):
+for ax, name in zip(axes, ["Fx", "Fy", "Mz", "Fz"], strict=True):
     k = names.index(name)
     ax.plot(t, test[name].to_numpy(), color="black", linewidth=1.0, label="actual")
     ax.plot(t, estimate[:, k], color="tab:blue", linewidth=0.7, label="estimated")

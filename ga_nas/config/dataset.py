@@ -391,7 +391,9 @@ class MagicFormulaTyreSpec(StrictModel):
     LMUY (for designs with longitudinal slip, where both peaks should follow the road).
     ``residuals``: ``mfeval`` (default; the residual side force and moment scale with friction,
     as MFeval) or ``thesis`` (Pasterkamp Sec. 3.3.3: independent of friction within the
-    potential mu Fz; see :mod:`ga_nas.datasets.tyres.magic_formula`).
+    potential mu Fz; see :mod:`ga_nas.datasets.tyres.magic_formula`). ``utilisation``: the
+    definition of the ``mu_u`` label, ``lateral`` (default, Eq. 3.22: ``Fy / (mu Fz)``) or
+    ``resultant`` (``hypot(Fx, Fy) / (mu Fz)``).
     """
 
     kind: Literal["magic_formula"]
@@ -408,6 +410,10 @@ class MagicFormulaTyreSpec(StrictModel):
     residuals: Literal["mfeval", "thesis"] = Field(
         "mfeval",
         description="mfeval: SVy and Mzr scale with LMUY as MFeval does; thesis: residual force and torque independent of friction (Sec. 3.3.3)",
+    )
+    utilisation: Literal["lateral", "resultant"] = Field(
+        "lateral",
+        description="mu_u definition: lateral, Fy / (mu Fz) (Eq. 3.22); resultant, hypot(Fx, Fy) / (mu Fz)",
     )
 
 
@@ -460,6 +466,10 @@ class BrushTyreSpec(StrictModel):
         0.0,
         description="offset s of the line of action of Fx (Eq. 3.71), Mz += s Fx [m]",
     )
+    utilisation: Literal["lateral", "resultant"] = Field(
+        "lateral",
+        description="mu_u definition: lateral, Fy / (mu Fz) (Eq. 3.22); resultant, hypot(Fx, Fy) / (mu Fz)",
+    )
 
     @model_validator(mode="after")
     def _one_parameter_set(self) -> BrushTyreSpec:
@@ -497,6 +507,7 @@ class BrushTyreSpec(StrictModel):
             "carcass_eps_x": self.carcass_eps_x,
             "carcass_eps_y": self.carcass_eps_y,
             "fx_offset": self.fx_offset,
+            "utilisation": self.utilisation,
         }
 
 

@@ -16,7 +16,8 @@ def export_command(
     run_dir: Annotated[Path, typer.Argument(help="run directory")],
     out: Annotated[Path, typer.Option("--out", help="folder to write the export into")],
     member: Annotated[
-        str, typer.Option("--member", help="best, a rank (1 = best; ranks whose weights are kept) or a canonical key")
+        str, typer.Option("--member", help="best, a rank (1 = best; ranks whose weights are kept), a canonical key, "
+                                    "pareto:K (K-th of the front from the smallest) or pareto:max_params=N")
     ] = "best",
     formats: Annotated[
         str, typer.Option("--format", help="comma-separated: safetensors (always), torchscript, onnx")

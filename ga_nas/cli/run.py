@@ -175,5 +175,17 @@ def status_command(
     typer.echo(f"evaluated  {status['evaluations']} network(s), {status['failures']} failed")
     if best:
         typer.echo(f"best       {best['key']}  fitness {best['fitness']:.6f}  ({best['n_params']} parameters)")
+    _print_front(status.get("pareto"), status.get("objectives") or [])
     if status["state"] == "resumable":
         typer.echo(f"continue with: ga-nas resume {status['run_dir']}")
+
+
+def _print_front(front: list[dict[str, Any]] | None, objectives: list[str]) -> None:
+    if not front:
+        return
+    typer.echo(f"Pareto front ({len(front)} member(s), objectives {', '.join(objectives)}; "
+               "export one with --member pareto:K):")
+    typer.echo(f"  {'K':>3}  {'params':>6}  {'inputs':>6}  {'accuracy':>9}  {'fitness':>9}  {'gen':>3}  key")
+    for m in front:
+        typer.echo(f"  {m['rank']:>3}  {m['n_params']:>6}  {m['n_inputs']:>6}  {m['accuracy']:>9.6f}  "
+                   f"{m['fitness']:>9.6f}  {m['generation']:>3}  {m['key']}")

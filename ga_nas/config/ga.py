@@ -147,7 +147,33 @@ class RankSelection(StrictModel):
     pressure: float = Field(1.5, ge=1.0, le=2.0, allow_inf_nan=False)
 
 
-Selection = Annotated[TournamentSelection | RouletteSelection | RankSelection, Field(discriminator="kind")]
+class Nsga2Selection(StrictModel):
+    """Multi-objective search (Deb et al. 2002, DEAP's ``selNSGA2``) over ``ga.objectives``.
+
+    The parents of each generation are the ``population`` best of the previous parents and the
+    last generation together, by non-domination rank and then crowding distance; they are drawn
+    for breeding by binary tournaments on the same order. Elites are the first of that order.
+    """
+
+    kind: Literal["nsga2"]
+
+
+Selection = Annotated[
+    TournamentSelection | RouletteSelection | RankSelection | Nsga2Selection, Field(discriminator="kind")
+]
+
+#: What multi-objective search may optimise: ``accuracy`` (Eq. 4.14's validation accuracy, maximised),
+#: ``n_params`` (weights and biases) and ``n_inputs`` (input signals used), both minimised.
+ObjectiveName = Literal["accuracy", "n_params", "n_inputs"]
+
+
+def _valid_objectives(value: list[str]) -> list[str]:
+    repeated = sorted({name for name in value if value.count(name) > 1})
+    if repeated:
+        raise ValueError(f"each objective may be listed once; repeated: {', '.join(repeated)}")
+    if "accuracy" not in value:
+        raise ValueError(f"must include accuracy (got {value}); allowed: accuracy, n_params, n_inputs")
+    return value
 
 
 class OnePointCrossover(StrictModel):
@@ -220,6 +246,14 @@ class GaConfig(StrictModel):
         0.1, description="fraction of each new generation made of fresh random members"
     )
     stop: StopConfig = Field(default_factory=StopConfig)
+    objectives: Annotated[list[ObjectiveName], Field(min_length=2), AfterValidator(_valid_objectives)] = Field(
+        default_factory=lambda: ["accuracy", "n_params"],
+        description="objectives of selection kind nsga2 and of the run's Pareto front (pareto.csv)",
+    )
+
+    @property
+    def multiobjective(self) -> bool:
+        return isinstance(self.selection, Nsga2Selection)
 
     @field_validator("elitism")
     @classmethod
@@ -262,6 +296,8 @@ __all__ = [
     "GaConfig",
     "HiddenLayerRange",
     "MutationConfig",
+    "Nsga2Selection",
+    "ObjectiveName",
     "OnePointCrossover",
     "RankSelection",
     "RouletteSelection",

@@ -42,6 +42,7 @@ from ga_nas.config.ga import GaConfig
 from ga_nas.encoding import Architecture, Genome, GenomeLayout
 from ga_nas.errors import CheckpointError, ConfigError
 from ga_nas.evolution.history import GenerationRecord, HallOfFame, HallOfFameEntry, mean_pairwise_hamming
+from ga_nas.evolution.multiobjective import Nsga2, objective_vector
 from ga_nas.evolution.operators import Crossover, Mutation, crossover_from_config, mutation_from_config
 from ga_nas.evolution.seeding import Purpose, breeding_rng, check_seed, evaluation_seed
 from ga_nas.evolution.selection import Selection, selection_from_config
@@ -127,7 +128,11 @@ class GeneticAlgorithm:
         self.layout = layout
         self.config = config
         self.seed = check_seed(seed)
-        self.selection = selection if selection is not None else selection_from_config(config.selection)
+        # NSGA-II (ga.selection.kind nsga2) chooses parents and elites by objective vectors.
+        self.nsga2 = Nsga2(config.objectives) if config.multiobjective and selection is None else None
+        self.selection = (
+            selection if selection is not None or self.nsga2 else selection_from_config(config.selection)
+        )
         self.crossover = crossover if crossover is not None else crossover_from_config(config.crossover)
         self.mutation = mutation if mutation is not None else mutation_from_config(config.mutation)
         self.terminations: tuple[Termination, ...] = (
@@ -139,6 +144,8 @@ class GeneticAlgorithm:
         self._history: list[GenerationRecord] = []
         self._hall_of_fame = HallOfFame(config.hall_of_fame)
         self._evaluated: dict[str, float] = {}
+        self._accuracy: dict[str, float] = {}  # key -> validation accuracy (objective of NSGA-II)
+        self._parents: tuple[Member, ...] = ()  # NSGA-II: the survivors that breed the next generation
         self._stop_reason: str | None = None
         self._batch: Batch | None = None
 
@@ -166,11 +173,15 @@ class GeneticAlgorithm:
             self._batch = self._breed(self._next_generation)
         return self._batch
 
-    def tell(self, fitnesses: Mapping[str, float]) -> GenerationRecord:
+    def tell(
+        self, fitnesses: Mapping[str, float], accuracies: Mapping[str, float] | None = None
+    ) -> GenerationRecord:
         """Complete the current generation with the fitness of every pending key.
 
         ``fitnesses`` must give every key of :attr:`Batch.pending_keys`; it may repeat keys of
         the batch that already carry a fitness, with that same value, and nothing else.
+        ``accuracies`` (key -> validation accuracy, the ``accuracy`` objective) is required for
+        the pending keys under NSGA-II and kept, if given, otherwise.
         """
         batch = self._batch
         if batch is None:
@@ -196,6 +207,8 @@ class GeneticAlgorithm:
         missing = [key for key in batch.pending_keys if key not in given]
         if missing:
             raise ValueError(f"tell(): no fitness for {len(missing)} pending key(s): {missing[:5]}")
+        new_accuracy = self._check_accuracies(batch, accuracies)
+        self._accuracy.update(new_accuracy)
 
         for key in batch.pending_keys:
             self._evaluated[key] = given[key]
@@ -208,6 +221,8 @@ class GeneticAlgorithm:
             for m in members  # type: ignore[arg-type]
         )
         self._population = members
+        if self.nsga2 is not None:
+            self._parents = self._survivors((*self._parents, *members))
         self._history.append(record)
         self._next_generation += 1
         self._batch = None
@@ -254,6 +269,42 @@ class GeneticAlgorithm:
         """Key -> fitness of every network evaluated in the run (a copy)."""
         return dict(self._evaluated)
 
+    @property
+    def accuracies(self) -> dict[str, float]:
+        """Key -> validation accuracy of every network told with one (a copy)."""
+        return dict(self._accuracy)
+
+    def objectives(self, member: Member) -> tuple[float, ...]:
+        """``member``'s objective vector in the order of ``ga.objectives``."""
+        return objective_vector(member.architecture, self._accuracy[member.key], self.config.objectives)
+
+    @property
+    def parents(self) -> tuple[Member, ...]:
+        """NSGA-II: the survivors (best first) that breed the next generation; ``()`` otherwise."""
+        return self._parents
+
+    def _check_accuracies(self, batch: Batch, accuracies: Mapping[str, float] | None) -> dict[str, float]:
+        out: dict[str, float] = {}
+        for key, value in (accuracies or {}).items():
+            if key not in set(batch.keys):
+                raise ValueError(f"tell(): {key!r} is not a member of generation {batch.generation}")
+            number = float(value)
+            if not math.isfinite(number):
+                raise ValueError(f"tell(): the accuracy of {key!r} must be finite, got {number!r}")
+            out[key] = number
+        if self.nsga2 is not None:
+            missing = [k for k in batch.keys if k not in out and k not in self._accuracy]
+            if missing:
+                raise ValueError(f"tell(): NSGA-II needs the accuracy of {len(missing)} key(s): {missing[:5]}")
+        return out
+
+    def _survivors(self, pool: Sequence[Member]) -> tuple[Member, ...]:
+        """The ``population`` best distinct networks of ``pool`` (first occurrence of a key), best first."""
+        assert self.nsga2 is not None
+        distinct = list({m.key: m for m in reversed(pool)}.values())[::-1]
+        order = self.nsga2.survivors([self.objectives(m) for m in distinct], self.config.population)
+        return tuple(distinct[i] for i in order)
+
     # -- breeding -------------------------------------------------------------------------
 
     def _breed(self, generation: int) -> Batch:
@@ -263,14 +314,16 @@ class GeneticAlgorithm:
             genomes = [self.layout.random(new_members_rng) for _ in range(cfg.population)]
             return Batch(generation, tuple(self._member(g, "initial") for g in genomes))
 
-        previous = self._population
+        previous = self._parents if self.nsga2 is not None else self._population
         elites = self._elites(min(cfg.elitism, len(previous)))
         n_immigrants = cfg.n_immigrants
         n_offspring = cfg.population - len(elites) - n_immigrants
 
-        parent_indices = self.selection(
-            [m.fitness for m in previous], n_offspring, breeding_rng(self.seed, generation, Purpose.SELECTION)
-        )
+        selection_rng = breeding_rng(self.seed, generation, Purpose.SELECTION)
+        if self.nsga2 is not None:
+            parent_indices = self.nsga2.parents([self.objectives(m) for m in previous], n_offspring, selection_rng)
+        else:
+            parent_indices = self.selection([m.fitness for m in previous], n_offspring, selection_rng)
         parents = [previous[i].genome for i in parent_indices]
         crossover_rng = breeding_rng(self.seed, generation, Purpose.CROSSOVER)
         children: list[Genome] = []
@@ -298,7 +351,12 @@ class GeneticAlgorithm:
         return Member(genome, architecture, origin, self._evaluated.get(architecture.key))
 
     def _elites(self, k: int) -> list[Member]:
-        """The ``k`` fittest members: distinct networks first, then repeats; ties to the earlier member."""
+        """The ``k`` fittest members: distinct networks first, then repeats; ties to the earlier member.
+
+        Under NSGA-II: the first ``k`` survivors (distinct networks, by rank and crowding).
+        """
+        if self.nsga2 is not None:
+            return list(self._parents[:k])
         ranked = sorted(range(len(self._population)), key=lambda i: -self._population[i].fitness)  # type: ignore[operator]
         seen: set[str] = set()
         distinct, repeats = [], []
@@ -369,6 +427,11 @@ class GeneticAlgorithm:
             "hall_of_fame": self._hall_of_fame.to_list(),
             "history": [r.to_dict() for r in self._history],
             "evaluated": dict(self._evaluated),
+            "accuracy": dict(self._accuracy),
+            "parents": [
+                {"genome": m.genome.to_str(), "key": m.key, "origin": m.origin, "fitness": m.fitness}
+                for m in self._parents
+            ],
             "versions": {"deap": deap.__version__, "numpy": np.__version__},
         }
 
@@ -425,15 +488,9 @@ class GeneticAlgorithm:
                 mutation=mutation,
                 terminations=terminations,
             )
-            population = []
-            for i, entry in enumerate(state["population"]):
-                genome = Genome(entry["genome"])
-                member = Member(genome, layout.decode(genome), entry["origin"], float(entry["fitness"]))
-                if member.key != entry["key"]:
-                    raise ValueError(f"population[{i}] decodes to {member.key!r}, saved as {entry['key']!r}")
-                if member.origin not in ("initial", "elite", "offspring", "immigrant"):
-                    raise ValueError(f"population[{i}] has origin {member.origin!r}")
-                population.append(member)
+            population = _members(layout, state["population"], "population")
+            parents = _members(layout, state.get("parents", []), "parents")
+            accuracy = {str(k): float(v) for k, v in state.get("accuracy", {}).items()}
             history = [GenerationRecord.from_dict(r) for r in state["history"]]
             evaluated = {str(k): float(v) for k, v in state["evaluated"].items()}
             hall_entries = [HallOfFameEntry.from_dict(e) for e in state["hall_of_fame"]]
@@ -458,6 +515,12 @@ class GeneticAlgorithm:
         ga._population = tuple(population)
         ga._history = history
         ga._evaluated = evaluated
+        ga._accuracy = accuracy
+        ga._parents = tuple(parents)
+        if ga.nsga2 is not None and history and (
+            not parents or any(m.key not in accuracy for m in (*population, *parents))
+        ):
+            raise CheckpointError("GA state: an NSGA-II run needs its parents and their accuracies")
         ga._hall_of_fame = hall
         ga._stop_reason = ga._termination_reason() if history else None
         return ga
@@ -465,6 +528,19 @@ class GeneticAlgorithm:
     def __repr__(self) -> str:
         state = f"done: {self._stop_reason}" if self.done else f"generation {self._next_generation}"
         return f"GeneticAlgorithm(seed={self.seed}, {state}, {self.layout!r})"
+
+
+def _members(layout: GenomeLayout, entries: Any, name: str) -> list[Member]:
+    out = []
+    for i, entry in enumerate(entries):
+        genome = Genome(entry["genome"])
+        member = Member(genome, layout.decode(genome), entry["origin"], float(entry["fitness"]))
+        if member.key != entry["key"]:
+            raise ValueError(f"{name}[{i}] decodes to {member.key!r}, saved as {entry['key']!r}")
+        if member.origin not in ("initial", "elite", "offspring", "immigrant"):
+            raise ValueError(f"{name}[{i}] has origin {member.origin!r}")
+        out.append(member)
+    return out
 
 
 def _layout_summary(data: Any) -> str:

@@ -1,4 +1,4 @@
-"""Which member of a run to export: ``best``, a rank (1 = best) or a canonical key."""
+"""Which member of a run to export: ``best``, a rank (1 = best), a canonical key, or one of the Pareto front."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from ga_nas.errors import CheckpointError, ConfigError
+from ga_nas.export.pareto_member import is_pareto_spec, pareto_key
 from ga_nas.report.snapshot import RunSnapshot
 
 
@@ -35,7 +36,8 @@ def resolve_member(snapshot: RunSnapshot, member: str | int = "best", *, retrain
 
     ``member``: ``"best"`` (rank 1), a rank ``1, 2, ...`` (only ranks whose weights are kept,
     unless ``retrain``), or a canonical key (``in=Fy+Mz+Fz|h=8:tanh|out=alpha+mu:linear``; with
-    ``retrain`` any evaluated key, kept or not).
+    ``retrain`` any evaluated key, kept or not), or ``pareto:K`` / ``pareto:max_params=N``
+    (:mod:`ga_nas.export.pareto_member`).
 
     Raises:
         ConfigError: an unknown member, a rank out of range, or a member without a network
@@ -47,6 +49,8 @@ def resolve_member(snapshot: RunSnapshot, member: str | int = "best", *, retrain
     where = str(snapshot.path)
     if isinstance(member, str) and member.strip().lower() == "best":
         member = 1
+    if is_pareto_spec(member):
+        member = pareto_key(snapshot, str(member))
     if isinstance(member, str) and member.strip().isdigit():
         member = int(member.strip())
     if isinstance(member, int) and not isinstance(member, bool):

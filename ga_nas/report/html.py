@@ -12,7 +12,7 @@ from typing import Any
 import yaml
 
 from ga_nas.datasets.columns import unit_of
-from ga_nas.report.plots import ACCURACY_PNG, FITNESS_PNG, PARAMETERS_PNG
+from ga_nas.report.plots import ACCURACY_PNG, FITNESS_PNG, PARAMETERS_PNG, PARETO_PNG
 from ga_nas.report.snapshot import RunSnapshot, architecture_of
 
 #: The generator tag of the page; a folder whose index.html carries it holds a ga-nas report.
@@ -164,6 +164,11 @@ def _figures(s: RunSnapshot) -> list[str]:
         (ACCURACY_PNG, "Accuracy against network size",
          f"Validation accuracy against the number of weights and biases of {pop_text}; grey: every network "
          "evaluated in the run, with the most accurate network at each size or smaller; star: the best member."),
+        (PARETO_PNG, "Pareto front and its hypervolume",
+         "Left: the run's Pareto front (pareto.csv: no evaluated network is at least as good in every objective "
+         "and better in one), numbered as ga-nas export --member pareto:K counts, and the chosen member "
+         "(best Eq. 4.14 fitness). Right: the hypervolume of the accuracy-parameters front of all networks "
+         "evaluated up to each generation (reference: accuracy 0 and the largest network of the search space)."),
     ]
     out = []
     for name, heading, caption in figures:

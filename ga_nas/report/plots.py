@@ -30,7 +30,8 @@ if TYPE_CHECKING:  # pragma: no cover
 FITNESS_PNG = "fitness.png"
 PARAMETERS_PNG = "parameters.png"
 ACCURACY_PNG = "accuracy_vs_size.png"
-PLOT_FILES: tuple[str, ...] = (FITNESS_PNG, PARAMETERS_PNG, ACCURACY_PNG)
+PARETO_PNG = "pareto_front.png"
+PLOT_FILES: tuple[str, ...] = (FITNESS_PNG, PARAMETERS_PNG, ACCURACY_PNG, PARETO_PNG)
 
 _BEST = "#c0392b"
 _DPI = 110
@@ -263,6 +264,71 @@ def _front(n: np.ndarray, acc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 # ---------------------------------------------------------------------------------------------
+# the Pareto front
+# ---------------------------------------------------------------------------------------------
+def pareto_figure(
+    evaluated: Sequence[Mapping[str, Any]],
+    front: Sequence[Any],
+    hypervolumes: Sequence[tuple[int, float]],
+    *,
+    chosen_key: str | None = None,
+    objectives: Sequence[str] = ("accuracy", "n_params"),
+) -> Figure:
+    """Left: accuracy against parameters, every evaluated network, the Pareto front (``pareto.csv``'s
+    members, :class:`ga_nas.storage.pareto.ParetoMember`) and the chosen member; right: the
+    front's hypervolume after each generation."""
+    fig = _figure(11.0, 4.2)
+    ax, hv_ax = fig.subplots(1, 2, gridspec_kw={"width_ratios": [3, 2]})
+    everything = _trained(evaluated)
+    if not everything:
+        _empty(ax, "no trained network yet")
+    else:
+        n = np.array([m["n_params"] for m in everything], dtype=float)
+        acc = np.array([m["accuracy"] for m in everything], dtype=float)
+        ax.scatter(n, acc, s=12, color="0.7", lw=0, label=f"all evaluated ({len(everything)})")
+        if front:
+            fn = np.array([m.n_params for m in front], dtype=float)
+            fa = np.array([m.accuracy for m in front], dtype=float)
+            ax.plot(fn, fa, "o-", color="C0", ms=5, lw=1,
+                    label=f"Pareto front ({len(front)}; {', '.join(objectives)})")
+            for m in front:
+                ax.annotate(str(m.rank), (m.n_params, m.accuracy), textcoords="offset points", xytext=(3, -9),
+                            fontsize=7, color="C0")
+        star = next((m for m in everything if m.get("key") == chosen_key), None)
+        if star is not None:
+            ax.scatter([star["n_params"]], [star["accuracy"]], marker="*", s=160, color=_BEST, zorder=5,
+                       label="chosen member (best Eq. 4.14)")
+        ax.set_xscale("log")
+        _plain_log_ticks(ax, list(n))
+        ax.legend(loc="lower right", fontsize=8)
+        ax.grid(True, alpha=0.3, which="both")
+    ax.set_xlabel("number of parameters (weights and biases)")
+    ax.set_ylabel("validation accuracy")
+    ax.set_title("Pareto front: accuracy against size (numbers: pareto:K)")
+    if hypervolumes:
+        g = [h[0] for h in hypervolumes]
+        hv_ax.plot(g, [h[1] for h in hypervolumes], "o-", color="C2", ms=4)
+        hv_ax.xaxis.get_major_locator().set_params(integer=True)
+        hv_ax.grid(True, alpha=0.3)
+    else:
+        _empty(hv_ax, "no finished generation yet")
+    hv_ax.set_xlabel("generation")
+    hv_ax.set_ylabel("hypervolume (accuracy x parameter fraction)")
+    hv_ax.set_title("Hypervolume of the accuracy-parameters front")
+    return fig
+
+
+def _largest_params(space: Mapping[str, Any], outputs: Sequence[str]) -> int | None:
+    from ga_nas.encoding import Architecture
+
+    inputs = space["candidate_inputs"]
+    if not inputs or not outputs:
+        return None
+    hidden = [h for h in space["hidden_max"] if h > 0]
+    return Architecture(inputs, outputs, hidden, [space["hidden_activations"][0]] * len(hidden)).n_params
+
+
+# ---------------------------------------------------------------------------------------------
 # the plots of a run
 # ---------------------------------------------------------------------------------------------
 def run_plots(snapshot: RunSnapshot) -> dict[str, bytes]:
@@ -292,7 +358,21 @@ def run_plots(snapshot: RunSnapshot) -> dict[str, bytes]:
                 best_key=ranking[0]["key"] if ranking else None, title=accuracy_title,
             )
         ),
+        PARETO_PNG: render_png(_pareto_of(snapshot, space, ranking)),
     }
+
+
+def _pareto_of(snapshot: RunSnapshot, space: Mapping[str, Any], ranking: Sequence[Mapping[str, Any]]) -> Figure:
+    from ga_nas.storage.pareto import hypervolume_by_generation, pareto_front
+
+    objectives = list((snapshot.config.get("ga") or {}).get("objectives") or ["accuracy", "n_params"])
+    records = [r for r in snapshot.records.values() if isinstance(r.get("architecture"), Mapping)]
+    front = pareto_front(records, objectives)  # what pareto.csv holds, from the journal read defensively
+    largest = _largest_params(space, snapshot.outputs) or max((int(r["n_params"]) for r in records), default=1)
+    return pareto_figure(
+        records, front, hypervolume_by_generation(records, largest),
+        chosen_key=ranking[0]["key"] if ranking else None, objectives=objectives,
+    )
 
 
 def _inputs_seen(snapshot: RunSnapshot) -> list[str]:

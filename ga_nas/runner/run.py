@@ -46,6 +46,7 @@ from ga_nas.evolution import GeneticAlgorithm, evaluation_seed
 from ga_nas.fitness.evaluate import EvaluationContext, EvaluationTask, evaluate_member, failed_record
 from ga_nas.fitness.penalty import FitnessFunction
 from ga_nas.runner.data import RunData, load_run_data
+from ga_nas.runner.pareto import keep_weights, on_front, write_run_pareto
 from ga_nas.runner.pool import DaskPool, InlinePool, LokyPool, TaskOutcome
 from ga_nas.storage import RunDirectory, atomic_write_json, atomic_write_text
 
@@ -224,7 +225,10 @@ class _Session:
                         self.progress.on_evaluation(record)
                 if self.stop.requested and any(k not in self.records for k in pending):
                     break
-                record = ga.tell({k: self.records[k]["fitness"] for k in pending})
+                record = ga.tell(
+                    {k: self.records[k]["fitness"] for k in pending},
+                    {k: self.records[k]["accuracy"] for k in pending},
+                )
                 self._generation_done(batch, record, started)
         status = "stopped" if self.stop.requested and not ga.done else "finished"
         return self._summary(status)
@@ -253,7 +257,7 @@ class _Session:
         record["attempts"] = outcome.attempts
         record["failures"] = list(outcome.failures)
         record["wall_time_s"] = outcome.time_s
-        if network is not None and self._enters_best(record):
+        if network is not None and (self._enters_best(record) or self._keeps_front(record)):
             self._save_network(record, network)
         self.journal.append(record)  # after the weights: a journaled best member always has them
         self.records[task.key] = record
@@ -292,7 +296,13 @@ class _Session:
         keys.sort(key=lambda k: self._rank(record if k == record["key"] else self.records[k]))
         self.best_keys = keys[: self.config.storage.keep_best]
         for dropped in keys[self.config.storage.keep_best :]:
-            _remove_tree(self.rd.weights_path(weights_slug(dropped)))
+            if not self._keeps_front(record if dropped == record["key"] else self.records[dropped]):
+                _remove_tree(self.rd.weights_path(weights_slug(dropped)))
+
+    def _keeps_front(self, record: Mapping[str, Any]) -> bool:
+        """Multi-objective runs also keep the networks of their Pareto front (for ``--member pareto:K``)."""
+        ga = self.config.ga
+        return ga.multiobjective and on_front(record, self.records.values(), ga.objectives)
 
     def _rank_best_from_records(self) -> None:
         have = [k for k, r in self.records.items() if r["status"] != "failed" and self.rd.weights_path(weights_slug(k)).is_dir()]
@@ -329,6 +339,9 @@ class _Session:
         self.stats.append(stats)
         self._write_history()
         atomic_write_json(self.rd.path / "generations.json", self.populations, indent=None)
+        front = write_run_pareto(self.rd.path, self.records.values(), self.config.ga.objectives)
+        if self.config.ga.multiobjective:
+            keep_weights(self.rd, {*self.best_keys, *(m.key for m in front)}, weights_slug)
         self.checkpoints.save(self.ga.generation, self._payload())
         self.progress.on_generation_end({**row, **stats})
 

@@ -5,7 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from ga_nas.errors import CheckpointError
 from ga_nas.storage import RunDirectory
+from ga_nas.storage.pareto import PARETO_FILE, read_pareto
 
 
 def run_status(run_dir: str | Path) -> dict[str, Any]:
@@ -42,4 +44,16 @@ def run_status(run_dir: str | Path) -> dict[str, Any]:
         "best": None if best is None else {k: best.get(k) for k in ("key", "genome", "fitness", "accuracy", "n_params", "generation")},
         "checkpoint": None if checkpoint is None else checkpoint.path.name,
         "damaged_checkpoints": [str(p) for p in problems],
+        "objectives": config.get("ga", {}).get("objectives", ["accuracy", "n_params"]),
+        "pareto": _front(rd.path / PARETO_FILE),
     }
+
+
+def _front(path: Path) -> list[dict[str, Any]] | None:
+    """The rows of ``pareto.csv`` (``None`` before the first generation has finished)."""
+    if not path.is_file():
+        return None
+    try:
+        return [m.to_json() for m in read_pareto(path)]
+    except CheckpointError:
+        return None

@@ -1,0 +1,62 @@
+"""The run's Pareto front, kept up to date: ``pareto.csv`` after every generation.
+
+The front is taken over every network the run has evaluated (not only the last generation), in
+the objectives of ``ga.objectives``, for single- and multi-objective runs alike (see
+:mod:`ga_nas.storage.pareto` for the file). Multi-objective runs keep the networks of their front
+in ``weights/`` besides the ``storage.keep_best`` best, so any front member exports without
+``--retrain``; after every generation the kept networks are exactly those.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from ga_nas.encoding import Architecture, GenomeLayout
+from ga_nas.storage import RunDirectory
+from ga_nas.storage.pareto import OBJECTIVE_SENSES, PARETO_FILE, ParetoMember, dominates, pareto_front, write_pareto
+
+
+def write_run_pareto(run_dir: str | Path, records: Iterable[Mapping[str, Any]], objectives: Sequence[str]) -> list[ParetoMember]:
+    """Write ``<run_dir>/pareto.csv`` from the journal records; returns the front."""
+    front = pareto_front(records, objectives)
+    write_pareto(Path(run_dir) / PARETO_FILE, front)
+    return front
+
+
+def largest_network_params(layout: GenomeLayout) -> int:
+    """Parameters of the largest network of the search space (the hypervolume's reference)."""
+    hidden = [h for h in layout.hidden_max if h > 0]
+    return Architecture(layout.inputs, layout.outputs, hidden, [layout.hidden_activations[0]] * len(hidden)).n_params
+
+
+def on_front(record: Mapping[str, Any], records: Iterable[Mapping[str, Any]], objectives: Sequence[str]) -> bool:
+    """Whether ``record`` (status ``ok``) is dominated by none of ``records``."""
+    if record.get("status") != "ok":
+        return False
+    mine = _objectives(record, objectives)
+    senses = [OBJECTIVE_SENSES[n] for n in objectives]
+    return not any(
+        dominates(_objectives(r, objectives), mine, senses) for r in records if r.get("status") == "ok"
+    )
+
+
+def _objectives(record: Mapping[str, Any], names: Sequence[str]) -> tuple[float, ...]:
+    values = {
+        "accuracy": float(record["accuracy"]),
+        "n_params": float(record["n_params"]),
+        "n_inputs": float(len(record["architecture"]["inputs"])),
+    }
+    return tuple(values[n] for n in names)
+
+
+def keep_weights(rd: RunDirectory, keys: Iterable[str], slug: Callable[[str], str]) -> None:
+    """Remove the kept networks in ``weights/`` of every key not in ``keys``."""
+    import shutil
+
+    wanted = {slug(k) for k in keys}
+    if rd.weights_dir.is_dir():
+        for folder in rd.weights_dir.iterdir():
+            if folder.is_dir() and folder.name not in wanted:
+                shutil.rmtree(folder, ignore_errors=True)

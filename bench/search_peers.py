@@ -369,6 +369,9 @@ def main() -> None:
     parser.add_argument("--json", type=Path, default=ROOT / "bench" / "out" / "search_peers.json")
     parser.add_argument("--plot", type=Path, default=None, help="write the figure here (PNG)")
     parser.add_argument("--from-json", type=Path, default=None, help="only report the results of this file")
+    parser.add_argument("--train-cache", type=Path, default=None,
+                        help="JSON file of trained networks (seed, key) -> record, read and extended: training is "
+                             "deterministic, so a rerun trains only networks not trained before")
     args = parser.parse_args()
 
     if args.from_json is not None:
@@ -376,6 +379,10 @@ def main() -> None:
         results, budget_n, methods = saved["results"], saved["budget"], saved["methods"]
     else:
         problem = load_problem(args.config)
+        if args.train_cache is not None and args.train_cache.is_file():
+            for entry in json.loads(args.train_cache.read_text()):
+                problem.trained[(int(entry["bench_seed"]), entry["key"])] = entry
+            print(f"{len(problem.trained)} trained networks from {args.train_cache}", flush=True)
         budget_n, methods = args.budget, list(args.methods)
         results = []
         seeds = range(args.first_seed, args.first_seed + args.seeds)
@@ -390,6 +397,11 @@ def main() -> None:
                     f"time {result['time_s']:.1f} s (search {result['search_s']:.1f} s)",
                     flush=True,
                 )
+                if args.train_cache is not None:
+                    entries = [{**r, "bench_seed": s} for (s, _k), r in problem.trained.items()]
+                    tmp = args.train_cache.with_suffix(".tmp")
+                    tmp.write_text(json.dumps(entries))
+                    tmp.replace(args.train_cache)
                 args.json.parent.mkdir(parents=True, exist_ok=True)
                 args.json.write_text(json.dumps({
                     "budget": budget_n, "methods": methods, "config": str(args.config),

@@ -48,14 +48,17 @@ def dominates(a: Sequence[float], b: Sequence[float], senses: Sequence[float]) -
 
 def non_dominated(objectives: Sequence[Sequence[float]], senses: Sequence[float]) -> list[int]:
     """Indices of the vectors that no other dominates (equal vectors all stay), in input order."""
-    # Sorted best first in the first objective, a vector can only be dominated by earlier ones
-    # or by equal-first-objective ones; the plain pairwise check is kept for clarity and is fast
-    # enough for the few thousand networks a run evaluates.
-    return [
-        i
-        for i, a in enumerate(objectives)
-        if not any(dominates(b, a, senses) for j, b in enumerate(objectives) if j != i)
-    ]
+    # Taken best first in lexicographic order (each objective oriented so that larger is better),
+    # a vector can be dominated only by one taken before it, and if by any then by one of the
+    # front found so far (domination is transitive): O(n * front size), not O(n^2).
+    oriented = [tuple(s * float(v) for v, s in zip(vector, senses, strict=True)) for vector in objectives]
+    order = sorted(range(len(oriented)), key=lambda i: oriented[i], reverse=True)
+    ones = (1.0,) * len(senses)
+    front: list[int] = []
+    for i in order:
+        if not any(dominates(oriented[j], oriented[i], ones) for j in front):
+            front.append(i)
+    return sorted(front)
 
 
 @dataclass(frozen=True)

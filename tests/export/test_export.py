@@ -59,7 +59,8 @@ def test_export_is_the_runs_network_and_reloads_without_pickle(finished_run, tmp
     out = tmp_path / "out"
     assert result.rank == 1 and result.key == best["key"] and result.source.startswith("weights/")
     assert sorted(p.name for p in out.iterdir()) == sorted(
-        ["model.json", "model.safetensors", "fitness_history.csv", "fitness.png", "parameters.png", "accuracy_vs_size.png"]
+        ["model.json", "model.safetensors", "fitness_history.csv", "fitness.png", "parameters.png", "accuracy_vs_size.png",
+         "pareto_front.png"]
     )
 
     def no_pickle(*args, **kwargs):
@@ -96,7 +97,7 @@ def test_export_is_the_runs_network_and_reloads_without_pickle(finished_run, tmp
     for name, digest in doc["files"].items():
         assert hashlib.sha256((out / name).read_bytes()).hexdigest() == digest, name
     assert (out / "fitness_history.csv").read_bytes() == (finished_run / "history.csv").read_bytes()
-    for png in ("fitness.png", "parameters.png", "accuracy_vs_size.png"):
+    for png in ("fitness.png", "parameters.png", "accuracy_vs_size.png", "pareto_front.png"):
         assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 

@@ -27,7 +27,7 @@ def check_page(folder):
     assert html.startswith("<!DOCTYPE html>") and html.rstrip().endswith("</html>")
     assert "<script" not in html.lower()
     sources = re.findall(r'<img src="([^"]+)"', html)
-    assert sorted(sources) == sorted(["fitness.png", "parameters.png", "accuracy_vs_size.png"])
+    assert sorted(sources) == sorted(["fitness.png", "parameters.png", "accuracy_vs_size.png", "pareto_front.png"])
     for name in sources:
         assert (folder / name).read_bytes()[:8] == PNG
     assert not re.search(r'(href|src)="(https?:)?//', html)

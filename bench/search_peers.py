@@ -368,15 +368,23 @@ def main() -> None:
     parser.add_argument("--config", type=Path, default=ROOT / "configs" / "quickstart.yaml")
     parser.add_argument("--json", type=Path, default=ROOT / "bench" / "out" / "search_peers.json")
     parser.add_argument("--plot", type=Path, default=None, help="write the figure here (PNG)")
-    parser.add_argument("--from-json", type=Path, default=None, help="only report the results of this file")
+    parser.add_argument("--from-json", type=Path, nargs="+", default=None,
+                        help="only report the results of these files (of the same budget; seeds are merged)")
     parser.add_argument("--train-cache", type=Path, default=None,
                         help="JSON file of trained networks (seed, key) -> record, read and extended: training is "
                              "deterministic, so a rerun trains only networks not trained before")
     args = parser.parse_args()
 
     if args.from_json is not None:
-        saved = json.loads(args.from_json.read_text())
-        results, budget_n, methods = saved["results"], saved["budget"], saved["methods"]
+        results, budgets, methods = [], set(), []
+        for path in args.from_json:
+            saved = json.loads(path.read_text())
+            results += saved["results"]
+            budgets.add(saved["budget"])
+            methods += [m for m in saved["methods"] if m not in methods]
+        if len(budgets) != 1:
+            raise SystemExit(f"search_peers: the files have different budgets: {sorted(budgets)}")
+        (budget_n,) = budgets
     else:
         problem = load_problem(args.config)
         if args.train_cache is not None and args.train_cache.is_file():

@@ -301,6 +301,8 @@ class GeneticAlgorithm:
     def _survivors(self, pool: Sequence[Member]) -> tuple[Member, ...]:
         """The ``population`` best distinct networks of ``pool`` (first occurrence of a key), best first."""
         assert self.nsga2 is not None
+        # one entry per network: the first copy (a parent before its elite copy), in the order of
+        # each network's last appearance
         distinct = list({m.key: m for m in reversed(pool)}.values())[::-1]
         order = self.nsga2.survivors([self.objectives(m) for m in distinct], self.config.population)
         return tuple(distinct[i] for i in order)

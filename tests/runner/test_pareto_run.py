@@ -133,3 +133,11 @@ def test_bad_k_or_n_exits_2_with_the_fronts_size_and_range(nsga2_run, tmp_path, 
 def test_a_malformed_pareto_spec_says_the_forms(nsga2_run, tmp_path, cli):
     code, _, err = cli("export", nsga2_run, "--member", "pareto:smallest", "--out", tmp_path / "out")
     assert code == 2 and "expected pareto:K" in err and "pareto:max_params=N" in err
+
+
+@pytest.mark.slow
+def test_dask_gives_the_same_multiobjective_run(nsga2_run, tmp_path):
+    run_dir = tmp_path / "dask"
+    changes = {"runner.backend": "dask", "runner.workers": 2, "runner.scheduler": "local"}
+    start_run(small_config(**NSGA2, **changes), run_dir, handle_signals=False)
+    assert outcome(run_dir) == outcome(nsga2_run)

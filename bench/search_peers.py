@@ -128,6 +128,7 @@ class Budget:
         self.hv_curve: list[float] = []  # front hypervolume after training 1, 2, ...
         self.asked = 0
         self.cache_hits = 0
+        self.distinct_by_ask: list[int] = []  # trainings done after each counted request
         self.train_s = 0.0
         self._front: list[tuple[float, float]] = []
 
@@ -146,6 +147,8 @@ class Budget:
             self.asked += 1
             self.cache_hits += record is not None
         if record is not None:
+            if count:
+                self.distinct_by_ask.append(len(self.records))
             return record
         if self.spent:
             raise BudgetSpent
@@ -158,6 +161,8 @@ class Budget:
             points = [*self._front, (float(record["accuracy"]), float(record["n_params"]))]
             self._front = [points[i] for i in non_dominated(points, (1.0, -1.0))]
         self.hv_curve.append(hypervolume(self._front, self.problem.max_params))
+        if count:
+            self.distinct_by_ask.append(len(self.records))
         return record
 
 
@@ -274,6 +279,7 @@ def run_one(problem: Problem, method: str, seed: int, budget_n: int) -> dict[str
         "hypervolume": budget.hv_curve[-1],
         "best_curve": budget.best_curve,
         "hv_curve": budget.hv_curve,
+        "distinct_by_ask": budget.distinct_by_ask,
         "search_s": search_s,
         "train_s": train_s,
         "time_s": search_s + train_s,
@@ -285,6 +291,40 @@ def run_one(problem: Problem, method: str, seed: int, budget_n: int) -> dict[str
 
 
 # -- report -----------------------------------------------------------------------------------
+def analyse(results: list[dict[str, Any]], methods: list[str], caches: list[Path], top: int = 20) -> str:
+    """Where each contender spent its trainings, against every network trained for the seed.
+
+    Per seed, the networks that any contender trained are ranked by Eq. 4.14; for each
+    contender: the share of its trainings among the ``top`` of them, the share on networks with
+    one hidden layer and every input (where the best Eq. 4.14 lies in every seed here), and the
+    place of its best network in that ranking (1 = the best any contender found).
+    """
+    fitness: dict[int, dict[str, float]] = {}
+    for path in caches:
+        for entry in json.loads(path.read_text()):
+            fitness.setdefault(int(entry["bench_seed"]), {})[entry["key"]] = float(entry["fitness"])
+    lines = [f"| contender | share of trainings in the seed's top {top} | share on one hidden layer, all inputs | "
+             "place of its best among all networks trained for the seed |", "|---|---|---|---|"]
+    for m in methods:
+        shares, region, places = [], [], []
+        for r in (r for r in results if r["method"] == m and r["seed"] in fitness):
+            ranked = sorted(fitness[r["seed"]], key=lambda k: -fitness[r["seed"]][k])
+            best_of_seed = set(ranked[:top])
+            keys = [k for _, _, k in r["front"]]
+            shares.append(sum(k in best_of_seed for k in keys) / r["trainings"])
+            region.append(sum(_one_layer_all_inputs(k) for k in keys) / r["trainings"])
+            places.append(ranked.index(r["best_key"]) + 1)
+        if shares:
+            lines.append(f"| {LABELS[m]} | {statistics.median(shares):.0%} | {statistics.median(region):.0%} | "
+                         f"median {statistics.median(places):g} (seeds: {', '.join(map(str, places))}) |")
+    return "\n".join(lines)
+
+
+def _one_layer_all_inputs(key: str) -> bool:
+    inputs, hidden, _ = key.split("|")
+    return inputs == "in=Fy+Mz+Fz" and hidden != "h=-" and "," not in hidden
+
+
 def summarise(results: list[dict[str, Any]], methods: list[str]) -> list[dict[str, Any]]:
     rows = []
     for m in methods:
@@ -364,12 +404,14 @@ def main() -> None:
     parser.add_argument("--budget", type=int, default=150, help="trainings per contender and seed")
     parser.add_argument("--seeds", type=int, default=5, help="seeds 1..N")
     parser.add_argument("--first-seed", type=int, default=1)
-    parser.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
+    parser.add_argument("--methods", nargs="+", default=None, choices=METHODS, help="default: all")
     parser.add_argument("--config", type=Path, default=ROOT / "configs" / "quickstart.yaml")
     parser.add_argument("--json", type=Path, default=ROOT / "bench" / "out" / "search_peers.json")
     parser.add_argument("--plot", type=Path, default=None, help="write the figure here (PNG)")
     parser.add_argument("--from-json", type=Path, nargs="+", default=None,
                         help="only report the results of these files (of the same budget; seeds are merged)")
+    parser.add_argument("--analyse", type=Path, nargs="+", default=None,
+                        help="training caches (--train-cache files) to analyse where each contender searched")
     parser.add_argument("--train-cache", type=Path, default=None,
                         help="JSON file of trained networks (seed, key) -> record, read and extended: training is "
                              "deterministic, so a rerun trains only networks not trained before")
@@ -381,17 +423,24 @@ def main() -> None:
             saved = json.loads(path.read_text())
             results += saved["results"]
             budgets.add(saved["budget"])
-            methods += [m for m in saved["methods"] if m not in methods]
+            methods += [m for m in saved["methods"] if m not in methods and (not args.methods or m in args.methods)]
         if len(budgets) != 1:
             raise SystemExit(f"search_peers: the files have different budgets: {sorted(budgets)}")
         (budget_n,) = budgets
+        complete = sorted({r["seed"] for r in results
+                           if all(any(o["seed"] == r["seed"] and o["method"] == m for o in results) for m in methods)})
+        dropped = sorted({r["seed"] for r in results} - set(complete))
+        if dropped:
+            print(f"left out seeds {dropped}: not every contender finished them", flush=True)
+        results = [r for r in results if r["seed"] in complete]
+        print(f"seeds {complete}", flush=True)
     else:
         problem = load_problem(args.config)
         if args.train_cache is not None and args.train_cache.is_file():
             for entry in json.loads(args.train_cache.read_text()):
                 problem.trained[(int(entry["bench_seed"]), entry["key"])] = entry
             print(f"{len(problem.trained)} trained networks from {args.train_cache}", flush=True)
-        budget_n, methods = args.budget, list(args.methods)
+        budget_n, methods = args.budget, list(args.methods or METHODS)
         results = []
         seeds = range(args.first_seed, args.first_seed + args.seeds)
         started = time.perf_counter()
@@ -418,6 +467,8 @@ def main() -> None:
                 }))
     rows = summarise(results, methods)
     print(markdown_table(rows, budget_n))
+    if args.analyse:
+        print(analyse(results, methods, args.analyse))
     by = {r["method"]: r for r in rows}
     ratios = {}
     if "ga" in by and "tpe" in by:

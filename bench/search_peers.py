@@ -388,10 +388,11 @@ def plot(results: list[dict[str, Any]], methods: list[str], path: Path) -> None:
     for ax in axes:
         ax.set_xlabel("trainings")
         ax.grid(alpha=0.3)
-    lows = [np.median([r["best_curve"][min(len(r["best_curve"]) - 1, 15)] for r in results if r["method"] == m])
-            for m in methods if any(r["method"] == m for r in results)]
-    if lows:
-        axes[0].set_ylim(bottom=min(lows) - 0.01)
+    for ax, name in zip(axes, ("best_curve", "hv_curve"), strict=True):  # from the 16th training on
+        lows = [np.median([r[name][min(len(r[name]) - 1, 15)] for r in results if r["method"] == m])
+                for m in methods if any(r["method"] == m for r in results)]
+        if lows:
+            ax.set_ylim(bottom=min(lows) - 0.01)
     axes[1].legend(fontsize=8, loc="lower right")
     fig.suptitle("quickstart search space: median and range over seeds")
     fig.tight_layout()

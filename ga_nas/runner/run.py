@@ -48,6 +48,7 @@ from ga_nas.fitness.evaluate import EvaluationContext, EvaluationTask, evaluate_
 from ga_nas.fitness.penalty import FitnessFunction
 from ga_nas.runner.data import RunData, load_run_data
 from ga_nas.runner.guards import cost_warnings
+from ga_nas.runner.pareto import keep_weights, on_front, write_run_pareto
 from ga_nas.runner.pool import DaskPool, InlinePool, LokyPool, TaskOutcome
 from ga_nas.runner.preflight import preflight
 from ga_nas.runner.reporting import load_data_reported, report_warnings
@@ -263,7 +264,10 @@ class _Session:
                         self.progress.on_evaluation(self._finish(outcome, tasks[outcome.task_id], batch.generation))
                 if self.stop.requested and any(k not in self.records for k in pending):
                     break
-                record = ga.tell({k: self.records[k]["fitness"] for k in pending})
+                record = ga.tell(
+                    {k: self.records[k]["fitness"] for k in pending},
+                    {k: self.records[k]["accuracy"] for k in pending},
+                )
                 self._generation_done(batch, record, started)
         status = "stopped" if self.stop.requested and not ga.done else "finished"
         return self._summary(status)
@@ -344,13 +348,13 @@ class _Session:
             best_of_key = (
                 task.key not in self.records or _training_rank(record) < _training_rank(self.records[task.key])
             )
-            if network is not None and best_of_key and self._enters_best(record):
+            if network is not None and best_of_key and (self._enters_best(record) or self._keeps_front(record)):
                 self._save_network(record, network)
             self.journal.append(record)  # every training is journaled
             self.trainings[training] = record
             self._keep_best_training(record)
             return record
-        if network is not None and self._enters_best(record):
+        if network is not None and (self._enters_best(record) or self._keeps_front(record)):
             self._save_network(record, network)
         self.journal.append(record)  # after the weights: a journaled best member always has them
         self.records[task.key] = record
@@ -389,7 +393,13 @@ class _Session:
         keys.sort(key=lambda k: self._rank(record if k == record["key"] else self.records[k]))
         self.best_keys = keys[: self.config.storage.keep_best]
         for dropped in keys[self.config.storage.keep_best :]:
-            _remove_tree(self.rd.weights_path(weights_slug(dropped)))
+            if not self._keeps_front(record if dropped == record["key"] else self.records[dropped]):
+                _remove_tree(self.rd.weights_path(weights_slug(dropped)))
+
+    def _keeps_front(self, record: Mapping[str, Any]) -> bool:
+        """Multi-objective runs also keep the networks of their Pareto front (for ``--member pareto:K``)."""
+        ga = self.config.ga
+        return ga.multiobjective and on_front(record, self.records.values(), ga.objectives)
 
     def _rank_best_from_records(self) -> None:
         have = [k for k, r in self.records.items() if r["status"] != "failed" and self.rd.weights_path(weights_slug(k)).is_dir()]
@@ -432,6 +442,9 @@ class _Session:
         self.stats.append(stats)
         self._write_history()
         atomic_write_json(self.rd.path / "generations.json", self.populations, indent=None)
+        front = write_run_pareto(self.rd.path, self.records.values(), self.config.ga.objectives)
+        if self.config.ga.multiobjective:
+            keep_weights(self.rd, {*self.best_keys, *(m.key for m in front)}, weights_slug)
         self.checkpoints.save(self.ga.generation, self._payload())
         self.progress.on_generation_end({**row, **stats})
 

@@ -94,7 +94,7 @@ def test_a_small_thesis_run_and_its_evaluation_draw_the_time_series(tmp_path, mo
     for name in figures:
         assert (tmp_path / "evaluation" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # a second evaluation into the same folder is refused (the figures too), and writes nothing
-    for name in ("accuracy.csv", "accuracy.png"):
+    for name in ("accuracy.csv", "accuracy.png", "metrics.csv"):
         (tmp_path / "evaluation" / name).unlink()
     before = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "evaluation").iterdir()}
     code, _, err = cli("evaluate", "runs/small/export", "datasets/thesis_small.parquet", "--out", "evaluation")

@@ -283,3 +283,27 @@ def test_evaluation_seed_of_the_run(layout):
 def test_seed_must_be_valid(layout):
     with pytest.raises(ValueError, match="integer >= 0"):
         GeneticAlgorithm(layout, small_config(), -3)
+
+
+def test_without_the_cache_every_member_is_pending_in_every_generation(layout):
+    """``cache=False`` (thesis Sec. 4.3.6): elites and repeated keys are evaluated again, the new
+    fitness is taken, and a resumed GA continues exactly."""
+    ga = GeneticAlgorithm(layout, small_config(generations=6), seed=4, cache=False)
+    calls = 0
+    for generation in range(6):
+        batch = ga.ask()
+        assert set(batch.pending()) == {m.key for m in batch.members}
+        assert all(m.fitness is None for m in batch.members)
+        calls += len(batch.pending())
+        # a new draw per generation: the same key gets another fitness
+        ga.tell({k: pseudo_random_fitness(a, evaluation_seed(generation, k)) for k, a in batch.pending().items()})
+        if generation == 2:
+            state = json.loads(json.dumps(ga.state_dict()))
+    assert calls == sum(r.n_unique_keys for r in ga.history)
+    assert any(r.n_elites for r in ga.history[1:])
+    resumed = GeneticAlgorithm.from_state(layout, small_config(generations=6), state)
+    assert resumed.cache is False
+    for generation in range(3, 6):
+        batch = resumed.ask()
+        resumed.tell({k: pseudo_random_fitness(a, evaluation_seed(generation, k)) for k, a in batch.pending().items()})
+    assert [r.to_dict() for r in resumed.history] == [r.to_dict() for r in ga.history]

@@ -1,9 +1,9 @@
 """docs/worked_example.md, run at a small size: the commands of its bash block, in order.
 
 The GA is cut down (population, generations, restarts) so that the chain takes seconds; the
-findings it documents are asserted on what the evaluation writes: the error of mu falls as
-|mu_u| rises, the error of alpha rises toward total sliding, for the network and the look-up
-table alike.
+findings it documents are asserted on what the evaluation writes: the error of mu is larger at
+low |mu_u| than near saturation (not bin by bin), the error of alpha rises toward total sliding,
+for the network and the look-up table alike.
 """
 
 from __future__ import annotations
@@ -50,7 +50,7 @@ def test_the_worked_example_runs_and_shows_the_thesis_findings(tmp_path, monkeyp
         assert [b["lo"] for b in table] == [round(0.1 * i, 1) for i in range(10)]
         mu = mean_errors(table, "mu")
         alpha = mean_errors(table, "alpha")
-        # the error of mu falls as |mu_u| rises ...
+        # the error of mu is larger in the three lowest bins than in the three highest ...
         assert np.nanmean(mu[:3]) > 2 * np.nanmean(mu[-3:]), mu
         # ... and the error of alpha rises toward total sliding
         assert alpha[-1] > 2 * np.nanmin(alpha[3:8]), alpha

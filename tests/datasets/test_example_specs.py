@@ -30,22 +30,28 @@ def test_every_example_makes_a_dataset_with_all_three_splits(path):
     assert spec.output.resolved(spec.name)[0].startswith("datasets/")
     frame, meta = make_dataset(spec, spec_path=path)
     assert len(frame) == spec.n_rows == meta["rows"]
-    assert all(meta["splits"][label] > 0 for label in ("train", "val", "test"))
+    # the inverse mapping of Sec. 4.3.3 has no validation set, as in the thesis
+    labels = ("train", "test") if spec.name == "thesis_inverse_mapping" else ("train", "val", "test")
+    assert all(meta["splits"][label] > 0 for label in labels)
     assert np.isfinite(frame.select_dtypes("number").to_numpy()).all()
 
 
 def test_thesis_inverse_mapping_is_section_4_3_3():
+    """4000 N, positive alpha, mu from 0 to 1.2, 100 random training points, a regular test grid."""
     frame, meta = make("thesis_inverse_mapping")
     assert meta["tyre"]["kind"] == "magic_formula" and meta["tyre"]["fittyp"] == 61
+    assert meta["tyre"]["residuals"] == "thesis"
     assert (frame["Fz"] == 4000.0).all()
+    assert meta["splits"] == {"train": 100, "val": 0, "test": 240}
     train = frame[frame["split"] == "train"]
-    assert len(train) == 100
     assert train["alpha"].between(0, 0.25, inclusive="right").all()
-    assert train["friction"].between(0.1, 1.2, inclusive="right").all()
+    assert train["mu"].between(0, 1.2 + 1e-6, inclusive="right").all()
+    assert train["mu"].min() < 0.02 and train["mu"].max() > 1.15  # the steep rise near mu = 0 is in the data
+    np.testing.assert_allclose(frame["mu"], 0.8785 * frame["friction"], rtol=1e-12)  # PDY1 at FNOMIN = 4000 N
     test = frame[frame["split"] == "test"]
     assert len(test) == len(set(zip(test["alpha"], test["friction"], strict=True))) == 20 * 12  # a regular grid
     assert np.allclose(np.unique(test["alpha"]), np.linspace(0.0125, 0.25, 20))
-    assert np.allclose(np.unique(test["friction"]), np.linspace(0.1, 1.2, 12))
+    assert np.allclose(np.unique(test["mu"]), np.linspace(0.1, 1.2, 12), atol=1e-7)
 
 
 def test_tvd3_sweeps_is_section_5_3_1():

@@ -55,7 +55,7 @@ CHECKPOINT_SCHEMA = "ga_nas.run.checkpoint/1"
 HISTORY_COLUMNS = (
     "generation", "max_fitness", "mean_fitness", "min_fitness", "std_fitness", "best_key", "best_genome",
     "best_fitness_so_far", "unique_fraction", "mean_hamming", "n_members", "n_requested", "n_new_keys",
-    "cache_hits", "failures", "time_s", "trainings",
+    "cache_hits", "failures", "trainings", "time_s",
 )
 #: History columns that measure the machine, not the search; left out of reproducibility checks.
 TIMING_COLUMNS = ("time_s",)

@@ -88,6 +88,12 @@ class Roulette(Selection):
         if sum(fitnesses) <= 0:
             # selRoulette would return nothing at all (its wheel has no slots).
             return [int(i) for i in rng.integers(0, len(fitnesses), size=k)]
+        if sum(fitnesses) < 1e-300:
+            # Subnormal totals: selRoulette's ``random() * total`` rounds to the total itself and
+            # its wheel never closes (no member chosen). The same proportions, rescaled to a
+            # maximum of 1; normal fitnesses are left as they are (bitwise the same selections).
+            top = max(fitnesses)
+            fitnesses = [f / top for f in fitnesses]
         # Sorted best first, as selRoulette sorts them: its wheel total and its running sum then
         # add the same numbers in the same order, so the last slot always closes the wheel.
         order = sorted(range(len(fitnesses)), key=lambda i: -fitnesses[i])

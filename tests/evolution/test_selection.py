@@ -92,3 +92,15 @@ def test_selections_from_config():
     assert isinstance(rank, LinearRanking) and rank.pressure == 1.2
     roulette = GaConfig.model_validate({"selection": {"kind": "roulette"}}).selection
     assert isinstance(selection_from_config(roulette), Roulette)
+
+
+@pytest.mark.parametrize("fitnesses", [[5e-324], [5e-324, 0.0, 1e-320], [2e-310, 3e-310]])
+def test_roulette_chooses_k_members_also_for_subnormal_fitnesses(fitnesses):
+    # found by the contract suite: selRoulette's wheel does not close when random() * total rounds
+    # up to the (subnormal) total, and it then chose no member at all
+    for seed in range(40):
+        chosen = Roulette()._select(list(fitnesses), 5, np.random.default_rng(seed))
+        assert len(chosen) == 5 and all(0 <= i < len(fitnesses) for i in chosen)
+    largest = int(np.argmax(fitnesses))
+    counts = np.bincount(Roulette()._select(list(fitnesses), 4000, np.random.default_rng(1)), minlength=len(fitnesses))
+    assert counts[largest] == counts.max()

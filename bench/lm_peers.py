@@ -32,6 +32,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import importlib.util  # noqa: E402
 import sys  # noqa: E402
 
+
 # The peers come with the bench extra; without it, say so instead of a traceback.
 def _installed(module: str) -> bool:
     try:

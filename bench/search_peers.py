@@ -332,7 +332,7 @@ def summarise(results: list[dict[str, Any]], methods: list[str]) -> list[dict[st
         if not rs:
             continue
 
-        def stat(name: str) -> tuple[float, float, float]:
+        def stat(name: str, rs: list = rs) -> tuple[float, float, float]:
             values = [float(r[name]) for r in rs]
             return statistics.median(values), min(values), max(values)
 

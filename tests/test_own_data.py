@@ -14,7 +14,6 @@ import time
 
 import numpy as np
 import pandas as pd
-import pytest
 from testpaths import REPO_ROOT
 
 # A tiny search (12 members, 8 generations, no hidden layer or one node): the input set

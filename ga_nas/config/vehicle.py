@@ -293,8 +293,16 @@ class ManoeuvreTyre(StrictModel):
     ``utilisation``: the ``mu_u`` label, ``lateral`` (Eq. 3.22, ``Fy / (mu Fz)``) or ``resultant``.
     """
 
-    residuals: Literal["mfeval", "thesis"] | None = None
-    utilisation: Literal["lateral", "resultant"] | None = None
+    residuals: Literal["mfeval", "thesis"] | None = Field(
+        None,
+        description="mfeval: residual force and torque scale with friction (as MFeval); thesis: they do not "
+        "(Sec. 3.3.3); null: as the vehicle file says",
+    )
+    utilisation: Literal["lateral", "resultant"] | None = Field(
+        None,
+        description="mu_u label: lateral, Fy / (mu Fz) (Eq. 3.22), or resultant, hypot(Fx, Fy) / (mu Fz); "
+        "null: as the vehicle file says",
+    )
 
 
 class ManoeuvreDatasetSpec(StrictModel):

@@ -9,7 +9,6 @@ import numpy as np
 
 from ga_nas.activations import activation
 from ga_nas.encoding import Architecture
-from ga_nas.models import activations
 from ga_nas.models.layout import ParameterLayout
 from ga_nas.models.scaling import Scaler
 

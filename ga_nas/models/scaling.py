@@ -29,11 +29,10 @@ a file without it has ``[-1, 1]``, the only range before it was recorded.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
-
-import math
 
 import numpy as np
 

@@ -15,7 +15,13 @@ from ga_nas.prediction.evaluate import (
     write_evaluation_files,
 )
 from ga_nas.prediction.metrics import regression_metrics
-from ga_nas.prediction.predict import PREDICTION_SUFFIX, PredictResult, load_model, predict_file, predict_frame
+from ga_nas.prediction.predict import (
+    PREDICTION_SUFFIX,
+    PredictResult,
+    load_model,
+    predict_file,
+    predict_frame,
+)
 
 __all__ = [
     "METRICS_CSV",

@@ -15,7 +15,14 @@ from typing import Any
 
 from ga_nas.encoding import Architecture, GenomeLayout
 from ga_nas.storage import RunDirectory
-from ga_nas.storage.pareto import OBJECTIVE_SENSES, PARETO_FILE, ParetoMember, dominates, pareto_front, write_pareto
+from ga_nas.storage.pareto import (
+    OBJECTIVE_SENSES,
+    PARETO_FILE,
+    ParetoMember,
+    dominates,
+    pareto_front,
+    write_pareto,
+)
 
 
 def write_run_pareto(run_dir: str | Path, records: Iterable[Mapping[str, Any]], objectives: Sequence[str]) -> list[ParetoMember]:

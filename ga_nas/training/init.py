@@ -23,8 +23,8 @@ import math
 import numpy as np
 import torch
 
-from ga_nas.errors import ConfigError
 from ga_nas.activations import activation
+from ga_nas.errors import ConfigError
 from ga_nas.models.layout import LayerSlot, ParameterLayout
 
 INIT_METHODS: tuple[str, ...] = ("nguyen_widrow", "uniform")

@@ -23,7 +23,7 @@ def _config(folder, data_line):
 def test_the_thesis_config_loads_from_any_folder(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     config = load_config(REPO_ROOT / "configs" / "thesis_run1.yaml", RunConfig)
-    assert config.data.generate.name == "manoeuvres"
+    assert config.data.generate.name == "manoeuvres_thesis"
     assert config.data.generate.vehicle == "builtin:midsize_fwd"
 
 

@@ -2,14 +2,11 @@
 
 from __future__ import annotations
 
-import random
-
 import numpy as np
 import pytest
 
 from ga_nas.config.ga import GaConfig
 from ga_nas.encoding import Genome
-from ga_nas.testing.operator_contract import CrossoverContract, MutationContract
 from ga_nas.evolution import (
     CROSSOVERS,
     MUTATIONS,
@@ -20,6 +17,7 @@ from ga_nas.evolution import (
     crossover_from_config,
     mutation_from_config,
 )
+from ga_nas.testing.operator_contract import CrossoverContract, MutationContract
 
 ALL_CROSSOVERS = [OnePoint(0.8), OnePoint(1.0), TwoPoint(1.0), Uniform(1.0), Uniform(0.5, swap_prob=0.2)]
 ALL_MUTATIONS = [BitFlip(0.05), BitFlip(0.5), BitFlip(1.0), BitFlip(0.0)]

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from ga_nas.report import read_run
-from ga_nas.report.plots import _pareto_of
 from ga_nas.report.evolution import search_space_of
+from ga_nas.report.plots import _pareto_of
 from ga_nas.storage.pareto import hypervolume, read_pareto
 
 
@@ -33,4 +33,4 @@ def test_the_figure_shows_the_front_the_chosen_member_and_the_hypervolume(three_
     expected = [hypervolume([(r["accuracy"], r["n_params"]) for r in records
                              if r["generation"] <= g and r["status"] == "ok"], largest) for g in range(3)]
     assert np.asarray(hv_line.get_ydata()) == pytest.approx(expected)
-    assert all(b >= a for a, b in zip(expected, expected[1:]))
+    assert all(b >= a for a, b in zip(expected, expected[1:], strict=False))

@@ -46,7 +46,7 @@ def test_the_front_is_non_dominated_and_complete():
         front = pareto_front(records, objectives)
         senses = [{"accuracy": 1.0, "n_params": -1.0, "n_inputs": -1.0}[o] for o in objectives]
 
-        def vec(r):
+        def vec(r, objectives=objectives):
             return tuple(float(r["accuracy"] if o == "accuracy" else r["n_params"] if o == "n_params"
                                else len(r["architecture"]["inputs"])) for o in objectives)
 

@@ -1,8 +1,5 @@
 from __future__ import annotations
 
-import json
-import os
-
 import pytest
 
 from ga_nas.errors import CheckpointError

@@ -872,8 +872,10 @@ def _best_brief(record: Mapping[str, Any] | None) -> dict[str, Any] | None:
 
 
 def _versions() -> dict[str, str]:
-    import deap
+    # DEAP's version from its distribution metadata: only evolution imports DEAP (import contracts)
+    from importlib.metadata import version
+
     import numpy
     import torch
 
-    return {"ga_nas": __version__, "torch": torch.__version__, "deap": deap.__version__, "numpy": numpy.__version__}
+    return {"ga_nas": __version__, "torch": torch.__version__, "deap": version("deap"), "numpy": numpy.__version__}

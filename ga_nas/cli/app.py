@@ -50,7 +50,12 @@ class _Interrupted(BaseException):
     """Ctrl-C outside a run. Not a KeyboardInterrupt, which typer turns into a silent exit 130."""
 
 
+_interrupted = False
+
+
 def _raise_interrupted(signum: int, frame: object) -> None:
+    global _interrupted
+    _interrupted = True  # read when library code (pydantic-core) wraps the exception in its own
     raise _Interrupted
 
 
@@ -75,6 +80,13 @@ def main(argv: Sequence[str] | None = None) -> None:
         print(f"ga-nas: error: {os_error_message(exc)}", file=sys.stderr)
         sys.exit(2)
     except KeyboardInterrupt:
+        print("ga-nas: interrupted", file=sys.stderr)
+        sys.exit(130)
+    except Exception:
+        if not _interrupted:
+            raise
+        # Ctrl-C landed inside code that turned it into its own error (pydantic-core building a
+        # validator raises SchemaError): still an interrupt, not a bug
         print("ga-nas: interrupted", file=sys.stderr)
         sys.exit(130)
     finally:

@@ -131,7 +131,7 @@ def estimate_file(
     from ga_nas.datasets.io import format_of, read_dataset, write_atomic
 
     out = Path(out)
-    fmt = _check_output_file(out, force, format_of)
+    fmt = check_output_file(out, force, format_of)
     estimator = load_estimator(model)
     dataset = read_dataset(data, columns=list(estimator.required_columns))
     frame = dataset.frame
@@ -303,7 +303,8 @@ def sidecar_tyre(dataset: Any) -> Any:
     )
 
 
-def _check_output_file(out: Path, force: bool, format_of: Any) -> str:
+def check_output_file(out: Path, force: bool, format_of: Any) -> str:
+    """The format of a new data file ``out``; refused if it is a folder, exists without ``force``, or has no folder."""
     fmt = format_of(out)  # DataError for an unknown suffix
     if out.is_dir():
         raise ConfigError(f"--out {out}: is a folder; give a .csv or .parquet file")

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ga_nas.errors import ConfigError, DataError, OutputExistsError
+from ga_nas.errors import DataError
 
 #: The suffix of a predicted column: ``y`` -> ``y_hat``.
 PREDICTION_SUFFIX = "_hat"
@@ -77,15 +77,9 @@ def predict_frame(network: Any, frame: pd.DataFrame, data_name: str = "data") ->
 
 def _check_output(out: Path, force: bool) -> str:
     from ga_nas.datasets.io import format_of
+    from ga_nas.estimator.evaluation import check_output_file
 
-    fmt = format_of(out)  # DataError for an unknown suffix
-    if out.is_dir():
-        raise ConfigError(f"--out {out}: is a folder; give a .csv or .parquet file")
-    if out.exists() and not force:
-        raise OutputExistsError(f"{out}: exists; use --force to overwrite")
-    if not out.parent.is_dir():
-        raise ConfigError(f"--out {out}: the folder {out.parent} does not exist")
-    return fmt
+    return check_output_file(out, force, format_of)
 
 
 def predict_file(

@@ -7,11 +7,42 @@ wrong, with the offending value and what is allowed, and name the file, key or c
 
 from __future__ import annotations
 
+import re
+from collections.abc import Callable
+
+#: The marker of an option's name inside a message: ``{option:name}`` (see :func:`option`).
+_OPTION = re.compile(r"\{option:([a-z][a-z0-9_]*)\}")
+
+
+def option(name: str) -> str:
+    """A marker for the option (the Python parameter) ``name`` inside an error message.
+
+    Library code names its options by their parameter names and never by a command-line flag:
+    ``ConfigError(f"{option('member')} 3: ranks start at 1")``. Read from Python, the marker is
+    the quoted name (``'member' 3: ranks start at 1``); the CLI renders it as its flag
+    (``--member 3: ranks start at 1``), so flag names live only in ``ga_nas.cli``.
+    """
+    if not re.fullmatch(r"[a-z][a-z0-9_]*", name):
+        raise ValueError(f"option name {name!r}: expected lower-case letters, digits and underscores")
+    return "{option:%s}" % name
+
+
+def python_option(name: str) -> str:
+    """How an option marker reads outside the CLI: the parameter's name, quoted."""
+    return f"'{name}'"
+
 
 class GaNasError(Exception):
     """Base class of all errors that ga-nas reports to its users."""
 
     exit_code: int = 2
+
+    def render(self, name_option: Callable[[str], str] = python_option) -> str:
+        """The message with every :func:`option` marker written by ``name_option``."""
+        return _OPTION.sub(lambda m: name_option(m.group(1)), super().__str__())
+
+    def __str__(self) -> str:
+        return self.render()
 
 
 class ConfigError(GaNasError):
@@ -70,5 +101,7 @@ __all__ = [
     "OutputExistsError",
     "TrainingError",
     "TyreFileError",
+    "option",
     "os_error_message",
+    "python_option",
 ]

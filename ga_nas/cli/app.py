@@ -74,7 +74,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         print("ga-nas: interrupted", file=sys.stderr)
         sys.exit(130)
     except GaNasError as exc:
-        print(f"ga-nas: error: {exc}", file=sys.stderr)
+        print(f"ga-nas: error: {exc.render(flag_of)}", file=sys.stderr)
         sys.exit(exc.exit_code)
     except OSError as exc:
         print(f"ga-nas: error: {os_error_message(exc)}", file=sys.stderr)
@@ -92,6 +92,15 @@ def main(argv: Sequence[str] | None = None) -> None:
     finally:
         if previous is not None:
             signal.signal(signal.SIGINT, previous)
+
+
+#: Options whose flag is not ``--`` and the option's name with ``-`` for ``_``.
+FLAGS: dict[str, str] = {"set_values": "--set"}
+
+
+def flag_of(name: str) -> str:
+    """The command-line flag of the library option ``name`` (see :func:`ga_nas.errors.option`)."""
+    return FLAGS.get(name, "--" + name.replace("_", "-"))
 
 
 _registered = False

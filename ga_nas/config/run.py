@@ -34,8 +34,9 @@ from typing import Annotated, Any, Literal, Union
 from pydantic import BeforeValidator, Discriminator, Field, Tag, model_validator
 
 from ga_nas.config.base import StrictModel
-from ga_nas.config.dataset import ByValueSplit, DatasetSpec, RandomSplit
+from ga_nas.config.dataset import DatasetSpec
 from ga_nas.config.ga import EncodingConfig, FitnessConfig, GaConfig
+from ga_nas.config.splits import ByValueSplit, RandomSplit
 from ga_nas.config.training import LMConfig, TrainingConfig
 from ga_nas.config.vehicle import ManoeuvreDatasetSpec
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ga_nas.config.dataset import (
+from ga_nas.config.splits import (
     SPLIT_LABELS,
     ByValueSplit,
     ExistingSplit,

@@ -83,6 +83,7 @@ tyre's load dependence, which the ``mu`` label reports.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -125,6 +126,37 @@ class StageOutput:
     load_residual: np.ndarray
     drive_residual: np.ndarray
     lift_off: np.ndarray
+
+
+class _WheelInputs(NamedTuple):
+    """The per-wheel inputs of a stage's tyre forces (:meth:`TwoTrackModel._wheel_inputs`)."""
+
+    cos_d: np.ndarray
+    sin_d: np.ndarray
+    alpha_kinematic: np.ndarray
+    contact_speed: np.ndarray
+    gamma: np.ndarray
+    cos_psi: np.ndarray
+    sin_psi: np.ndarray
+    mu_road: np.ndarray
+    friction: np.ndarray
+
+
+class _Loads(NamedTuple):
+    """The loads and forces a stage's load iteration ends with (:meth:`TwoTrackModel._solve_loads`)."""
+
+    Fz_raw: np.ndarray
+    Fz: np.ndarray
+    Fx: np.ndarray
+    Fy: np.ndarray
+    Mz: np.ndarray
+    ay: np.ndarray
+    yaw_acc: np.ndarray
+    dfz: np.ndarray
+    kappa: np.ndarray
+    kappa_used: np.ndarray
+    load_residual: np.ndarray
+    drive_residual: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -309,22 +341,36 @@ class TwoTrackModel:
             the time derivative of the state (n, 11), the next guess (n, 6), and the stage's outputs.
         """
         terms = steer if isinstance(steer, SteerTerms) else self.steer_terms(steer)
-        Vy = state[:, VY]
-        r = state[:, YAW_RATE]
-        phi = state[:, ROLL]
-        phi_rate = state[:, ROLL_RATE]
-        alpha_relaxed = state[:, SLIP]
-        Vx = speed
-        rc = r[:, None]
-        phic = phi[:, None]
+        wheels = self._wheel_inputs(state, speed, terms, friction_field)
+        roll_terms = self.roll_damping * state[:, ROLL_RATE] + self.roll_spring * state[:, ROLL]
+        loads = self._solve_loads(state, speed, wheels, roll_terms, guess)
+        deriv = self._derivative(state, speed, wheels, loads, roll_terms)
+        next_guess = np.empty_like(guess)
+        next_guess[:, :2] = loads.dfz
+        next_guess[:, WHEEL_SLIP] = loads.kappa
+        output = StageOutput(
+            Fz=loads.Fz, Fx=loads.Fx, Fy=loads.Fy, Mz=loads.Mz, gamma=wheels.gamma, kappa=loads.kappa_used,
+            friction=wheels.friction, mu_road=wheels.mu_road, ay=loads.ay, yaw_acceleration=loads.yaw_acc,
+            load_residual=loads.load_residual, drive_residual=loads.drive_residual,
+            lift_off=loads.Fz_raw.min(axis=1) < LIFT_OFF_LOAD,
+        )
+        return deriv, next_guess, output
 
+    def _wheel_inputs(
+        self, state: np.ndarray, Vx: np.ndarray, terms: SteerTerms, friction_field: FrictionField
+    ) -> _WheelInputs:
+        """Each wheel's steering angle, kinematic slip angle, contact speed, camber and road
+        friction for a stage (arrays (n, 4)); the heading's cosine and sine (n,)."""
+        r = state[:, YAW_RATE]
+        rc = r[:, None]
+        phic = state[:, ROLL][:, None]
         if self.has_roll_steer:
             delta = terms.delta + self.roll_steer * phic
             cos_d, sin_d = np.cos(delta), np.sin(delta)
         else:
             delta, cos_d, sin_d = terms.delta, terms.cos_delta, terms.sin_delta
         u = Vx[:, None] - rc * self.y_w
-        v = Vy[:, None] + rc * self.x_w
+        v = state[:, VY][:, None] + rc * self.x_w
         alpha_kinematic = np.arctan2(v, u) - delta
         contact_speed = np.hypot(u, v)
         gamma = terms.gamma + self.roll_camber * phic
@@ -338,9 +384,17 @@ class TwoTrackModel:
             Y_contact = state[:, POS_Y, None] + self.x_w * sp + self.y_w * cp
             mu_road = friction_field(X_contact, Y_contact)
         friction = mu_road * self.inv_mu_reference
+        return _WheelInputs(cos_d, sin_d, alpha_kinematic, contact_speed, gamma, cos_psi, sin_psi, mu_road, friction)
 
-        roll_terms = self.roll_damping * phi_rate + self.roll_spring * phi
-        elastic = -(self.lt_stiff * phic + self.lt_damp * phi_rate[:, None])  # (n, 2): front, rear
+    def _solve_loads(
+        self, state: np.ndarray, Vx: np.ndarray, wheels: _WheelInputs, roll_terms: np.ndarray, guess: np.ndarray
+    ) -> _Loads:
+        """The fixed-point iteration on the load transfer and the driven wheels' slip (see the
+        module docstring), from ``guess``; the tyre forces of its last pass."""
+        Vy, r = state[:, VY], state[:, YAW_RATE]
+        phi_rate = state[:, ROLL_RATE]
+        cos_d, sin_d = wheels.cos_d, wheels.sin_d
+        elastic = -(self.lt_stiff * state[:, ROLL][:, None] + self.lt_damp * phi_rate[:, None])  # (n, 2): front, rear
         needed_x = self.rolling_resistance + self.drag_coefficient * Vx * Vx - self.m * r * Vy
         lateral_free = self.coupling * roll_terms
 
@@ -349,7 +403,7 @@ class TwoTrackModel:
         for _ in range(self.load_iterations):
             Fz_raw = self.Fz_static + self.side * dfz[:, self._axle_of_wheel]
             Fz = np.maximum(Fz_raw, LIFT_OFF_LOAD)
-            forces = evaluate_wheels(self.tyre, alpha_relaxed, Fz, gamma, kappa, friction)
+            forces = evaluate_wheels(self.tyre, state[:, SLIP], Fz, wheels.gamma, kappa, wheels.friction)
             Fx, Fy, Mz = forces["Fx"], forces["Fy"], forces["Mz"]
             X = Fx * cos_d - Fy * sin_d
             Y = Fx * sin_d + Fy * cos_d
@@ -367,22 +421,23 @@ class TwoTrackModel:
             kappa_used = kappa
             dfz = dfz_new
             kappa = kappa + (wheel_drive[:, None] - Fx) * self.driven_gain
+        return _Loads(Fz_raw, Fz, Fx, Fy, Mz, ay, yaw_acc, dfz, kappa, kappa_used, load_residual, drive_residual)
 
+    def _derivative(
+        self, state: np.ndarray, Vx: np.ndarray, wheels: _WheelInputs, loads: _Loads, roll_terms: np.ndarray
+    ) -> np.ndarray:
+        """The time derivative of the state (n, 11)."""
+        Vy, r = state[:, VY], state[:, YAW_RATE]
+        cos_psi, sin_psi = wheels.cos_psi, wheels.sin_psi
         deriv = np.empty_like(state)
-        deriv[:, VY] = ay - Vx * r
-        deriv[:, YAW_RATE] = yaw_acc
-        deriv[:, ROLL] = phi_rate
-        deriv[:, ROLL_RATE] = (self.m_b * self.h_c * ay - roll_terms) * self.inv_I_x
+        deriv[:, VY] = loads.ay - Vx * r
+        deriv[:, YAW_RATE] = loads.yaw_acc
+        deriv[:, ROLL] = state[:, ROLL_RATE]
+        deriv[:, ROLL_RATE] = (self.m_b * self.h_c * loads.ay - roll_terms) * self.inv_I_x
         deriv[:, POS_X] = Vx * cos_psi - Vy * sin_psi
         deriv[:, POS_Y] = Vx * sin_psi + Vy * cos_psi
         deriv[:, HEADING] = r
-        deriv[:, SLIP] = contact_speed / self.relaxation_length(Fz) * (alpha_kinematic - alpha_relaxed)
-        next_guess = np.empty_like(guess)
-        next_guess[:, :2] = dfz
-        next_guess[:, WHEEL_SLIP] = kappa
-        output = StageOutput(
-            Fz=Fz, Fx=Fx, Fy=Fy, Mz=Mz, gamma=gamma, kappa=kappa_used,
-            friction=friction, mu_road=mu_road, ay=ay, yaw_acceleration=yaw_acc,
-            load_residual=load_residual, drive_residual=drive_residual, lift_off=Fz_raw.min(axis=1) < LIFT_OFF_LOAD,
+        deriv[:, SLIP] = (
+            wheels.contact_speed / self.relaxation_length(loads.Fz) * (wheels.alpha_kinematic - state[:, SLIP])
         )
-        return deriv, next_guess, output
+        return deriv

@@ -114,11 +114,33 @@ def simulate(
     field_ = FrictionField([m.friction for m in manoeuvres])
 
     state, guess = model.initial_state(speed)
-    rec_wheel = {name: np.empty((n, n_steps + 1, 4)) for name in WHEEL_SERIES}
-    rec_vehicle = {name: np.empty((n, n_steps + 1)) for name in VEHICLE_SERIES}
-    rec_lift = np.zeros((n, n_steps + 1), bool)
+    record = _Recorder(n, n_steps, speed)
+    stage = model.stage
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        # The start need not be an equilibrium of the algebraic unknowns (tyre offsets on a
+        # mu-split road pull to one side): converge them before the first step.
+        for _ in range(SETTLE_PASSES):
+            _, guess, _ = stage(state, speed, terms[0], field_, guess)
+        _integrate(stage, state, guess, speed, terms, field_, steer_half, record, n_steps, substeps, h)
+        # The labels that the dynamics do not need, from one vectorised tyre evaluation per batch.
+        _labels(model, record.wheel)
+    _summarise_warnings(caught)
+    return record.trajectories(np.arange(n_steps + 1) * dt, n_samples)
 
-    def record(i: int, state: np.ndarray, out, steer: np.ndarray) -> None:
+
+class _Recorder:
+    """The samples of a batch of manoeuvres: ``record(i, state, out, steer)`` keeps sample ``i``
+    (arrays (n, samples, 4) per wheel series, (n, samples) per vehicle series)."""
+
+    def __init__(self, n: int, n_steps: int, speed: np.ndarray) -> None:
+        self.speed = speed
+        self.wheel = {name: np.empty((n, n_steps + 1, 4)) for name in WHEEL_SERIES}
+        self.vehicle = {name: np.empty((n, n_steps + 1)) for name in VEHICLE_SERIES}
+        self.lift = np.zeros((n, n_steps + 1), bool)
+
+    def __call__(self, i: int, state: np.ndarray, out, steer: np.ndarray) -> None:
+        rec_wheel, rec_vehicle = self.wheel, self.vehicle
         rec_wheel["alpha"][:, i] = state[:, SLIP]
         rec_wheel["kappa"][:, i] = out.kappa
         rec_wheel["gamma"][:, i] = out.gamma
@@ -128,7 +150,7 @@ def simulate(
         rec_wheel["Mz"][:, i] = out.Mz
         rec_wheel["friction"][:, i] = out.friction
         rec_wheel["mu_road"][:, i] = out.mu_road
-        rec_vehicle["speed"][:, i] = speed
+        rec_vehicle["speed"][:, i] = self.speed
         rec_vehicle["yaw_rate"][:, i] = state[:, YAW_RATE]
         rec_vehicle["ay"][:, i] = out.ay
         rec_vehicle["steer"][:, i] = steer
@@ -142,29 +164,19 @@ def simulate(
         rec_vehicle["load_residual_front"][:, i] = out.load_residual[:, 0]
         rec_vehicle["load_residual_rear"][:, i] = out.load_residual[:, 1]
         rec_vehicle["drive_residual"][:, i] = out.drive_residual
-        rec_lift[:, i] = out.lift_off
+        self.lift[:, i] = out.lift_off
 
-    stage = model.stage
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        # The start need not be an equilibrium of the algebraic unknowns (tyre offsets on a
-        # mu-split road pull to one side): converge them before the first step.
-        for _ in range(SETTLE_PASSES):
-            _, guess, _ = stage(state, speed, terms[0], field_, guess)
-        _integrate(stage, state, guess, speed, terms, field_, steer_half, record, n_steps, substeps, h)
-        # The labels that the dynamics do not need, from one vectorised tyre evaluation per batch.
-        _labels(model, rec_wheel)
-    _summarise_warnings(caught)
-    t = np.arange(n_steps + 1) * dt
-    return [
-        Trajectory(
-            t=t[:k].copy(),
-            wheel={name: rec_wheel[name][i, :k].copy() for name in WHEEL_SERIES},
-            vehicle={name: rec_vehicle[name][i, :k].copy() for name in VEHICLE_SERIES},
-            lift_off=rec_lift[i, :k].copy(),
-        )
-        for i, k in enumerate(n_samples)
-    ]
+    def trajectories(self, t: np.ndarray, n_samples: Sequence[int]) -> list[Trajectory]:
+        """One trajectory per manoeuvre, the first ``n_samples[i]`` samples of manoeuvre ``i``."""
+        return [
+            Trajectory(
+                t=t[:k].copy(),
+                wheel={name: self.wheel[name][i, :k].copy() for name in WHEEL_SERIES},
+                vehicle={name: self.vehicle[name][i, :k].copy() for name in VEHICLE_SERIES},
+                lift_off=self.lift[i, :k].copy(),
+            )
+            for i, k in enumerate(n_samples)
+        ]
 
 
 def _integrate(stage, state, guess, speed, terms, field_, steer_half, record, n_steps, substeps, h) -> None:

@@ -7,7 +7,7 @@ used column, and split labels other than train/val/test.
 
 Files are CSV (``.csv``) or Parquet (``.parquet``, ``.pq``), chosen by the suffix. A JSON
 sidecar ``<stem>.json`` next to the file, written by ``ga-nas dataset make``, is read into
-``Dataset.meta`` when present.
+``Dataset.sidecar`` when present (:mod:`ga_nas.datasets.sidecar`).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import hashlib
 import json
 import struct
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -25,11 +25,9 @@ import pandas as pd
 
 from ga_nas.atomic import write_all
 from ga_nas.datasets.columns import COLUMNS, LABEL_COLUMNS, SPLITS, unit_of
+from ga_nas.datasets.sidecar import SIDECAR_SCHEMA, DatasetSidecar, read_sidecar, sidecar_path
 from ga_nas.datasets.splits import check_split_column, split_sizes
 from ga_nas.errors import DataError
-
-#: The ``schema`` value of the sidecars that ``dataset make`` writes.
-SIDECAR_SCHEMA = "ga-nas.dataset/1"
 
 _FORMATS = {".csv": "csv", ".parquet": "parquet", ".pq": "parquet"}
 
@@ -42,15 +40,25 @@ _EXACT_FLOATS: dict[str, Any] = {} if int(pd.__version__.split(".")[0]) >= 3 els
 class Dataset:
     """A validated dataset.
 
-    ``path``: the file read; ``frame``: its rows (all columns, index 0..n-1); ``meta``: the
-    sidecar written by ``dataset make`` (``{}`` for a file without one); ``fingerprint``:
+    ``path``: the file read; ``frame``: its rows (all columns, index 0..n-1); ``sidecar``:
+    the sidecar written by ``dataset make`` (``None`` for a file without one); ``fingerprint``:
     :func:`fingerprint` of ``frame``.
     """
 
     path: Path
     frame: pd.DataFrame
-    meta: Mapping[str, Any] = field(default_factory=dict)
+    sidecar: DatasetSidecar | None = None
     fingerprint: str = ""
+
+    @property
+    def meta(self) -> Mapping[str, Any]:
+        """The sidecar's JSON document (``{}`` without a sidecar), for code that reads its keys."""
+        return self.sidecar if self.sidecar is not None else {}
+
+    @property
+    def utilisation(self) -> str | None:
+        """The ``mu_u`` definition the sidecar records for the data's tyre (``None``: not recorded)."""
+        return self.sidecar.utilisation if self.sidecar is not None else None
 
     @property
     def format(self) -> str:
@@ -128,12 +136,6 @@ def _update_text(h: Any, text: str) -> None:
 
 
 # --------------------------------------------------------------------------- reading
-
-
-def sidecar_path(path: str | Path) -> Path:
-    """The sidecar of a dataset file: ``<stem>.json`` in the same folder."""
-    path = Path(path)
-    return path.with_name(path.stem + ".json")
 
 
 def format_of(path: str | Path) -> str:
@@ -219,19 +221,6 @@ def _used_columns(frame: pd.DataFrame, columns: Sequence[str] | None) -> list[st
     return used
 
 
-def _read_sidecar(path: Path) -> dict[str, Any]:
-    meta_path = sidecar_path(path)
-    if not meta_path.is_file():
-        return {}
-    try:
-        meta = json.loads(meta_path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise DataError(f"{meta_path}: the sidecar of {path.name} is not valid JSON ({exc}); fix or remove it") from None
-    if not isinstance(meta, dict) or meta.get("schema") != SIDECAR_SCHEMA:
-        return {}  # someone else's JSON file that happens to share the stem
-    return meta
-
-
 def read_dataset(path: str | Path, *, columns: Sequence[str] | None = None) -> Dataset:
     """Read and validate a dataset file.
 
@@ -272,7 +261,7 @@ def read_dataset(path: str | Path, *, columns: Sequence[str] | None = None) -> D
     if "split" in frame.columns:
         frame["split"] = check_split_column(frame["split"], source=str(path))
     frame = frame.reset_index(drop=True)
-    return Dataset(path=path, frame=frame, meta=_read_sidecar(path), fingerprint=fingerprint(frame))
+    return Dataset(path=path, frame=frame, sidecar=read_sidecar(path), fingerprint=fingerprint(frame))
 
 
 # --------------------------------------------------------------------------- summaries
@@ -307,18 +296,17 @@ def describe_dataset(dataset: Dataset) -> dict[str, Any]:
     """A JSON-ready summary: path, format, rows, columns (unit, kind, dtype, min, max), split
     sizes (``None`` without a ``split`` column), fingerprint, and what the sidecar says, with
     ``fingerprint_matches`` telling whether the file still holds the data it was made with."""
-    meta = dict(dataset.meta)
+    made = dataset.sidecar
     sidecar = None
-    if meta:
-        made = meta.get("fingerprint")
+    if made is not None:
         sidecar = {
             "path": str(sidecar_path(dataset.path)),
-            "name": meta.get("name"),
-            "seed": meta.get("seed"),
-            "ga_nas_version": meta.get("ga_nas_version"),
-            "spec_file": meta.get("spec_file"),
-            "fingerprint": made,
-            "fingerprint_matches": made == dataset.fingerprint,
+            "name": made.name,
+            "seed": made.seed,
+            "ga_nas_version": made.ga_nas_version,
+            "spec_file": made.spec_file,
+            "fingerprint": made.fingerprint,
+            "fingerprint_matches": made.fingerprint == dataset.fingerprint,
         }
     return {
         "path": str(dataset.path),

@@ -20,9 +20,8 @@ Columns: ``alpha kappa gamma Fz Fx Fy Mz mu mu_u trail friction`` (float64, unit
 
 from __future__ import annotations
 
-import datetime as _dt
 import functools
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -41,16 +40,10 @@ from ga_nas.config.dataset import (
 from ga_nas.config.loading import apply_overrides, read_yaml, validate
 from ga_nas.config.vehicle import ManoeuvreDatasetSpec
 from ga_nas.datasets.columns import TYRE_COLUMNS
-from ga_nas.datasets.io import (
-    SIDECAR_SCHEMA,
-    column_summary,
-    fingerprint,
-    json_text,
-    sidecar_path,
-    write_atomic,
-)
+from ga_nas.datasets.io import column_summary, fingerprint, json_text, write_atomic
 from ga_nas.datasets.noise import apply_measurement_errors, resolve_measurement_errors
 from ga_nas.datasets.sampling import operating_points
+from ga_nas.datasets.sidecar import DatasetSidecar, TyreDatasetSidecar, provenance, sidecar_path
 from ga_nas.datasets.splits import split_labels, split_sizes
 from ga_nas.datasets.streams import NOISE, SAMPLING, SPLIT, derive
 from ga_nas.errors import ConfigError, DataError, GaNasError, OutputExistsError
@@ -212,19 +205,18 @@ def _resolved_spec(spec: DatasetSpec, tyre: Tyre) -> dict[str, Any]:
 
 def make_dataset(
     spec: DatasetSpec | ManoeuvreDatasetSpec, *, spec_path: str | Path | None = None
-) -> tuple[pd.DataFrame, dict[str, Any]]:
+) -> tuple[pd.DataFrame, DatasetSidecar]:
     """Generate the dataset of ``spec`` (a manoeuvre spec goes to
     :func:`ga_nas.datasets.vehicle.make_manoeuvre_dataset`).
 
     ``spec_path``: the spec file, if any; relative .tir paths resolve against its folder and
     messages name it. Returns ``(frame, sidecar)``: the rows (see the module docstring) and a
-    JSON-ready dict (schema, name, ga-nas version, the resolved spec, seed, the tyre model's
-    description, ``tir_sha256`` (the SHA-256 of the .tir file; ``None`` for the brush model),
-    rows per split and per part, the noise and bias applied, columns with units and ranges, and
-    the data's :func:`~ga_nas.datasets.io.fingerprint`). Nothing is written.
+    :class:`~ga_nas.datasets.sidecar.TyreDatasetSidecar` (name, ga-nas version, the resolved
+    spec, seed, the tyre model's description, ``tir_sha256`` (the SHA-256 of the .tir file;
+    ``None`` for the brush model), rows per split and per part, the noise and bias applied,
+    columns with units and ranges, and the data's :func:`~ga_nas.datasets.io.fingerprint`).
+    Nothing is written.
     """
-    from ga_nas import __version__
-
     if isinstance(spec, ManoeuvreDatasetSpec):
         from ga_nas.datasets.vehicle import make_manoeuvre_dataset
 
@@ -235,7 +227,42 @@ def make_dataset(
         tyre = build_tyre(spec.tyre, base_dir=base_dir)
     except GaNasError as exc:
         raise _prefixed(exc, f"{source}: tyre") from exc
+    frames, part_labels = _generate_parts(spec, tyre, source)
+    clean = pd.concat(frames, ignore_index=True)
+    starts = np.cumsum([0] + [len(f) for f in frames])
+    labels = _labels(spec, clean, starts, part_labels, source)
+    errors = resolve_measurement_errors(clean, spec.noise, spec.bias, source=source)
+    frame = apply_measurement_errors(clean, errors, derive(spec.seed, NOISE))
+    frame["split"] = pd.Series(labels, dtype=object)
+    parts_record = [
+        {
+            "name": name,
+            "kind": part.kind,
+            "first_row": int(start),
+            "rows": int(stop - start),
+            "splits": split_sizes(labels[start:stop]),
+        }
+        for part, name, start, stop in zip(spec.parts, spec.part_names, starts[:-1], starts[1:], strict=True)
+    ]
+    sidecar = TyreDatasetSidecar(
+        **provenance(spec, spec_path),
+        spec=_resolved_spec(spec, tyre),
+        tyre=tyre.description,
+        tir_sha256=tyre.description.get("sha256") if isinstance(spec.tyre, MagicFormulaTyreSpec) else None,
+        rows=len(frame),
+        splits=split_sizes(labels),
+        parts=parts_record,
+        measurement_errors={name: e.as_dict() for name, e in errors.items()},
+        columns=column_summary(frame),
+        fingerprint=fingerprint(frame),
+    )
+    return frame, sidecar
 
+
+def _generate_parts(
+    spec: DatasetSpec, tyre: Tyre, source: str
+) -> tuple[list[pd.DataFrame], list[np.ndarray | None]]:
+    """Each part's clean rows, and its own split labels (``None``: the spec's ``split`` labels it)."""
     frames: list[pd.DataFrame] = []
     part_labels: list[np.ndarray | None] = []
     for part, name in zip(spec.parts, spec.part_names, strict=True):
@@ -258,15 +285,18 @@ def make_dataset(
                 raise _prefixed(exc, f"{where}.split") from exc
         frames.append(frame)
         part_labels.append(labels)
-
     columns = list(frames[0].columns)
     for frame, name in zip(frames, spec.part_names, strict=True):
         if list(frame.columns) != columns:
             raise ConfigError(f"{source}: parts.{name} has columns {list(frame.columns)}, the first part {columns}")
-    clean = pd.concat(frames, ignore_index=True)
+    return frames, part_labels
 
+
+def _labels(
+    spec: DatasetSpec, clean: pd.DataFrame, starts: np.ndarray, part_labels: list[np.ndarray | None], source: str
+) -> np.ndarray:
+    """The split label of every row: a part's own labels, the spec's ``split`` over the rest."""
     labels = np.empty(len(clean), dtype=object)
-    starts = np.cumsum([0] + [len(f) for f in frames])
     rest = np.ones(len(clean), dtype=bool)
     for start, stop, own in zip(starts[:-1], starts[1:], part_labels, strict=True):
         if own is not None:
@@ -277,40 +307,7 @@ def make_dataset(
             labels[rest] = split_labels(clean[rest].reset_index(drop=True), spec.split, seed=derive(spec.seed, SPLIT))
         except GaNasError as exc:
             raise _prefixed(exc, source) from exc
-
-    errors = resolve_measurement_errors(clean, spec.noise, spec.bias, source=source)
-    frame = apply_measurement_errors(clean, errors, derive(spec.seed, NOISE))
-    frame["split"] = pd.Series(labels, dtype=object)
-
-    parts_record = [
-        {
-            "name": name,
-            "kind": part.kind,
-            "first_row": int(start),
-            "rows": int(stop - start),
-            "splits": split_sizes(labels[start:stop]),
-        }
-        for part, name, start, stop in zip(spec.parts, spec.part_names, starts[:-1], starts[1:], strict=True)
-    ]
-    sidecar = {
-        "schema": SIDECAR_SCHEMA,
-        "name": spec.name,
-        "description": spec.description,
-        "ga_nas_version": __version__,
-        "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
-        "spec_file": str(spec_path) if spec_path is not None else None,
-        "seed": spec.seed,
-        "spec": _resolved_spec(spec, tyre),
-        "tyre": tyre.description,
-        "tir_sha256": tyre.description.get("sha256") if isinstance(spec.tyre, MagicFormulaTyreSpec) else None,
-        "rows": len(frame),
-        "splits": split_sizes(labels),
-        "parts": parts_record,
-        "measurement_errors": {name: e.as_dict() for name, e in errors.items()},
-        "columns": column_summary(frame),
-        "fingerprint": fingerprint(frame),
-    }
-    return frame, sidecar
+    return labels
 
 
 # --------------------------------------------------------------------------- write
@@ -335,7 +332,7 @@ def check_output(path: str | Path, *, force: bool) -> None:
 
 def write_dataset(
     frame: pd.DataFrame,
-    sidecar: dict[str, Any],
+    sidecar: DatasetSidecar | Mapping[str, Any],
     path: str | Path,
     *,
     format: str | None = None,
@@ -346,7 +343,9 @@ def write_dataset(
     ``format``: ``"parquet"`` or ``"csv"``; default by the suffix of ``path`` (which must agree
     with an explicit ``format``). Both targets are checked before either is written; an
     existing one is refused unless ``force``. Both files are staged as temporary files and
-    moved into place only when both are complete. Returns ``(data path, sidecar path)``.
+    moved into place only when both are complete. ``sidecar``: a
+    :class:`~ga_nas.datasets.sidecar.DatasetSidecar` (or its JSON document), written with the
+    file's name, format and fingerprint. Returns ``(data path, sidecar path)``.
     """
     path = Path(path)
     try:
@@ -361,8 +360,10 @@ def write_dataset(
     check_output(path, force=force)
     meta_path = sidecar_path(path)
 
-    record = {**sidecar, "file": path.name, "format": fmt, "fingerprint": fingerprint(frame)}
-    text = json_text(record)  # serialise before anything is written
+    if not isinstance(sidecar, DatasetSidecar):
+        sidecar = DatasetSidecar.from_json(sidecar)
+    record = sidecar.written_as(path.name, fmt, fingerprint(frame))
+    text = json_text(record.to_json())  # serialise before anything is written
 
     def write_data(tmp: Path) -> None:
         import pyarrow as pa
@@ -394,12 +395,12 @@ def write_dataset(
 
 @dataclass(frozen=True, eq=False)
 class MadeDataset:
-    """What ``dataset make`` wrote: the data file, its sidecar, the rows and the sidecar dict."""
+    """What ``dataset make`` wrote: the data file, its sidecar file, the rows and the sidecar."""
 
     path: Path
     sidecar_path: Path
     frame: pd.DataFrame
-    sidecar: dict[str, Any]
+    sidecar: DatasetSidecar
 
 
 #: Top-level ``kind`` of a spec -> its model; a spec without ``kind`` is a tyre design spec.
@@ -447,7 +448,7 @@ def make_dataset_file(
     check_output(path, force=force)
     frame, sidecar = make_dataset(spec, spec_path=spec_path)
     data_path, meta_path = write_dataset(frame, sidecar, path, format=fmt, force=force)
-    return MadeDataset(data_path, meta_path, frame, {**sidecar, "file": data_path.name, "format": fmt})
+    return MadeDataset(data_path, meta_path, frame, sidecar.written_as(data_path.name, fmt))
 
 
 __all__ = [

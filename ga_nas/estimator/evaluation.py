@@ -272,8 +272,10 @@ def _baseline_estimator(baseline: str, tyre: str | None, dataset: Any) -> BaseFr
 def sidecar_tyre(dataset: Any) -> Any:
     """The tyre model a dataset was made with, from its sidecar: the spec's ``tyre`` section
     (tyre datasets) or the tyre description (manoeuvre datasets record the vehicle's tyre)."""
-    meta = dataset.meta if isinstance(dataset.meta, Mapping) else {}
-    spec = meta.get("spec", {}).get("tyre") if isinstance(meta.get("spec"), Mapping) else None
+    from ga_nas.datasets.sidecar import DatasetSidecar
+
+    sidecar = DatasetSidecar.of(dataset.meta, source=f"{dataset.path}: sidecar")
+    spec = sidecar.tyre_spec if sidecar is not None else None
     if spec:
         from pydantic import TypeAdapter, ValidationError
 
@@ -286,7 +288,7 @@ def sidecar_tyre(dataset: Any) -> Any:
             raise ConfigError(
                 f"{dataset.path}: the sidecar's spec.tyre is not a valid tyre spec ({exc.errors()[0]['msg']})"
             ) from None
-    described = meta.get("tyre")
+    described = sidecar.tyre if sidecar is not None else None
     if isinstance(described, Mapping) and described.get("kind") == "magic_formula" and described.get("tir"):
         from ga_nas.datasets.tyres import MagicFormula
 

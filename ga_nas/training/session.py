@@ -176,7 +176,7 @@ def train_file(
                 "data_fingerprint": dataset.fingerprint,
                 "data_path": str(dataset.path),
                 # the mu_u definition of the data (its sidecar; Eq. 3.22 lateral where none is recorded)
-                "utilisation": _sidecar_utilisation(dataset.meta) or "lateral",
+                "utilisation": dataset.utilisation or "lateral",
                 "training": {
                     "trainer": result.trainer,
                     "status": result.status,
@@ -188,12 +188,3 @@ def train_file(
             },
         )
     return TrainingRun(result, Path(dataset.path), dataset.fingerprint, data.describe(), save_dir)
-
-
-def _sidecar_utilisation(meta: Any) -> str | None:
-    """The ``mu_u`` definition a dataset sidecar records for its tyre, if any."""
-    from collections.abc import Mapping
-
-    tyre = meta.get("tyre") if isinstance(meta, Mapping) else None
-    value = tyre.get("utilisation") if isinstance(tyre, Mapping) else None
-    return value if isinstance(value, str) else None

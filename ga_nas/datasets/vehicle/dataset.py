@@ -31,10 +31,10 @@ per manoeuvre and sensor. Streams (:mod:`ga_nas.datasets.streams`): noise
 
 from __future__ import annotations
 
-import datetime as _dt
 import math
 import warnings
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -52,8 +52,9 @@ from ga_nas.config.vehicle import (
     ManoeuvreDatasetSpec,
 )
 from ga_nas.datasets.columns import TYRE_COLUMNS, unit_of
-from ga_nas.datasets.io import SIDECAR_SCHEMA, column_summary, fingerprint
+from ga_nas.datasets.io import column_summary, fingerprint
 from ga_nas.datasets.noise import apply_measurement_errors, resolve_measurement_errors
+from ga_nas.datasets.sidecar import ManoeuvreDatasetSidecar, provenance
 from ga_nas.datasets.splits import split_sizes
 from ga_nas.datasets.streams import NOISE, derive, generator
 from ga_nas.datasets.tyres import TyreRangeWarning
@@ -96,20 +97,17 @@ def make_manoeuvre_dataset(
     spec: ManoeuvreDatasetSpec | Mapping[str, Any],
     *,
     spec_path: str | Path | None = None,
-) -> tuple[pd.DataFrame, dict[str, Any]]:
+) -> tuple[pd.DataFrame, ManoeuvreDatasetSidecar]:
     """Simulate the manoeuvres of ``spec`` and return ``(frame, sidecar)``; nothing is written.
 
     ``spec``: a validated spec or its mapping (validated here). ``spec_path``: the spec file,
     if any; a relative vehicle file resolves against its folder and messages name it.
     """
-    from ga_nas import __version__
-
     source = str(spec_path) if spec_path is not None else "manoeuvre spec"
     if not isinstance(spec, ManoeuvreDatasetSpec):
         spec = validate(ManoeuvreDatasetSpec, spec, source)
     base_dir = Path(spec_path).resolve().parent if spec_path is not None else None
-    n_samples = spec.n_samples
-    n_rows = sum(n_samples) * len(spec.wheels)
+    n_rows = sum(spec.n_samples) * len(spec.wheels)
     if n_rows > MAX_ROWS:
         raise ConfigError(f"{source}: the manoeuvres ask for {n_rows:,} rows; at most {MAX_ROWS:,} are allowed")
 
@@ -118,7 +116,60 @@ def make_manoeuvre_dataset(
     except GaNasError as exc:
         raise _prefixed(exc, f"{source}: vehicle") from exc
     linear = LinearSingleTrack.from_model(model, aligning=True)
+    run = _simulate(spec, model, linear, source)
 
+    clean, vehicle = _long_frame(spec, run.trajectories)
+    if spec.suspension:
+        try:
+            geometry = SuspensionGeometry.of_vehicle(model.params)
+            _add_suspension_signals(model, geometry, run.trajectories, clean, vehicle, spec)
+        except GaNasError as exc:
+            raise _prefixed(exc, source) from exc
+    labels = _split_labels(spec, run.trajectories)
+    frame, errors, sensor_offsets = _measured(spec, clean, vehicle, labels, source)
+
+    records = _manoeuvre_records(spec, run.trajectories, labels, run.amplitudes, len(spec.wheels))
+    describe = getattr(model.tyre, "describe", None)
+    tyre_description = dict(describe()) if callable(describe) else {"kind": type(model.tyre).__name__}
+    sidecar = ManoeuvreDatasetSidecar(
+        **provenance(spec, spec_path),
+        spec=spec.model_dump(mode="json"),
+        vehicle=_vehicle_record(model, linear),
+        tyre=tyre_description,
+        tir_sha256=tyre_description.get("sha256"),
+        simulation={
+            "integrator": "rk4, fixed step",
+            "rate_hz": spec.rate,
+            "step_s": 1.0 / (spec.rate * spec.substeps),
+            "load_iterations": spec.load_iterations,
+            "max_load_transfer_residual_N": max(r["max_load_transfer_residual_N"] for r in records),
+            "max_drive_force_residual_N": max(r["max_drive_force_residual_N"] for r in records),
+            "tyre_range_warning": run.range_warnings[0] if run.range_warnings else None,
+        },
+        rows=len(frame),
+        wheels=list(spec.wheels),
+        splits=split_sizes(frame["split"]),
+        manoeuvres=records,
+        measurement_errors={name: e.as_dict() for name, e in errors.items()},
+        sensor_bias=sensor_offsets,
+        columns=column_summary(frame),
+        fingerprint=fingerprint(frame),
+    )
+    return frame, sidecar
+
+
+@dataclass(frozen=True)
+class _Simulated:
+    """The trajectories of a spec's manoeuvres, each lane change's steering amplitude (``None``
+    for other kinds) and the tyre-range warnings the simulation gave."""
+
+    trajectories: list[Trajectory]
+    amplitudes: list[float | None]
+    range_warnings: list[str]
+
+
+def _simulate(spec: ManoeuvreDatasetSpec, model: TwoTrackModel, linear: LinearSingleTrack, source: str) -> _Simulated:
+    """Drive every manoeuvre of ``spec`` (one batch); non-finite results are refused."""
     inputs, amplitudes = [], []
     for i, m in enumerate(spec.manoeuvres):
         gain = linear.curvature_gain(m.speed)
@@ -141,17 +192,15 @@ def make_manoeuvre_dataset(
         warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     for traj, m in zip(trajectories, spec.manoeuvres, strict=True):
         _check_finite(traj, f"{source}: manoeuvre {m.name!r}")
+    return _Simulated(trajectories, amplitudes, range_warnings)
 
-    clean, vehicle = _long_frame(spec, trajectories)
-    if spec.suspension:
-        try:
-            geometry = SuspensionGeometry.of_vehicle(model.params)
-            _add_suspension_signals(model, geometry, trajectories, clean, vehicle, spec)
-        except GaNasError as exc:
-            raise _prefixed(exc, source) from exc
-    labels = _split_labels(spec, trajectories)
 
-    # Measurement errors on the full four-wheel table, vehicle signals once per time step.
+def _measured(
+    spec: ManoeuvreDatasetSpec, clean: pd.DataFrame, vehicle: pd.DataFrame, labels: np.ndarray, source: str
+) -> tuple[pd.DataFrame, dict[str, Any], dict[str, Any]]:
+    """The dataset's rows: the clean four-wheel table with the measurement errors (vehicle
+    signals once per time step), the sensor offsets and the labels, cut to the spec's wheels
+    and columns; with the errors and the offsets applied."""
     errors = resolve_measurement_errors(clean, spec.noise, spec.bias, source=source)
     noise_seed = derive(spec.seed, NOISE)
     vehicle_sensors = (*VEHICLE_SIGNALS, *SUSPENSION_VEHICLE_SIGNALS)
@@ -162,50 +211,14 @@ def make_manoeuvre_dataset(
         noisy = apply_measurement_errors(vehicle, vehicle_errors, noise_seed)
         for column in vehicle_errors:
             frame[column] = np.repeat(noisy[column].to_numpy(), len(WHEELS))
-    sensor_offsets = _add_sensor_bias(spec, frame, n_samples)
+    sensor_offsets = _add_sensor_bias(spec, frame, spec.n_samples)
     if spec.suspension:
         frame["wishbone_other"] = _other_front_wheel(frame["wishbone"].to_numpy())
     frame["split"] = pd.Series(np.repeat(labels, len(WHEELS)), dtype=object)
 
     keep = frame["wheel"].isin(spec.wheels).to_numpy()
     frame = frame.loc[keep].reset_index(drop=True)
-    frame = frame[list(manoeuvre_columns(spec.suspension))]
-
-    records = _manoeuvre_records(spec, trajectories, labels, amplitudes, len(spec.wheels))
-    describe = getattr(model.tyre, "describe", None)
-    tyre_description = dict(describe()) if callable(describe) else {"kind": type(model.tyre).__name__}
-    sidecar = {
-        "schema": SIDECAR_SCHEMA,
-        "kind": "manoeuvres",
-        "name": spec.name,
-        "description": spec.description,
-        "ga_nas_version": __version__,
-        "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
-        "spec_file": str(spec_path) if spec_path is not None else None,
-        "seed": spec.seed,
-        "spec": spec.model_dump(mode="json"),
-        "vehicle": _vehicle_record(model, linear),
-        "tyre": tyre_description,
-        "tir_sha256": tyre_description.get("sha256"),
-        "simulation": {
-            "integrator": "rk4, fixed step",
-            "rate_hz": spec.rate,
-            "step_s": 1.0 / (spec.rate * spec.substeps),
-            "load_iterations": spec.load_iterations,
-            "max_load_transfer_residual_N": max(r["max_load_transfer_residual_N"] for r in records),
-            "max_drive_force_residual_N": max(r["max_drive_force_residual_N"] for r in records),
-            "tyre_range_warning": range_warnings[0] if range_warnings else None,
-        },
-        "rows": len(frame),
-        "wheels": list(spec.wheels),
-        "splits": split_sizes(frame["split"]),
-        "manoeuvres": records,
-        "measurement_errors": {name: e.as_dict() for name, e in errors.items()},
-        "sensor_bias": sensor_offsets,
-        "columns": column_summary(frame),
-        "fingerprint": fingerprint(frame),
-    }
-    return frame, sidecar
+    return frame[list(manoeuvre_columns(spec.suspension))], errors, sensor_offsets
 
 
 # --------------------------------------------------------------------------- layout

@@ -146,7 +146,7 @@ def test_wide_view(dataset):
 
 def test_sidecar_records_the_manoeuvres_and_small_residuals(dataset):
     _, meta = dataset
-    json.dumps(meta)  # JSON-ready
+    json.dumps(meta.to_json())  # JSON-ready
     records = {r["name"]: r for r in meta["manoeuvres"]}
     assert records["lane_change"]["road_mu"] == [0.4, 0.8]
     assert 0.02 < records["lane_change"]["steer_amplitude_rad"] < 0.1

@@ -163,7 +163,16 @@ def _user_path(loc: tuple[Any, ...], data: Any) -> list[Any]:
 def validate(
     model: type[M], data: Mapping[str, Any], source: str | None = None, *, overrides: Iterable[str] = ()
 ) -> M:
-    """Validate ``data`` into ``model``, raising :class:`ConfigError` on failure."""
+    """Validate ``data`` into ``model``, raising :class:`ConfigError` on failure.
+
+    A model with file references (a ``resolve_file_paths`` class method: the run configuration)
+    gets a spec file named by ``data.generate`` read and inlined first, relative to the working
+    folder (:func:`ga_nas.config.paths.inline_spec_files`); :func:`load_config` has already
+    inlined it relative to the config file.
+    """
+    resolver = getattr(model, "resolve_file_paths", None)
+    if resolver is not None:
+        data = resolver(data, Path.cwd(), specs_only=True)
     try:
         return model.model_validate(data)
     except ValidationError as exc:

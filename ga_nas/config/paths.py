@@ -10,6 +10,16 @@ from any working folder and a missing file is reported under the key that names 
 
 A value given on the command line (``--set data.path=x.csv``) is relative to the working
 folder, as any command-line path is. Absolute paths and ``builtin:`` references are kept.
+
+Three entry points, all before or after validation, none inside a validator (no model touches
+the file system):
+
+- :func:`resolve_config_paths`: a config file's raw document, relative to its folder
+  (:func:`ga_nas.config.load_config`);
+- :func:`inline_spec_files`: only the spec file under ``data.generate``, read and inlined
+  (:func:`ga_nas.config.validate`, with the working folder: a config built in Python);
+- :func:`resolve_run_paths`: a validated :class:`~ga_nas.config.run.RunConfig` made absolute
+  when a run starts, so that the run directory's config means the same from any folder.
 """
 
 from __future__ import annotations
@@ -18,9 +28,12 @@ import copy
 import os
 from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ga_nas.errors import ConfigError
+
+if TYPE_CHECKING:
+    from ga_nas.config.run import RunConfig
 
 #: The dotted keys of a run configuration that hold file references.
 RUN_PATH_KEYS: tuple[str, ...] = ("data.path", "data.generate", "data.generate.tyre.tir", "data.generate.vehicle")
@@ -68,7 +81,40 @@ def _from_command_line(key: str, cli_keys: Iterable[str]) -> bool:
     return any(key == k or key.startswith(k + ".") for k in cli_keys)
 
 
-def resolve_run_paths(
+def _absolute(ref: str, base: Path) -> str:
+    """``ref`` absolute against ``base``; ``builtin:`` references and absolute paths as they are."""
+    return ref if ref.startswith("builtin:") or Path(ref).is_absolute() else str((base / ref).resolve())
+
+
+def _inlined_spec(resolved: str) -> dict[str, Any]:
+    """The spec file at ``resolved`` (absolute), its own file references absolute relative to it."""
+    from ga_nas.config.loading import read_yaml
+
+    spec = read_yaml(resolved)
+    spec_dir = Path(resolved).parent
+    for inner in SPEC_PATH_KEYS:
+        ref = _get(spec, inner)
+        if isinstance(ref, str):
+            _set(spec, inner, resolve_ref(ref, f"data.generate.{inner} (in {resolved})", spec_dir,
+                                          origin="the spec file's folder", must_exist=False))
+    return spec
+
+
+def inline_spec_files(data: Any, base: Path, *, origin: str = "the working folder") -> Any:
+    """The raw run configuration ``data`` with a spec file named by ``data.generate`` (a path,
+    relative to ``base``) read and inlined, its own references made absolute relative to the
+    spec file (a copy; ``data`` itself if it names no spec file). :class:`ConfigError` naming
+    ``data.generate`` if there is no such file."""
+    value = _get(data, "data.generate")
+    if not isinstance(value, (str, Path)):
+        return data
+    out = copy.deepcopy(dict(data))
+    resolved = resolve_ref(str(value), "data.generate", base, origin=origin)
+    _set(out, "data.generate", _inlined_spec(resolved))
+    return out
+
+
+def resolve_config_paths(
     data: Mapping[str, Any], base: Path, *, cli_keys: Iterable[str] = (), source: str = "the config file"
 ) -> dict[str, Any]:
     """A copy of the raw run configuration ``data`` with its file references absolute.
@@ -77,8 +123,6 @@ def resolve_run_paths(
     (their paths are relative to the working folder). A spec file under ``data.generate`` is
     read and inlined, its own references made absolute relative to the spec file.
     """
-    from ga_nas.config.loading import read_yaml
-
     out = copy.deepcopy(dict(data))
     cli_keys = list(cli_keys)
     for key in RUN_PATH_KEYS:
@@ -92,15 +136,40 @@ def resolve_run_paths(
         # a missing data file is reported when the data is read (data.path: ...), after the
         # whole config has been validated; a spec file must be read now, to inline it
         resolved = resolve_ref(value, key, folder, origin=origin, must_exist=key == "data.generate")
-        if key == "data.generate":
-            spec = read_yaml(resolved)
-            spec_dir = Path(resolved).parent
-            for inner in SPEC_PATH_KEYS:
-                ref = _get(spec, inner)
-                if isinstance(ref, str):
-                    _set(spec, inner, resolve_ref(ref, f"data.generate.{inner} (in {resolved})", spec_dir,
-                                                  origin="the spec file's folder", must_exist=False))
-            _set(out, key, spec)
-        else:
-            _set(out, key, resolved)
+        _set(out, key, _inlined_spec(resolved) if key == "data.generate" else resolved)
     return out
+
+
+def resolve_run_paths(config: RunConfig, base: Path) -> RunConfig:
+    """``config`` with its file references absolute, as a run starts: a relative ``data.path``
+    against the working folder (where it would be read from), a relative ``tyre.tir`` or
+    ``vehicle`` of a generated dataset against ``base`` (the config file's folder; the working
+    folder for a config built in Python). ``config`` itself if nothing changes. Nothing is read."""
+    data = config.data
+    update: dict[str, Any] = {}
+    if data.path is not None and not data.path.is_absolute():
+        update["path"] = (Path.cwd() / data.path).resolve()
+    spec = data.generate
+    if spec is not None:
+        tyre = getattr(spec, "tyre", None)
+        tir = getattr(tyre, "tir", None)
+        if isinstance(tir, str) and _absolute(tir, base) != tir:
+            spec = spec.model_copy(update={"tyre": tyre.model_copy(update={"tir": _absolute(tir, base)})})
+        vehicle = getattr(spec, "vehicle", None)
+        if isinstance(vehicle, str) and _absolute(vehicle, base) != vehicle:
+            spec = spec.model_copy(update={"vehicle": _absolute(vehicle, base)})
+        if spec is not data.generate:
+            update["generate"] = spec
+    if not update:
+        return config
+    return config.model_copy(update={"data": data.model_copy(update=update)})
+
+
+__all__ = [
+    "RUN_PATH_KEYS",
+    "SPEC_PATH_KEYS",
+    "inline_spec_files",
+    "resolve_config_paths",
+    "resolve_ref",
+    "resolve_run_paths",
+]

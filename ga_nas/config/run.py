@@ -28,6 +28,7 @@ generated reference of every key is ``docs/configuration.md``.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
@@ -71,28 +72,15 @@ DataSplit = Annotated[
 _Scalar = Union[str, int, float, bool]  # noqa: UP007
 
 
-def _spec_file(value: Any) -> Any:
-    # ``generate: configs/datasets/x.yaml`` inlines that spec file (read relative to the working
-    # folder), so that the run directory's config carries the whole spec.
+def _spec_not_a_path(value: Any) -> Any:
+    # A spec file is read and inlined before validation (ga_nas.config.paths, by load_config
+    # and validate); the model itself reads no files.
     if isinstance(value, (str, Path)):
-        from ga_nas.config.loading import read_yaml
-
-        folder = Path(value).resolve().parent
-        spec = read_yaml(value)
-        # file references inside the spec are relative to the spec file
-        tyre = spec.get("tyre")
-        if isinstance(tyre, dict) and isinstance(tyre.get("tir"), str):
-            tyre["tir"] = _absolute(tyre["tir"], folder)
-        if isinstance(spec.get("vehicle"), str):
-            spec["vehicle"] = _absolute(spec["vehicle"], folder)
-        return spec
+        raise ValueError(
+            f"a spec file ({value}) is read by ga_nas.config.load_config or ga_nas.config.validate, "
+            "which inline it; RunConfig.model_validate takes the spec itself"
+        )
     return value
-
-
-def _absolute(ref: str, folder: Path) -> str:
-    if ref.startswith("builtin:") or Path(ref).is_absolute():
-        return ref
-    return str((folder / ref).resolve())
 
 
 def _spec_kind(value: Any) -> str:
@@ -106,7 +94,7 @@ GenerateSpec = Annotated[
         Annotated[ManoeuvreDatasetSpec, Tag("manoeuvres")],
     ],
     Discriminator(_spec_kind),
-    BeforeValidator(_spec_file),
+    BeforeValidator(_spec_not_a_path),
 ]
 
 
@@ -205,12 +193,22 @@ class RunConfig(StrictModel):
 
     @classmethod
     def resolve_file_paths(
-        cls, data: dict[str, Any], base: Path, cli_keys: list[str], source: str = "the config file"
+        cls,
+        data: dict[str, Any],
+        base: Path,
+        cli_keys: Iterable[str] = (),
+        source: str = "the config file",
+        *,
+        specs_only: bool = False,
     ) -> dict[str, Any]:
-        """The raw config with its file references absolute (see :mod:`ga_nas.config.paths`)."""
-        from ga_nas.config.paths import resolve_run_paths
+        """The raw config with its file references absolute relative to ``base`` (see
+        :mod:`ga_nas.config.paths`); with ``specs_only`` only a spec file under
+        ``data.generate`` read and inlined (a config built in Python)."""
+        from ga_nas.config.paths import inline_spec_files, resolve_config_paths
 
-        return resolve_run_paths(data, base, cli_keys=cli_keys, source=source)
+        if specs_only:
+            return inline_spec_files(data, base)
+        return resolve_config_paths(data, base, cli_keys=cli_keys, source=source)
 
     def trainer_config(self) -> Any:
         """The training section with the data's scaling applied."""

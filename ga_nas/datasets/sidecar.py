@@ -80,6 +80,10 @@ class DatasetSidecar(Mapping[str, Any]):
     #: keys of the document this version does not know, kept as they were
     extra: dict[str, Any] = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        if not self.kind:
+            raise TypeError("DatasetSidecar is the base of the sidecar kinds; make one of SIDECAR_KINDS")
+
     # ------------------------------------------------------------------ typed views
 
     @property
@@ -122,7 +126,7 @@ class DatasetSidecar(Mapping[str, Any]):
         klass = SIDECAR_KINDS[kind]
         if cls is not DatasetSidecar and klass is not cls:
             raise DataError(f"{source}: kind: {kind!r}; expected {cls.kind!r}")
-        known = {f.name: f for f in fields(klass) if f.name != "extra"}
+        known = {f.name for f in fields(klass)} - {"extra"}
         values: dict[str, Any] = {}
         extra: dict[str, Any] = {}
         for key, value in doc.items():

@@ -92,9 +92,14 @@ def test_write_dataset_takes_the_json_document_too(tmp_path):
     assert read_sidecar(tmp_path / "d.csv").to_json() == sidecar.written_as("d.csv", "csv").to_json()
 
 
-def test_the_document_order_names_every_field():
+def test_the_document_order_and_the_type_checks_name_every_field():
+    from ga_nas.datasets.sidecar import _FIELD_TYPES
+
     for klass in SIDECAR_KINDS.values():
-        assert sorted(klass.field_order) == sorted(f.name for f in fields(klass) if f.name != "extra")
+        names = sorted(f.name for f in fields(klass) if f.name != "extra")
+        assert sorted(klass.field_order) == names and set(names) <= set(_FIELD_TYPES)
+    with pytest.raises(TypeError, match="make one of SIDECAR_KINDS"):
+        DatasetSidecar(name="x")
 
 
 def test_no_sidecar_and_someone_elses_json(tmp_path):

@@ -24,12 +24,18 @@ def option(name: str) -> str:
     """
     if not re.fullmatch(r"[a-z][a-z0-9_]*", name):
         raise ValueError(f"option name {name!r}: expected lower-case letters, digits and underscores")
-    return "{option:%s}" % name
+    return f"{{option:{name}}}"
 
 
 def python_option(name: str) -> str:
     """How an option marker reads outside the CLI: the parameter's name, quoted."""
     return f"'{name}'"
+
+
+def render_options(text: str, name_option: Callable[[str], str] = python_option) -> str:
+    """``text`` with every :func:`option` marker written by ``name_option`` (also for progress
+    messages, which carry markers as errors do)."""
+    return _OPTION.sub(lambda m: name_option(m.group(1)), text)
 
 
 class GaNasError(Exception):
@@ -39,7 +45,7 @@ class GaNasError(Exception):
 
     def render(self, name_option: Callable[[str], str] = python_option) -> str:
         """The message with every :func:`option` marker written by ``name_option``."""
-        return _OPTION.sub(lambda m: name_option(m.group(1)), super().__str__())
+        return render_options(super().__str__(), name_option)
 
     def __str__(self) -> str:
         return self.render()
@@ -104,4 +110,5 @@ __all__ = [
     "option",
     "os_error_message",
     "python_option",
+    "render_options",
 ]

@@ -240,6 +240,7 @@ def test_weights_altered_after_export_are_named_when_loaded(tmp_path, inputs, cl
     assert "model.safetensors" in line and not (tmp_path / "e.csv").exists()
 
 
+@pytest.mark.multiprocess
 def test_identical_networks_save_identical_bytes_in_different_processes(tmp_path):
     code = (
         "import sys, numpy as np\n"

@@ -18,4 +18,7 @@ def test_lint_imports_keeps_every_contract():
         pytest.skip("lint-imports is not on PATH")
     out = subprocess.run([exe, "--no-cache"], cwd=ROOT, capture_output=True, text=True)
     assert out.returncode == 0, out.stdout[-4000:]
-    assert "0 broken" in out.stdout and "5 kept" in out.stdout
+    import tomllib
+
+    n = len(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["importlinter"]["contracts"])
+    assert n >= 6 and "0 broken" in out.stdout and f"{n} kept" in out.stdout

@@ -95,7 +95,7 @@ def main(argv: Sequence[str] | None = None) -> None:
 
 
 #: Options whose flag is not ``--`` and the option's name with ``-`` for ``_``.
-FLAGS: dict[str, str] = {"set_values": "--set"}
+FLAGS: dict[str, str] = {"set_values": "--set", "formats": "--format"}
 
 
 def flag_of(name: str) -> str:

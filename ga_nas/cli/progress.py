@@ -10,8 +10,11 @@ from __future__ import annotations
 
 import sys
 import time
-from collections.abc import Mapping
-from typing import Any, TextIO
+from typing import TYPE_CHECKING, Any, TextIO
+
+if TYPE_CHECKING:
+    from ga_nas.storage.history import GenerationRow
+    from ga_nas.storage.records import EvaluationRecord
 
 
 class PlainProgress:
@@ -43,25 +46,28 @@ class PlainProgress:
             self._first = time.perf_counter()
         self._total = n_generations
 
-    def on_evaluation(self, record: Mapping[str, Any]) -> None:
-        if record.get("status") == "failed":
-            self._line(f"member {record['key']} failed: {record.get('reason')}")
+    def on_evaluation(self, record: EvaluationRecord) -> None:
+        if record.status == "failed":
+            self._line(f"member {record.key} failed: {record.reason}")
 
-    def on_generation_end(self, row: Mapping[str, Any]) -> None:
+    def on_generation_end(self, row: GenerationRow) -> None:
         self._done += 1
         elapsed = time.perf_counter() - (self._first or time.perf_counter())
-        generation = int(row["generation"])  # 0 is the random initial population
+        generation = row.generation  # 0 is the random initial population
         remaining = max(self._total - (generation + 1), 0)
         eta = elapsed / self._done * remaining
         self._line(
-            f"generation {generation} ({generation + 1} of {self._total}): max {row['max_fitness']:.5f}  mean {row['mean_fitness']:.5f}  "
-            f"best so far {row['best_fitness_so_far']:.5f}  new {row['n_new_keys']}  cached {row['cache_hits']}  "
-            f"failed {row['failures']}  {row['time_s']:.1f} s  elapsed {elapsed:.0f} s  ETA {eta:.0f} s  "
-            f"best {row['best_key']}"
+            f"generation {generation} ({generation + 1} of {self._total}): max {row.max_fitness:.5f}  "
+            f"mean {row.mean_fitness:.5f}  best so far {row.best_fitness_so_far:.5f}  new {row.n_new_keys}  "
+            f"cached {row.cache_hits}  failed {row.failures}  {row.time_s:.1f} s  elapsed {elapsed:.0f} s  "
+            f"ETA {eta:.0f} s  best {row.best_key}"
         )
 
     def message(self, text: str) -> None:
-        self._line(text)
+        from ga_nas.cli.app import flag_of
+        from ga_nas.errors import render_options
+
+        self._line(render_options(text, flag_of))
 
 
 def make_progress(quiet: bool) -> Any:

@@ -8,11 +8,15 @@ import shlex
 import sys
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from ga_nas.cli.app import app
+
+if TYPE_CHECKING:
+    from ga_nas.storage.history import GenerationRow
+    from ga_nas.storage.records import EvaluationRecord
 
 #: Exit status of a run stopped by SIGINT/SIGTERM at a safe point (resumable); see docs/operations.md.
 EXIT_STOPPED = 3
@@ -71,26 +75,28 @@ class RichProgress:
             info="evaluations",
         )
 
-    def on_evaluation(self, record: dict[str, Any]) -> None:
-        if record.get("status") == "failed":
-            self.console.print(f"[yellow]member {record['key']} failed: {record.get('reason')}[/]")
-        self.best = max(self.best, float(record.get("fitness") or 0.0))
+    def on_evaluation(self, record: EvaluationRecord) -> None:
+        if record.status == "failed":
+            self.console.print(f"[yellow]member {record.key} failed: {record.reason}[/]")
+        self.best = max(self.best, record.fitness)
         self._progress.update(self._generation, advance=1)
         self._progress.update(self._run, info=self._best_text())
 
-    def on_generation_end(self, row: dict[str, Any]) -> None:
-        self.best = max(self.best, float(row["best_fitness_so_far"]))
+    def on_generation_end(self, row: GenerationRow) -> None:
+        self.best = max(self.best, row.best_fitness_so_far)
         self._progress.update(self._run, advance=1, info=self._best_text())
         if self.enabled:
             self.console.print(
-                f"generation {row['generation']}: max {row['max_fitness']:.5f}  mean {row['mean_fitness']:.5f}  "
-                f"new {row['n_new_keys']}  cached {row['cache_hits']}  trained {row.get('trainings')}  "
-                f"failed {row['failures']}  "
-                f"{row['time_s']:.1f} s  best {row['best_key']}"
+                f"generation {row.generation}: max {row.max_fitness:.5f}  mean {row.mean_fitness:.5f}  "
+                f"new {row.n_new_keys}  cached {row.cache_hits}  trained {row.trainings}  failed {row.failures}  "
+                f"{row.time_s:.1f} s  best {row.best_key}"
             )
 
     def message(self, text: str) -> None:
-        self.console.print(text)
+        from ga_nas.cli.app import flag_of
+        from ga_nas.errors import render_options
+
+        self.console.print(render_options(text, flag_of))
 
     def on_data_start(self, text: str) -> None:
         if self.enabled:

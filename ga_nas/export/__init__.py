@@ -2,7 +2,7 @@
 format), TorchScript and ONNX, the fitness history and the report's plots; retraining a member
 from its record to check (or recover) its weights.
 
-- :func:`export_member`: ``ga-nas export RUN_DIR --out DIR``.
+- :func:`export_member`: export a member of a run (what ``ga-nas export`` runs).
 - :func:`resolve_member`: ``best``, a rank or a key -> the member's record and kept weights.
 - :func:`retrain_member`: train a member again and compare with its record.
 """

@@ -39,13 +39,14 @@ import numpy as np
 
 from ga_nas.datasets.columns import unit_of
 from ga_nas.encoding import Architecture
-from ga_nas.errors import ConfigError, ModelFileError, OutputExistsError
+from ga_nas.errors import ConfigError, ModelFileError, OutputExistsError, option
 from ga_nas.export.member import ChosenMember, resolve_member
 from ga_nas.export.retrain import RetrainMismatchError, RetrainReport, retrain_member
 from ga_nas.models import MODEL_JSON, MODEL_WEIGHTS, Network, load_network_with_metadata, save_network
 from ga_nas.report.files import check_folder, write_files
 from ga_nas.report.plots import PLOT_FILES, run_plots
 from ga_nas.report.snapshot import RunSnapshot, read_run
+from ga_nas.storage.records import EvaluationRecord
 
 FORMATS: tuple[str, ...] = ("safetensors", "torchscript", "onnx")
 HISTORY_CSV = "fitness_history.csv"
@@ -83,7 +84,7 @@ class ExportResult:
     key: str
     rank: int
     architecture: Architecture
-    record: dict[str, Any] = field(repr=False)
+    record: EvaluationRecord = field(repr=False)
     source: str = ""
     checks: dict[str, float] = field(default_factory=dict)
     retrain: RetrainReport | None = None
@@ -101,7 +102,7 @@ def parse_formats(formats: str | Iterable[str] | None) -> tuple[str, ...]:
     names = [f.strip().lower() for f in items if f.strip()]
     unknown = [f for f in names if f not in FORMATS]
     if unknown:
-        raise ConfigError(f"--format: unknown format(s) {', '.join(unknown)}; allowed: {', '.join(FORMATS)}")
+        raise ConfigError(f"{option('formats')}: unknown format(s) {', '.join(unknown)}; allowed: {', '.join(FORMATS)}")
     return tuple(f for f in FORMATS if f == "safetensors" or f in names)
 
 
@@ -192,7 +193,7 @@ def _refuse_inside_run(snapshot: RunSnapshot, folder: Path) -> None:
     for protected in ("weights", "checkpoints"):
         root = (snapshot.path / protected).resolve()
         if target == root or root in target.parents:
-            raise ConfigError(f"--out {folder}: inside the run's {protected}/ folder, which the run owns; choose another folder")
+            raise ConfigError(f"{option('out')} {folder}: inside the run's {protected}/ folder, which the run owns; choose another folder")
 
 
 def _refuse_existing(folder: Path, force: bool) -> None:
@@ -200,7 +201,7 @@ def _refuse_existing(folder: Path, force: bool) -> None:
         return
     present = [name for name in EXPORT_FILES if (folder / name).exists()]
     if present:
-        raise OutputExistsError(f"{folder}: already holds {', '.join(present)} (use --force to replace the export)")
+        raise OutputExistsError(f"{folder}: already holds {', '.join(present)} (use {option('force')} to replace the export)")
 
 
 def check_kept(meta: Mapping[str, Any], network: Network, chosen: ChosenMember, snapshot: RunSnapshot) -> None:
@@ -208,12 +209,13 @@ def check_kept(meta: Mapping[str, Any], network: Network, chosen: ChosenMember, 
     record = chosen.record
     path = chosen.weights_dir / MODEL_JSON  # type: ignore[operator]
     problems = []
+    recorded = record.to_json()
     for name in ("key", "genome", "seed", "fitness", "errors"):
-        if meta.get(name) != record.get(name):
-            problems.append(f"{name} {meta.get(name)!r} (the journal has {record.get(name)!r})")
-    if network.architecture.to_dict() != record.get("architecture"):
-        problems.append(f"architecture {network.architecture.describe()} (the journal has {record.get('architecture')!r})")
-    fingerprint = snapshot.info.get("data_fingerprint")
+        if meta.get(name) != recorded[name]:
+            problems.append(f"{name} {meta.get(name)!r} (the journal has {recorded[name]!r})")
+    if network.architecture.to_dict() != recorded["architecture"]:
+        problems.append(f"architecture {network.architecture.describe()} (the journal has {recorded['architecture']!r})")
+    fingerprint = snapshot.info.data_fingerprint
     if meta.get("data_fingerprint") != fingerprint:
         problems.append(f"data_fingerprint {meta.get('data_fingerprint')!r} (the run has {fingerprint!r})")
     if problems:
@@ -324,9 +326,9 @@ def _check_form(name: str, got: np.ndarray, reference: np.ndarray, scale: np.nda
 
 
 def _history_csv(snapshot: RunSnapshot) -> bytes:
-    from ga_nas.runner.run import HISTORY_COLUMNS
+    from ga_nas.storage.history import HISTORY_COLUMNS
 
-    path = snapshot.path / "history.csv"
+    path = snapshot.directory.history_path
     try:
         return path.read_bytes()
     except FileNotFoundError:
@@ -341,38 +343,39 @@ def _model_extra(
     training = dict(snapshot.config.get("training") or {})
     if "scaling" in training:
         training["scaling"] = (snapshot.config.get("data") or {}).get("scaling", training["scaling"])
-    errors = record.get("errors") or {}
+    recorded = record.to_json()
+    errors = recorded["errors"] or {}
     return {
-        "genome": record.get("genome"),
-        "fitness": record.get("fitness"),
+        "genome": record.genome,
+        "fitness": record.fitness,
         "errors": {split: errors.get(split) or {} for split in ("train", "val", "test")},
         "errors_meaning": "RMSE of each output in its original units, per split; the fitness uses val only",
-        "seed": record.get("seed"),
-        "data_fingerprint": info.get("data_fingerprint"),
+        "seed": record.seed,
+        "data_fingerprint": info.data_fingerprint,
         # the mu_u definition of the training data (Eq. 3.22 lateral, or resultant); the estimator
         # derives mu with it. Data without a record: lateral; runs from before it was recorded: resultant.
-        "utilisation": (info.get("data_utilisation") or "lateral") if "data_utilisation" in info else "resultant",
+        "utilisation": (info.data_utilisation or "lateral") if "data_utilisation" in info.present else "resultant",
         "key": chosen.key,
         "rank": chosen.rank,
-        "generation": record.get("generation"),
-        "accuracy": record.get("accuracy"),
-        "nrmse": record.get("nrmse"),
-        "epochs": record.get("epochs"),
-        "stop_reason": record.get("stop_reason"),
+        "generation": record.generation,
+        "accuracy": record.accuracy,
+        "nrmse": recorded["nrmse"],
+        "epochs": record.epochs,
+        "stop_reason": record.stop_reason,
         "run_name": snapshot.name,
-        "config_hash": info.get("config_hash"),
+        "config_hash": info.config_hash,
         "run": {
             "dir": str(snapshot.path.resolve()),
-            "status": snapshot.status,
-            "stop_reason": info.get("stop_reason"),
+            "status": snapshot.status.value,
+            "stop_reason": info.stop_reason,
             "generations_done": snapshot.generations_done,
             "generations": snapshot.n_generations,
             "evaluations": len(snapshot.records),
-            "created": info.get("created"),
-            "finished": info.get("finished"),
-            "data_source": info.get("data_source"),
-            "data_rows": info.get("data_rows"),
-            "versions": info.get("versions"),
+            "created": info.created,
+            "finished": info.finished,
+            "data_source": info.data_source,
+            "data_rows": info.data_rows,
+            "versions": info.versions,
         },
         "trainer": training,
         "weights_source": source,

@@ -5,11 +5,11 @@ from __future__ import annotations
 import difflib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
-from ga_nas.errors import CheckpointError, ConfigError
+from ga_nas.errors import CheckpointError, ConfigError, option
 from ga_nas.export.pareto_member import is_pareto_spec, pareto_key
 from ga_nas.report.snapshot import RunSnapshot
+from ga_nas.storage.records import EvalStatus, EvaluationRecord
 
 
 @dataclass(frozen=True)
@@ -22,13 +22,13 @@ class ChosenMember:
         weights_dir: the folder of its kept network in ``weights/``; ``None`` if not kept.
     """
 
-    record: dict[str, Any]
+    record: EvaluationRecord
     rank: int
     weights_dir: Path | None
 
     @property
     def key(self) -> str:
-        return str(self.record["key"])
+        return self.record.key
 
 
 def resolve_member(snapshot: RunSnapshot, member: str | int = "best", *, retrain: bool = False) -> ChosenMember:
@@ -45,7 +45,7 @@ def resolve_member(snapshot: RunSnapshot, member: str | int = "best", *, retrain
         CheckpointError: the run holds no evaluated network, or no kept one (without ``retrain``).
     """
     ranking = snapshot.ranking()
-    kept = [r for r, rec in enumerate(ranking, start=1) if weights_dir_of(snapshot, str(rec["key"])) is not None]
+    kept = [r for r, rec in enumerate(ranking, start=1) if weights_dir_of(snapshot, rec.key) is not None]
     where = str(snapshot.path)
     if isinstance(member, str) and member.strip().lower() == "best":
         member = 1
@@ -59,14 +59,12 @@ def resolve_member(snapshot: RunSnapshot, member: str | int = "best", *, retrain
         if not retrain and not kept:
             raise CheckpointError(
                 f"{where}: the run keeps no network (weights/ is empty or missing); train a member again "
-                "from its record with --retrain"
+                f"from its record with {option('retrain')}"
             )
         if member < 1:
-            raise ConfigError(f"--member {member}: ranks start at 1 (the best member)")
+            raise ConfigError(f"{option('member')} {member}: ranks start at 1 (the best member)")
         if member > len(ranking) or (not retrain and member not in kept):
-            raise ConfigError(
-                f"--member {member}: {_available(kept, len(ranking), retrain)}"
-            )
+            raise ConfigError(f"{option('member')} {member}: {_available(kept, len(ranking), retrain)}")
         record = ranking[member - 1]
         return _chosen(snapshot, record, member)
 
@@ -75,39 +73,37 @@ def resolve_member(snapshot: RunSnapshot, member: str | int = "best", *, retrain
     if record is None:
         hint = difflib.get_close_matches(key, list(snapshot.records), n=1, cutoff=0.6)
         raise ConfigError(
-            f"--member {key!r}: no network of the run {where} has this key; give best, a rank "
+            f"{option('member')} {key!r}: no network of the run {where} has this key; give best, a rank "
             f"({_available(kept, len(ranking), retrain)}) or a canonical key as evaluations.jsonl lists it"
             + (f" (did you mean {hint[0]!r}?)" if hint else "")
         )
-    status = record.get("status")
-    if status == "failed":
-        raise ConfigError(f"--member {key!r}: its evaluation failed ({record.get('reason')}); it has no network")
-    if status != "ok":
-        raise ConfigError(f"--member {key!r}: its training {status} ({record.get('reason')}); it has no usable network")
-    rank = next(r for r, rec in enumerate(ranking, start=1) if rec.get("key") == key)
+    if record.status is EvalStatus.FAILED:
+        raise ConfigError(f"{option('member')} {key!r}: its evaluation failed ({record.reason}); it has no network")
+    if not record.ok:
+        raise ConfigError(
+            f"{option('member')} {key!r}: its training {record.status} ({record.reason}); it has no usable network"
+        )
+    rank = next(r for r, rec in enumerate(ranking, start=1) if rec.key == key)
     if not retrain and weights_dir_of(snapshot, key) is None:
         raise ConfigError(
-            f"--member {key!r} (rank {rank}): its weights were not kept ({_available(kept, len(ranking), False)}); "
-            "add --retrain to train it again from its record"
+            f"{option('member')} {key!r} (rank {rank}): its weights were not kept "
+            f"({_available(kept, len(ranking), False)}); add {option('retrain')} to train it again from its record"
         )
     return _chosen(snapshot, record, rank)
 
 
-def _chosen(snapshot: RunSnapshot, record: dict[str, Any], rank: int) -> ChosenMember:
-    key = str(record["key"])
-    status = record.get("status")
-    if status != "ok":
-        raise ConfigError(f"rank {rank} ({key}): its training {status} ({record.get('reason')}); it has no usable network")
-    return ChosenMember(record=record, rank=rank, weights_dir=weights_dir_of(snapshot, key))
+def _chosen(snapshot: RunSnapshot, record: EvaluationRecord, rank: int) -> ChosenMember:
+    if not record.ok:
+        raise ConfigError(
+            f"rank {rank} ({record.key}): its training {record.status} ({record.reason}); it has no usable network"
+        )
+    return ChosenMember(record=record, rank=rank, weights_dir=weights_dir_of(snapshot, record.key))
 
 
 def weights_dir_of(snapshot: RunSnapshot, key: str) -> Path | None:
     """The folder of ``key``'s kept network: ``weights/<slug>`` (even if its files are damaged:
     loading it then says what is wrong), or the folder whose ``model.json`` names the key."""
-    from ga_nas.runner.run import weights_slug
-    from ga_nas.storage import RunDirectory
-
-    folder = RunDirectory(snapshot.path).weights_path(weights_slug(key))
+    folder = snapshot.directory.weights_of(key)
     if folder.is_dir():
         return folder
     return snapshot.weights.get(key)
@@ -118,7 +114,7 @@ def _available(kept: list[int], n_trained: int, retrain: bool) -> str:
         return f"ranks 1 to {n_trained} were evaluated"
     if not kept:
         return "no rank has kept weights"
-    return f"ranks with kept weights: {_ranges(kept)} of {n_trained} trained; others need --retrain"
+    return f"ranks with kept weights: {_ranges(kept)} of {n_trained} trained; others need {option('retrain')}"
 
 
 def _ranges(values: list[int]) -> str:

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from ga_nas.errors import ConfigError
+from ga_nas.errors import ConfigError, option
 from ga_nas.models import Network
 
 OPSET = 17
@@ -32,7 +32,7 @@ def require_onnx() -> tuple[Any, Any]:
         import onnxruntime
     except ImportError as exc:
         raise ConfigError(
-            f"--format onnx needs the packages onnx and onnxruntime ({exc.name} is not installed); "
+            f"{option('formats')} onnx needs the packages onnx and onnxruntime ({exc.name} is not installed); "
             "install the extra with: pip install 'ga-nas[onnx]'"
         ) from None
     return onnx, onnxruntime

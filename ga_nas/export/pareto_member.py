@@ -1,4 +1,4 @@
-"""``--member pareto:K`` and ``--member pareto:max_params=N``: a member chosen from the run's front.
+"""The members ``pareto:K`` and ``pareto:max_params=N``: a member chosen from the run's front.
 
 - ``pareto:K``: the K-th member of the Pareto front (``pareto.csv``), counted from the smallest
   network (``pareto:1`` has the fewest parameters);
@@ -14,9 +14,9 @@ from __future__ import annotations
 
 import re
 
-from ga_nas.errors import CheckpointError, ConfigError
+from ga_nas.errors import CheckpointError, ConfigError, option
 from ga_nas.report.snapshot import RunSnapshot
-from ga_nas.storage.pareto import PARETO_FILE, ParetoMember, pareto_front, read_pareto
+from ga_nas.storage.pareto import ParetoMember, pareto_front, read_pareto
 
 _RANK = re.compile(r"^pareto:\s*(-?\d+)$")
 _BUDGET = re.compile(r"^pareto:\s*max_params\s*=\s*(-?\d+)$")
@@ -28,15 +28,10 @@ def is_pareto_spec(member: object) -> bool:
 
 
 def front_of(snapshot: RunSnapshot) -> list[ParetoMember]:
-    path = snapshot.path / PARETO_FILE
+    path = snapshot.directory.pareto_path
     if path.is_file():
         return read_pareto(path)
-    objectives = list((snapshot.config.get("ga") or {}).get("objectives") or ["accuracy", "n_params"])
-    return pareto_front(_records(snapshot), objectives)
-
-
-def _records(snapshot: RunSnapshot) -> list[dict]:
-    return [r for r in snapshot.records.values() if isinstance(r.get("architecture"), dict)]
+    return pareto_front(list(snapshot.records.values()), snapshot.objectives)
 
 
 def describe_front(front: list[ParetoMember]) -> str:
@@ -58,26 +53,23 @@ def pareto_key(snapshot: RunSnapshot, member: str) -> str:
     spec = member.strip()
     rank, budget = _RANK.match(spec), _BUDGET.match(spec)
     if rank is None and budget is None:
-        raise ConfigError(f"--member {member!r}: expected {FORMS}")
+        raise ConfigError(f"{option('member')} {member!r}: expected {FORMS}")
     front = front_of(snapshot)
     if not front:
         raise CheckpointError(f"{snapshot.path}: {describe_front(front)}; nothing to export")
     if rank is not None:
         k = int(rank.group(1))
         if not 1 <= k <= len(front):
-            raise ConfigError(f"--member {member}: K must be within 1..{len(front)}; {describe_front(front)}")
+            raise ConfigError(f"{option('member')} {member}: K must be within 1..{len(front)}; {describe_front(front)}")
         return front[k - 1].key
     n = int(budget.group(1))
-    fitting = [
-        r for r in _records(snapshot)
-        if r.get("status") == "ok" and int(r.get("n_params", 0)) <= n
-    ]
+    fitting = [r for r in snapshot.records.values() if r.ok and r.n_params <= n]
     if not fitting:
         raise ConfigError(
-            f"--member {member}: no trained network has at most {n} parameters; {describe_front(front)}"
+            f"{option('member')} {member}: no trained network has at most {n} parameters; {describe_front(front)}"
         )
-    chosen = max(fitting, key=lambda r: (float(r["accuracy"]), -int(r["n_params"]), _reverse(str(r["key"]))))
-    return str(chosen["key"])
+    chosen = max(fitting, key=lambda r: (r.accuracy, -r.n_params, _reverse(r.key)))
+    return chosen.key
 
 
 def _reverse(key: str) -> tuple[int, ...]:

@@ -23,9 +23,10 @@ from typing import Any
 
 import numpy as np
 
-from ga_nas.errors import CheckpointError, ConfigError, GaNasError
+from ga_nas.errors import CheckpointError, GaNasError
 from ga_nas.models import Network
 from ga_nas.report.snapshot import RunSnapshot
+from ga_nas.storage.records import EvaluationRecord
 
 #: The record fields a retraining must reproduce (besides the errors and the weights).
 COMPARED_FIELDS: tuple[str, ...] = ("status", "n_params", "epochs", "stop_reason", "fitness", "accuracy")
@@ -132,103 +133,91 @@ def one_torch_thread() -> Iterator[None]:
         torch.set_num_threads(before)
 
 
-def check_identity(snapshot: RunSnapshot, record: Mapping[str, Any], config: Any) -> None:
+def check_identity(snapshot: RunSnapshot, record: EvaluationRecord, config: Any) -> None:
     """The record's key, architecture, genome and seed agree with each other and with the run."""
     from ga_nas.encoding import Architecture, GenomeLayout
     from ga_nas.evolution import evaluation_seed
 
-    key = str(record.get("key"))
+    key = record.key
     problems = []
     try:
-        arch = Architecture.from_dict(record.get("architecture") or {})
+        arch = Architecture.from_dict(dict(record.architecture))
     except (GaNasError, TypeError, ValueError, AttributeError) as exc:
         raise RetrainMismatchError(f"{snapshot.path}: the record of {key} has an invalid architecture ({exc})") from None
     if arch.key != key:
         problems.append(f"its architecture has the key {arch.key!r}")
     layout = GenomeLayout.from_config(config.encoding, config.data.inputs, config.data.outputs)
     try:
-        decoded = layout.key(str(record.get("genome")))
+        decoded = layout.key(record.genome)
     except (GaNasError, ValueError) as exc:
-        problems.append(f"its genome {record.get('genome')!r} does not fit the run's layout ({exc})")
+        problems.append(f"its genome {record.genome!r} does not fit the run's layout ({exc})")
     else:
         if decoded != key:
-            problems.append(f"its genome {record.get('genome')!r} decodes to {decoded!r}")
+            problems.append(f"its genome {record.genome!r} decodes to {decoded!r}")
     expected = evaluation_seed(config.seed, key)
-    if record.get("seed") != expected:
-        problems.append(f"its seed is {record.get('seed')!r}, the run's seed {config.seed} gives {expected}")
+    if record.seed != expected:
+        problems.append(f"its seed is {record.seed!r}, the run's seed {config.seed} gives {expected}")
     if problems:
         raise RetrainMismatchError(
-            f"{snapshot.path / 'evaluations.jsonl'}: the record of {key} is inconsistent: " + "; ".join(problems)
+            f"{snapshot.directory.journal_path}: the record of {key} is inconsistent: " + "; ".join(problems)
         )
 
 
-def retrain_member(
-    snapshot: RunSnapshot, record: Mapping[str, Any], *, kept: Network | None = None, config: Any = None
-) -> RetrainReport:
+def retrain_member(snapshot: RunSnapshot, record: EvaluationRecord, *, kept: Network | None = None) -> RetrainReport:
     """Train ``record``'s member again and compare (see the module docstring).
 
-    ``kept``: the run's copy of the network, compared weight by weight when given.
-    ``config``: the validated run config (default: read from the run directory).
+    ``kept``: the run's copy of the network, compared weight by weight when given. The run's
+    setup (configuration, data, evaluation context) is the one a resume builds
+    (:func:`ga_nas.runner.setup.open_run`).
 
     Returns the report whether or not the retraining matches; the caller decides
     (``report.matches``). Raises :class:`RetrainMismatchError` when the record itself is
     inconsistent, :class:`ConfigError` when the data changed since the run.
     """
-    from ga_nas.encoding import Architecture, GenomeLayout
-    from ga_nas.fitness.evaluate import EvaluationContext, EvaluationTask, evaluate_member
-    from ga_nas.fitness.penalty import FitnessFunction
-    from ga_nas.runner.data import load_run_data
-    from ga_nas.runner.run import load_run_config
+    from ga_nas.fitness.evaluate import EvaluationTask, evaluate_member
+    from ga_nas.runner.identity import load_run_config
+    from ga_nas.runner.setup import open_run
 
-    if config is None:
-        config = load_run_config(snapshot.path)
-    check_identity(snapshot, record, config)
-    data = load_run_data(config.data, seed=config.seed, config_dir=snapshot.path)
-    recorded_fp = snapshot.info.get("data_fingerprint")
-    if data.fingerprint != recorded_fp:
-        raise ConfigError(
-            f"{data.source}: the data changed since the run (fingerprint {data.fingerprint[:12]}..., the run has "
-            f"{str(recorded_fp)[:12]}...); the member can only be retrained on the run's data"
-        )
-    layout = GenomeLayout.from_config(config.encoding, config.data.inputs, config.data.outputs)
-    context = EvaluationContext(
-        data=data.training,
-        trainer_config=config.trainer_config().model_dump(mode="json"),
-        fitness=FitnessFunction.from_config(config.fitness, layout),
-    )
-    arch = Architecture.from_dict(record["architecture"])
+    check_identity(snapshot, record, load_run_config(snapshot.path))
+    setup = open_run(snapshot.path, purpose="the member can only be retrained on the run's data")
     task = EvaluationTask(
-        key=str(record["key"]), genome=str(record["genome"]), architecture=arch.to_dict(),
-        seed=int(record["seed"]), generation=int(record.get("generation") or 0),
+        key=record.key, genome=record.genome, architecture=dict(record.architecture), seed=record.seed,
+        generation=record.generation,
     )
     started = time.perf_counter()
     with one_torch_thread():
-        result = evaluate_member(task, context)
+        result = evaluate_member(task, setup.context)
     elapsed = time.perf_counter() - started
     new = result.record
-    comparisons = [Comparison(name, record.get(name), new.get(name)) for name in COMPARED_FIELDS]
-    for output in arch.outputs:
-        comparisons.append(Comparison(f"nrmse.{output}", _get(record, "nrmse", output), _get(new, "nrmse", output)))
+    recorded, retrained = record.to_json(), new.to_json()
+    comparisons = [Comparison(name, recorded.get(name), retrained.get(name)) for name in COMPARED_FIELDS]
+    outputs = list(record.architecture.get("outputs", []))
+    for output in outputs:
+        comparisons.append(Comparison(f"nrmse.{output}", _get(recorded, "nrmse", output), _get(retrained, "nrmse", output)))
     for split in ("train", "val", "test"):
-        for output in arch.outputs:
-            comparisons.append(
-                Comparison(f"errors.{split}.{output}", _get(record, "errors", split, output), _get(new, "errors", split, output))
-            )
+        for output in outputs:
+            comparisons.append(Comparison(f"errors.{split}.{output}", record.error(split, output), new.error(split, output)))
     network = result.network
     if network is None:
-        raise RetrainMismatchError(f"{record['key']}: the retraining diverged; the record says {record.get('status')!r}")
+        raise RetrainMismatchError(f"{record.key}: the retraining diverged; the record says {record.status.value!r}")
     if kept is not None:
-        for i, (a, b) in enumerate(zip(kept.layers, network.layers, strict=True)):
-            for part in ("weight", "bias"):
-                x, y = getattr(a, part), getattr(b, part)
-                diff = float(np.max(np.abs(x - y))) if x.shape == y.shape else math.inf
-                comparisons.append(Comparison(f"weights.layers.{i}.{part}", x, y, max_abs_diff=diff))
-        comparisons.append(Comparison("weights.input_scaling", kept.input_scaler == network.input_scaler, True))
-        comparisons.append(Comparison("weights.output_scaling", kept.output_scaler == network.output_scaler, True))
+        comparisons += _weight_comparisons(kept, network)
     return RetrainReport(
-        key=str(record["key"]), comparisons=tuple(comparisons), weights_compared=kept is not None,
-        network=network, record=new, time_s=elapsed,
+        key=record.key, comparisons=tuple(comparisons), weights_compared=kept is not None,
+        network=network, record=retrained, time_s=elapsed,
     )
+
+
+def _weight_comparisons(kept: Network, network: Network) -> list[Comparison]:
+    out = []
+    for i, (a, b) in enumerate(zip(kept.layers, network.layers, strict=True)):
+        for part in ("weight", "bias"):
+            x, y = getattr(a, part), getattr(b, part)
+            diff = float(np.max(np.abs(x - y))) if x.shape == y.shape else math.inf
+            out.append(Comparison(f"weights.layers.{i}.{part}", x, y, max_abs_diff=diff))
+    out.append(Comparison("weights.input_scaling", kept.input_scaler == network.input_scaler, True))
+    out.append(Comparison("weights.output_scaling", kept.output_scaler == network.output_scaler, True))
+    return out
 
 
 def _get(doc: Any, *path: str) -> Any:

@@ -19,6 +19,7 @@ import numpy as np
 
 from ga_nas.encoding import Architecture
 from ga_nas.fitness.penalty import FitnessFunction
+from ga_nas.storage.records import EvalStatus, EvaluationRecord
 
 
 @dataclass(frozen=True)
@@ -55,9 +56,9 @@ class EvaluationContext:
 
 @dataclass(frozen=True)
 class EvaluationResult:
-    """A member's evaluation: the journal record (plain JSON data) and the trained network."""
+    """A member's evaluation: its record and the trained network."""
 
-    record: dict[str, Any]
+    record: EvaluationRecord
     network: Any = None
 
 
@@ -94,44 +95,23 @@ def evaluate_member(task: EvaluationTask, context: EvaluationContext) -> Evaluat
     val_rmse = [val[name] for name in arch.outputs]
     score = context.fitness.score(arch, val_rmse, context.val_target_std)
     finite = all(math.isfinite(v) for v in val_rmse)
-    record = {
-        "key": task.key,
-        "genome": task.genome,
-        "generation": task.generation,
-        "seed": task.seed,
-        "architecture": arch.to_dict(),
-        "n_params": int(result.n_params),
-        "status": "ok" if result.status == "ok" and finite else "diverged",
-        "reason": None if result.status == "ok" and finite else "training diverged (NaN or inf)",
-        "fitness": float(score.fitness) if finite else 0.0,
-        "accuracy": float(score.accuracy) if finite else 0.0,
-        "nrmse": {name: float(v) for name, v in zip(arch.outputs, score.nrmse, strict=True)},
-        "errors": errors,
-        "epochs": int(result.epochs),
-        "stop_reason": result.stop_reason,
-        "train_time_s": float(result.train_time_s),
-        "time_s": time.perf_counter() - start,
-    }
+    ok = result.status == "ok" and finite
+    record = EvaluationRecord(
+        key=task.key,
+        genome=task.genome,
+        generation=task.generation,
+        seed=task.seed,
+        architecture=arch.to_dict(),
+        n_params=int(result.n_params),
+        status=EvalStatus.OK if ok else EvalStatus.DIVERGED,
+        reason=None if ok else "training diverged (NaN or inf)",
+        fitness=float(score.fitness) if finite else 0.0,
+        accuracy=float(score.accuracy) if finite else 0.0,
+        nrmse={name: float(v) for name, v in zip(arch.outputs, score.nrmse, strict=True)},
+        errors=errors,
+        epochs=int(result.epochs),
+        stop_reason=result.stop_reason,
+        train_time_s=float(result.train_time_s),
+        time_s=time.perf_counter() - start,
+    )
     return EvaluationResult(record=record, network=result.network if finite else None)
-
-
-def failed_record(task: EvaluationTask, reason: str, *, n_params: int) -> dict[str, Any]:
-    """The journal record of a member whose evaluation failed every attempt: fitness 0."""
-    return {
-        "key": task.key,
-        "genome": task.genome,
-        "generation": task.generation,
-        "seed": task.seed,
-        "architecture": task.architecture,
-        "n_params": n_params,
-        "status": "failed",
-        "reason": reason,
-        "fitness": 0.0,
-        "accuracy": 0.0,
-        "nrmse": None,
-        "errors": {"train": None, "val": None, "test": None},
-        "epochs": 0,
-        "stop_reason": None,
-        "train_time_s": 0.0,
-        "time_s": 0.0,
-    }

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from html import escape
 from pathlib import Path
 
-from ga_nas.errors import OutputExistsError
+from ga_nas.errors import OutputExistsError, option
 from ga_nas.report.files import check_folder, write_files
 from ga_nas.report.html import GENERATOR, render_page
 from ga_nas.report.plots import PLOT_FILES, run_plots
@@ -97,7 +97,7 @@ def _check_overwrite(folder: Path) -> None:
         ours = False
     if not ours:
         raise OutputExistsError(
-            f"{folder}: already holds {', '.join(present)}, not written by ga-nas report (use --force to overwrite)"
+            f"{folder}: already holds {', '.join(present)}, not written by ga-nas report (use {option('force')} to overwrite)"
         )
 
 
@@ -105,11 +105,11 @@ def run_notices(s: RunSnapshot) -> list[tuple[str, str]]:
     """What to say about the state of the run: ``(kind, text)``, kind ``finished``/``progress``/``problem``."""
     done, planned = s.generations_done, s.n_generations
     of = f" of {planned}" if planned is not None else ""
-    running_gen = [r for r in s.records.values() if isinstance(r.get("generation"), int) and r["generation"] >= done]
+    running_gen = [r for r in s.records.values() if r.generation >= done]
     pending = (f" {len(running_gen)} network(s) of generation {done} were evaluated after it and are in the counts "
                "and the best-member table, not in the figures.") if running_gen else ""
     notes: list[tuple[str, str]] = []
-    reason = s.info.get("stop_reason")
+    reason = s.info.stop_reason
     if s.status == "finished":
         notes.append(("finished", f"Finished after {done} generation(s)" + (f" (stop: {reason})." if reason else ".")))
     elif s.status == "running":

@@ -74,7 +74,7 @@ def _summary(s: RunSnapshot) -> list[str]:
     best = ranking[0] if ranking else None
     n_gen = s.n_generations
     rows: list[tuple[str, str]] = [
-        ("status", escape(s.status) + (f" ({escape(str(info['stop_reason']))})" if info.get("stop_reason") else "")),
+        ("status", escape(s.status) + (f" ({escape(str(info.stop_reason))})" if info.stop_reason else "")),
         ("generations finished", f"{s.generations_done}" + (f" of {n_gen}" if n_gen is not None else "")),
         ("networks evaluated", f"{len(s.records)} ({s.count('ok')} ok, {s.count('diverged')} diverged, "
                                f"{s.count('failed')} failed)"),
@@ -82,17 +82,17 @@ def _summary(s: RunSnapshot) -> list[str]:
     ]
     if best is not None:
         arch = architecture_of(best)
-        rows.append(("best so far", f"fitness {_num(best.get('fitness'))}, "
-                                    f"{escape(arch.describe() if arch else '?')}, {best.get('n_params')} parameters, "
-                                    f"found in generation {best.get('generation')}"))
-        rows.append(("best key", f'<span class="key">{escape(str(best.get("key")))}</span>'))
+        rows.append(("best so far", f"fitness {_num(best.fitness)}, "
+                                    f"{escape(arch.describe() if arch else '?')}, {best.n_params} parameters, "
+                                    f"found in generation {best.generation}"))
+        rows.append(("best key", f'<span class="key">{escape(best.key)}</span>'))
     rows += [
-        ("started", escape(str(info.get("created", "-")))),
-        ("finished", escape(str(info.get("finished") or "-"))),
-        ("data", escape(str(info.get("data_source", "-"))) + _rows_text(info.get("data_rows"))),
-        ("data fingerprint", f'<span class="key">{escape(str(info.get("data_fingerprint", "-")))}</span>'),
-        ("config hash", f'<span class="key">{escape(str(info.get("config_hash", "-")))}</span>'),
-        ("versions", escape(", ".join(f"{k} {v}" for k, v in (info.get("versions") or {}).items()))),
+        ("started", escape(str(info.created or "-"))),
+        ("finished", escape(str(info.finished or "-"))),
+        ("data", escape(str(info.data_source or "-")) + _rows_text(info.data_rows)),
+        ("data fingerprint", f'<span class="key">{escape(str(info.data_fingerprint or "-"))}</span>'),
+        ("config hash", f'<span class="key">{escape(str(info.config_hash or "-"))}</span>'),
+        ("versions", escape(", ".join(f"{k} {v}" for k, v in (info.versions or {}).items()))),
     ]
     out = ["<h2>Run</h2><table>"]
     out += [f"<tr><th>{escape(k)}</th><td>{v}</td></tr>" for k, v in rows]
@@ -111,7 +111,7 @@ def _best_table(s: RunSnapshot, top: int) -> list[str]:
     out = ["<h2>Best members</h2>"]
     if not ranking:
         return [*out, "<p>No network has been trained yet.</p>"]
-    outputs = s.outputs or list((ranking[0].get("architecture") or {}).get("outputs", []))
+    outputs = s.outputs or list(ranking[0].architecture.get("outputs", []))
     shown = ranking[:top]
     out.append(
         f"<p>The {len(shown)} fittest of the {len(ranking)} trained networks, ranked by fitness (Eq. 4.14). "
@@ -126,22 +126,20 @@ def _best_table(s: RunSnapshot, top: int) -> list[str]:
     out.append("<table><tr>" + "".join(f"<th>{escape(h)}</th>" for h in head) + "</tr>")
     for rank, record in enumerate(shown, start=1):
         arch = architecture_of(record)
-        errors = record.get("errors") or {}
         cells = [
             _td(rank, num=True),
-            f'<td title="{escape(str(record.get("key")))}">{escape(arch.describe() if arch else "?")}</td>',
+            f'<td title="{escape(record.key)}">{escape(arch.describe() if arch else "?")}</td>',
             _td(", ".join(arch.inputs) if arch else "?"),
-            f'<td class="key">{escape(str(record.get("genome", "")))}</td>',
-            _td(record.get("generation"), num=True),
-            _td(_num(record.get("fitness")), num=True),
-            _td(_num(record.get("accuracy")), num=True),
-            _td(record.get("n_params"), num=True),
+            f'<td class="key">{escape(record.genome)}</td>',
+            _td(record.generation, num=True),
+            _td(_num(record.fitness), num=True),
+            _td(_num(record.accuracy), num=True),
+            _td(record.n_params, num=True),
         ]
         for split in ("val", "test"):
-            values = errors.get(split) or {}
-            cells += [_td(_num(values.get(o), 4), num=True) for o in outputs]
-        cells.append(_td(record.get("status")))
-        cells.append(_td("yes" if s.has_weights(str(record.get("key"))) else "no"))
+            cells += [_td(_num(record.error(split, o), 4), num=True) for o in outputs]
+        cells.append(_td(record.status))
+        cells.append(_td("yes" if s.has_weights(record.key) else "no"))
         out.append("<tr>" + "".join(cells) + "</tr>")
     out.append("</table>")
     return out
@@ -197,9 +195,10 @@ def _history_table(s: RunSnapshot) -> list[str]:
         ("time_s", "time [s]", 3),
     ]
     out.append("<table><tr>" + "".join(f"<th>{escape(h)}</th>" for _, h, _ in columns) + "<th>best member</th></tr>")
-    for row in s.history:
-        cells = [_td(_num(row.get(c), d) if d else row.get(c), num=True) for c, _, d in columns]
-        key = str(row.get("best_key") or "")
+    for generation in s.history:
+        row = generation.to_json()
+        cells = [_td(_num(row[c], d) if d else row[c], num=True) for c, _, d in columns]
+        key = generation.best_key
         arch = None
         record = s.records.get(key)
         if record is not None:

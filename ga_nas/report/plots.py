@@ -350,12 +350,13 @@ def run_plots(snapshot: RunSnapshot) -> dict[str, bytes]:
         members = final
         accuracy_title = f"Accuracy against network size (population of generation {snapshot.populations[-1]['generation']})"
     return {
-        FITNESS_PNG: render_png(fitness_figure(snapshot.history, n_generations=snapshot.n_generations)),
+        FITNESS_PNG: render_png(fitness_figure([row.to_json() for row in snapshot.history],
+                                               n_generations=snapshot.n_generations)),
         PARAMETERS_PNG: render_png(parameter_figure(evolution, hidden_max=space["hidden_max"])),
         ACCURACY_PNG: render_png(
             accuracy_size_figure(
                 members, evaluated=list(snapshot.records.values()),
-                best_key=ranking[0]["key"] if ranking else None, title=accuracy_title,
+                best_key=ranking[0].key if ranking else None, title=accuracy_title,
             )
         ),
         PARETO_PNG: render_png(_pareto_of(snapshot, space, ranking)),
@@ -365,13 +366,13 @@ def run_plots(snapshot: RunSnapshot) -> dict[str, bytes]:
 def _pareto_of(snapshot: RunSnapshot, space: Mapping[str, Any], ranking: Sequence[Mapping[str, Any]]) -> Figure:
     from ga_nas.storage.pareto import hypervolume_by_generation, pareto_front
 
-    objectives = list((snapshot.config.get("ga") or {}).get("objectives") or ["accuracy", "n_params"])
-    records = [r for r in snapshot.records.values() if isinstance(r.get("architecture"), Mapping)]
+    objectives = snapshot.objectives
+    records = list(snapshot.records.values())
     front = pareto_front(records, objectives)  # what pareto.csv holds, from the journal read defensively
-    largest = _largest_params(space, snapshot.outputs) or max((int(r["n_params"]) for r in records), default=1)
+    largest = _largest_params(space, snapshot.outputs) or max((r.n_params for r in records), default=1)
     return pareto_figure(
         records, front, hypervolume_by_generation(records, largest),
-        chosen_key=ranking[0]["key"] if ranking else None, objectives=objectives,
+        chosen_key=ranking[0].key if ranking else None, objectives=objectives,
     )
 
 

@@ -77,7 +77,7 @@ def cost_warnings(
     if local and runner.workers > cores:
         out.append(
             f"runner.workers = {runner.workers} but this machine has {cores} CPU core(s): the extra workers only "
-            f"share the cores (use --workers {cores})"
+            f"share the cores (use {cores} workers)"
         )
     n_designs = layout.n_architectures
     if config.ga.population > n_designs:

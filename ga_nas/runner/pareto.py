@@ -4,20 +4,18 @@ The front is taken over every network the run has evaluated (not only the last g
 the objectives of ``ga.objectives``, for single- and multi-objective runs alike (see
 :mod:`ga_nas.storage.pareto` for the file). Multi-objective runs keep the networks of their front
 in ``weights/`` besides the ``storage.keep_best`` best, so any front member exports without
-``--retrain``; after every generation the kept networks are exactly those.
+retraining; after every generation the kept networks are exactly those.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from ga_nas.encoding import Architecture, GenomeLayout
-from ga_nas.storage import RunDirectory
 from ga_nas.storage.pareto import (
     OBJECTIVE_SENSES,
-    PARETO_FILE,
     ParetoMember,
     dominates,
     pareto_front,
@@ -25,10 +23,10 @@ from ga_nas.storage.pareto import (
 )
 
 
-def write_run_pareto(run_dir: str | Path, records: Iterable[Mapping[str, Any]], objectives: Sequence[str]) -> list[ParetoMember]:
-    """Write ``<run_dir>/pareto.csv`` from the journal records; returns the front."""
+def write_run_pareto(path: str | Path, records: Iterable[Mapping[str, Any]], objectives: Sequence[str]) -> list[ParetoMember]:
+    """Write the run's ``pareto.csv`` (``path``) from the journal records; returns the front."""
     front = pareto_front(records, objectives)
-    write_pareto(Path(run_dir) / PARETO_FILE, front)
+    write_pareto(Path(path), front)
     return front
 
 
@@ -56,14 +54,3 @@ def _objectives(record: Mapping[str, Any], names: Sequence[str]) -> tuple[float,
         "n_inputs": float(len(record["architecture"]["inputs"])),
     }
     return tuple(values[n] for n in names)
-
-
-def keep_weights(rd: RunDirectory, keys: Iterable[str], slug: Callable[[str], str]) -> None:
-    """Remove the kept networks in ``weights/`` of every key not in ``keys``."""
-    import shutil
-
-    wanted = {slug(k) for k in keys}
-    if rd.weights_dir.is_dir():
-        for folder in rd.weights_dir.iterdir():
-            if folder.is_dir() and folder.name not in wanted:
-                shutil.rmtree(folder, ignore_errors=True)

@@ -1,6 +1,6 @@
 """What a run tells its progress display besides generations: the data phase and warnings.
 
-A display (:class:`ga_nas.runner.run.Progress`) may have ``on_data_start(text)`` and
+A display (:class:`ga_nas.runner.progress.Progress`) may have ``on_data_start(text)`` and
 ``on_data_end(text)`` (a terminal shows a status while the data is generated); one without
 them gets the same text through ``message``. Generating the data of a thesis run takes 10-20 s,
 which is otherwise a blank screen or a silent log.

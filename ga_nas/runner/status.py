@@ -6,49 +6,45 @@ from pathlib import Path
 from typing import Any
 
 from ga_nas.errors import CheckpointError
-from ga_nas.storage import RunDirectory
-from ga_nas.storage.pareto import PARETO_FILE, read_pareto
+from ga_nas.storage.pareto import read_pareto
+from ga_nas.storage.reader import RunReader
 
 
 def run_status(run_dir: str | Path) -> dict[str, Any]:
     """Generation, best so far, evaluations, and the state: ``running``, ``resumable`` or ``finished``.
 
-    Reads only; works on a run in progress (another process may be writing).
+    Reads only (the tolerant reader); works on a run in progress (another process may be writing).
+    ``status`` is the run's :class:`ga_nas.storage.records.RunStatus` (a run killed while it ran
+    reads as interrupted), ``state`` what can be done with it.
     """
-    rd = RunDirectory(run_dir)
-    info = rd.read_info()
+    reader = RunReader(run_dir)
+    rd = reader.rd
+    info = reader.info()
     checkpoint, problems = rd.checkpoints().latest()
     records, journal_problems = rd.journal().read()
-    done = checkpoint.generation if checkpoint else 0
-    lock = rd.lock()
-    alive = lock.is_locked()
-    if alive:
-        state = "running"
-    elif info.get("status") == "finished":
-        state = "finished"
-    else:
-        state = "resumable"
-    ok = [r for r in records if r.get("status") != "failed"]
-    best = min(ok, key=lambda r: (-float(r["fitness"]), r["key"])) if ok else None
-    config = info.get("config", {})
+    status = info.run_status(live=rd.lock().is_locked())
+    snapshot = reader.snapshot()
+    best = next(iter(snapshot.ranking()), None)
+    n_failed = sum(1 for r in records if r.get("status") == "failed")
+    config = dict(info.config or {})
     return {
         "run_dir": str(rd.path),
-        "name": info.get("name"),
-        "state": state,
-        # run.json says "running" while a run writes it; a run killed (or out of disk space)
-        # cannot correct it, so without the lock held that run was interrupted
-        "status": "interrupted" if info.get("status") == "running" and not alive else info.get("status"),
-        "stop_reason": info.get("stop_reason"),
-        "generations_done": done,
+        "name": info.name,
+        "state": status.state,
+        "status": status.value,
+        "stop_reason": info.stop_reason,
+        "generations_done": checkpoint.generation if checkpoint else 0,
         "generations": config.get("ga", {}).get("generations"),
         "evaluations": len(records),
-        "failures": len(records) - len(ok),
-        "best": None if best is None else {k: best.get(k) for k in ("key", "genome", "fitness", "accuracy", "n_params", "generation")},
+        "failures": n_failed,
+        "best": None if best is None else {
+            k: best.to_json()[k] for k in ("key", "genome", "fitness", "accuracy", "n_params", "generation")
+        },
         "checkpoint": None if checkpoint is None else checkpoint.path.name,
         "damaged_checkpoints": [str(p) for p in problems],
         "damaged_records": [str(p) for p in journal_problems],
         "objectives": config.get("ga", {}).get("objectives", ["accuracy", "n_params"]),
-        "pareto": _front(rd.path / PARETO_FILE),
+        "pareto": _front(rd.pareto_path),
     }
 
 

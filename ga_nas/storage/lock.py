@@ -9,7 +9,7 @@ The file also says who holds the lock (``{"pid", "host", "started"}``), for mess
 case the kernel cannot decide: a lock file written on *another host* (a shared folder, a
 container that was restarted under a new name) whose flock this host can take. That process may
 be alive on a file system that does not share locks between hosts, so the lock is refused with
-its host, pid and age, and ``break_lock=True`` (``ga-nas resume --break-lock``) takes it over.
+its host, pid and age, and ``break_lock=True`` takes it over.
 
 Protocol: open (create) the file, ``flock(LOCK_EX | LOCK_NB)``, then check that the locked file
 is still the one at the path (a releasing process unlinks it while it still holds the lock);
@@ -29,7 +29,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from ga_nas.errors import CheckpointError
+from ga_nas.errors import CheckpointError, option
 
 LOCK_KIND = "flock"
 
@@ -133,10 +133,10 @@ class RunLock:
         if not break_lock:
             raise CheckpointError(
                 f"{text}. If it does not (for example a container that was restarted), take the lock over with "
-                f"`ga-nas resume {self.path.parent} --break-lock`"
+                f"`ga-nas resume {self.path.parent} {option('break_lock')}`"
             )
         if on_break is not None:
-            on_break(f"{text}; taking the lock over (--break-lock): make sure that process is not running")
+            on_break(f"{text}; taking the lock over ({option('break_lock')}): make sure that process is not running")
 
     def _describe(self, info: dict[str, Any] | None) -> str:
         if not info:

@@ -6,26 +6,42 @@
       config.yaml          the resolved configuration (every default filled in)
       run.json             identity and state: versions, config hash, data fingerprint, status
       evaluations.jsonl    one line per finished evaluation (the journal)
+      evaluations.jsonl.damaged   journal lines a resume refused (moved aside, never lost)
       history.csv          one row per finished generation
+      generations.json     the population of every finished generation
+      pareto.csv           the accuracy-size front of every network evaluated so far
       checkpoints/         gen-NNNNNN.json, the newest few
-      weights/             the networks of the best members (model.json + model.safetensors each)
+      weights/<slug>/      the networks of the best members (model.json + model.safetensors each;
+                           ``<slug>``: :func:`weights_slug` of the member's key)
+      report/              what ``ga-nas report`` draws (default folder)
       run.lock             flock-ed while a process runs in this directory (see ga_nas.storage.lock)
+
+Every path is named here and nowhere else; the typed contents are in ``records``, ``history``
+and ``run_info``, and :mod:`ga_nas.storage.reader` reads a whole directory.
 """
 
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from ga_nas.atomic import atomic_write_json, atomic_write_text
-from ga_nas.errors import CheckpointError
+from ga_nas.errors import CheckpointError, option
 from ga_nas.storage.checkpoint import CheckpointStore
 from ga_nas.storage.journal import Journal
 from ga_nas.storage.lock import RunLock
+from ga_nas.storage.run_info import RUN_SCHEMA_VERSION, RunInfo
 
-RUN_SCHEMA_VERSION = 1
+__all__ = ["RUN_SCHEMA_VERSION", "RunDirectory", "RunLock", "weights_slug"]
+
+
+def weights_slug(key: str) -> str:
+    """The folder name (under ``weights/``) of a member's network."""
+    return hashlib.sha256(key.encode()).hexdigest()[:20]
 
 
 class RunDirectory:
@@ -46,8 +62,24 @@ class RunDirectory:
         return self.path / "evaluations.jsonl"
 
     @property
+    def journal_damaged_path(self) -> Path:
+        return self.path / "evaluations.jsonl.damaged"
+
+    @property
     def history_path(self) -> Path:
         return self.path / "history.csv"
+
+    @property
+    def generations_path(self) -> Path:
+        return self.path / "generations.json"
+
+    @property
+    def pareto_path(self) -> Path:
+        return self.path / "pareto.csv"
+
+    @property
+    def report_dir(self) -> Path:
+        return self.path / "report"
 
     @property
     def checkpoint_dir(self) -> Path:
@@ -70,26 +102,30 @@ class RunDirectory:
     def weights_path(self, slug: str) -> Path:
         return self.weights_dir / slug
 
+    def weights_of(self, key: str) -> Path:
+        """The folder of the network of the member ``key`` (whether or not it exists)."""
+        return self.weights_dir / weights_slug(key)
+
     # -- life cycle ----------------------------------------------------------------------
     def exists(self) -> bool:
         return self.run_json.is_file()
 
-    def create(self, config_yaml: str, info: dict[str, Any]) -> None:
+    def create(self, config_yaml: str, info: RunInfo | Mapping[str, Any]) -> None:
         """Start a new run here; refuses a folder that already holds a run or other files."""
         if self.exists():
             raise CheckpointError(
                 f"{self.path}: already holds a run; continue it with `ga-nas resume {self.path}` "
-                "or choose another --run-dir"
+                f"or choose another {option('run_dir')}"
             )
         if self.path.exists() and not self.path.is_dir():
-            raise CheckpointError(f"{self.path}: is a file, not a folder; choose an empty or new --run-dir")
+            raise CheckpointError(f"{self.path}: is a file, not a folder; choose an empty or new {option('run_dir')}")
         if self.path.exists() and any(self.path.iterdir()):
-            raise CheckpointError(f"{self.path}: the folder is not empty; choose an empty or new --run-dir")
+            raise CheckpointError(f"{self.path}: the folder is not empty; choose an empty or new {option('run_dir')}")
         made = not self.path.exists()
         self.path.mkdir(parents=True, exist_ok=True)
         try:
             atomic_write_text(self.config_path, config_yaml)
-            self.write_info({"schema_version": RUN_SCHEMA_VERSION, **info})
+            self.write_info(info)
         except BaseException:
             # nothing half-written: a folder with only config.yaml would be refused by run and resume
             for leftover in (self.run_json, self.config_path):
@@ -100,25 +136,23 @@ class RunDirectory:
                     self.path.rmdir()
             raise
 
-    def read_info(self) -> dict[str, Any]:
+    def read_info(self) -> RunInfo:
         if not self.run_json.is_file():
             raise CheckpointError(f"{self.path}: not a ga-nas run directory (no run.json)")
         try:
-            info = json.loads(self.run_json.read_text(encoding="utf-8"))
+            doc = json.loads(self.run_json.read_text(encoding="utf-8"))
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             raise CheckpointError(f"{self.run_json}: damaged ({exc})") from None
-        if info.get("schema_version") != RUN_SCHEMA_VERSION:
-            raise CheckpointError(
-                f"{self.run_json}: schema version {info.get('schema_version')!r} is not supported"
-            )
-        return info
+        return RunInfo.from_json(doc, where=str(self.run_json))
 
-    def write_info(self, info: dict[str, Any]) -> None:
-        atomic_write_json(self.run_json, info)
+    def write_info(self, info: RunInfo | Mapping[str, Any]) -> None:
+        """Write ``run.json`` (a mapping is read as ``run.json``'s fields)."""
+        if not isinstance(info, RunInfo):
+            info = RunInfo.from_json({"schema_version": RUN_SCHEMA_VERSION, **info}, where=str(self.run_json))
+        atomic_write_json(self.run_json, info.to_json())
 
-    def update_info(self, **changes: Any) -> dict[str, Any]:
-        info = self.read_info()
-        info.update(changes)
+    def update_info(self, **changes: Any) -> RunInfo:
+        info = self.read_info().update(**changes)
         self.write_info(info)
         return info
 

@@ -12,6 +12,7 @@ import sys
 import numpy as np
 import pytest
 
+from ga_nas.cli.app import flag_of
 from ga_nas.errors import CheckpointError, ConfigError, ModelFileError, OutputExistsError
 from ga_nas.export import EXPORT_FILES, export_member, parse_formats
 from ga_nas.models import load_network
@@ -24,7 +25,7 @@ SCHEMA_FIELDS = ("schema_version", "inputs", "outputs", "scaling", "layers", "ge
 def run_inputs(run_dir, inputs):
     """Every row of the run's data (train, val and test), the columns ``inputs``, original units."""
     from ga_nas.runner.data import load_run_data
-    from ga_nas.runner.run import load_run_config
+    from ga_nas.runner.identity import load_run_config
 
     config = load_run_config(run_dir)
     data = load_run_data(config.data, seed=config.seed, config_dir=run_dir).training.select_inputs(inputs)
@@ -93,9 +94,9 @@ def test_export_is_the_runs_network_and_reloads_without_pickle(finished_run, tmp
     assert set(doc["versions"]) >= {"ga_nas", "torch"}
     assert doc["genome"] == best["genome"] and doc["fitness"] == best["fitness"] and doc["seed"] == best["seed"]
     assert doc["errors"] == best["errors"] and set(doc["errors"]) == {"train", "val", "test"}
-    assert doc["data_fingerprint"] == snapshot.info["data_fingerprint"]
+    assert doc["data_fingerprint"] == snapshot.info.data_fingerprint
     assert (doc["key"], doc["rank"], doc["generation"]) == (best["key"], 1, best["generation"])
-    assert doc["run_name"] == "small" and doc["config_hash"] == snapshot.info["config_hash"]
+    assert doc["run_name"] == "small" and doc["config_hash"] == snapshot.info.config_hash
     assert doc["trainer"]["kind"] == "lm" and doc["retrain"] is None
     for name, digest in doc["files"].items():
         assert hashlib.sha256((out / name).read_bytes()).hexdigest() == digest, name
@@ -170,8 +171,10 @@ def test_retrain_recovers_a_member_whose_weights_were_not_kept(finished_run, tmp
     snapshot = read_run(finished_run)
     fourth = snapshot.ranking()[3]
     assert not snapshot.has_weights(fourth["key"])
-    with pytest.raises(ConfigError, match=r"--member 4: ranks with kept weights: 1-3 of \d+ trained; others need --retrain"):
+    with pytest.raises(ConfigError) as err:
         export_member(finished_run, tmp_path / "refused", member=4)
+    assert re.search(r"--member 4: ranks with kept weights: 1-3 of \d+ trained; others need --retrain",
+                     err.value.render(flag_of))  # as the CLI says it
     assert not (tmp_path / "refused").exists()
 
     result = export_member(finished_run, tmp_path / "out", member=fourth["key"], retrain=True)
@@ -181,7 +184,7 @@ def test_retrain_recovers_a_member_whose_weights_were_not_kept(finished_run, tmp
     assert doc["errors"] == fourth["errors"] and doc["weights_source"] == "retrained"
     # the retrained network gives the recorded test error on the run's test split
     from ga_nas.runner.data import load_run_data
-    from ga_nas.runner.run import load_run_config
+    from ga_nas.runner.identity import load_run_config
 
     config = load_run_config(finished_run)
     network = load_network(tmp_path / "out")
@@ -300,8 +303,9 @@ def test_damaged_or_missing_weights(run_copy, tmp_path):
     assert not (tmp_path / "a").exists()
 
     shutil.rmtree(run_copy / "weights")
-    with pytest.raises(CheckpointError, match=r"keeps no network .*--retrain"):
+    with pytest.raises(CheckpointError) as err:
         export_member(run_copy, tmp_path / "a")
+    assert re.search(r"keeps no network .*--retrain", err.value.render(flag_of))
     assert not (tmp_path / "a").exists()
     # retraining recovers the best member from its record
     result = export_member(run_copy, tmp_path / "a", retrain=True)
@@ -349,6 +353,6 @@ def test_export_from_a_run_in_progress(run_copy, tmp_path):
 
 def test_model_json_records_the_mu_u_definition_of_the_runs_data(finished_run, tmp_path):
     """The run's generated tyre data are labelled with Eq. 3.22 (lateral); the export says so."""
-    assert read_run(finished_run).info["data_utilisation"] == "lateral"
+    assert read_run(finished_run).info.data_utilisation == "lateral"
     export_member(finished_run, tmp_path / "out")
     assert json.loads((tmp_path / "out" / "model.json").read_text())["utilisation"] == "lateral"

@@ -33,6 +33,7 @@ def _attempt(Client, address, security):
     pytest.fail("a Dask client could not even start its IO loop, three times")
 
 
+@pytest.mark.multiprocess
 def test_a_client_without_the_runs_credentials_cannot_submit_work():
     from distributed import Client
     from distributed.security import Security

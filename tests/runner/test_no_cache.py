@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from test_resume import outcome
 
 from ga_nas.evolution import training_seed
@@ -16,6 +17,7 @@ def journal(run_dir):
     return [json.loads(line) for line in (run_dir / "evaluations.jsonl").read_text().splitlines()]
 
 
+@pytest.mark.multiprocess
 def test_every_member_trained_the_same_with_1_and_2_workers_and_after_a_resume(tmp_path, make_config):
     runs = {}
     for workers in (1, 2):
@@ -69,3 +71,27 @@ def _per_key(records):
     for r in records:
         out[r["key"]] = out.get(r["key"], 0) + 1
     return out
+
+
+def test_nsga2_without_the_cache_gets_each_keys_accuracy_from_its_best_training(tmp_path, make_config):
+    # before the run's data model was typed, this combination ended in a traceback: tell() was
+    # given no accuracies, which NSGA-II ranks by
+    config = make_config(**{"fitness.cache": False, "ga.selection": {"kind": "nsga2"}, "ga.elitism": 0,
+                            "ga.population": 4, "ga.generations": 2, "runner.backend": "inline",
+                            "runner.workers": 1})
+    summary = start_run(config, tmp_path / "run", handle_signals=False)
+    assert summary.status == "finished" and summary.generations == 2
+    records = journal(tmp_path / "run")
+    assert len(records) == 4 * 2
+    front = (tmp_path / "run" / "pareto.csv").read_text().splitlines()
+    assert len(front) >= 2  # a header and at least one member
+    best: dict = {}  # key -> (fitness, training id, accuracy) of its best training in generation 1
+    for r in records:
+        if r["generation"] == 1:
+            mine = (-r["fitness"], r["training"], r["accuracy"])
+            best[r["key"]] = min(best.get(r["key"], mine), mine)
+    from ga_nas.storage import CheckpointStore
+
+    checkpoint, _ = CheckpointStore(tmp_path / "run" / "checkpoints").latest()
+    told = checkpoint.payload["ga"]["accuracy"]
+    assert best and all(told[key] == accuracy for key, (_, _, accuracy) in best.items())

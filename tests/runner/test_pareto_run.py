@@ -14,7 +14,7 @@ import pytest
 from run_helpers import small_config
 
 from ga_nas.runner import resume_run, start_run
-from ga_nas.runner.run import TIMING_COLUMNS
+from ga_nas.storage.history import TIMING_COLUMNS
 from ga_nas.storage.pareto import dominates, read_pareto
 
 NSGA2 = {"ga.selection": {"kind": "nsga2"}, "ga.generations": 3, "ga.elitism": 2}
@@ -49,6 +49,7 @@ def nsga2_run(tmp_path_factory):
     return run_dir
 
 
+@pytest.mark.multiprocess
 def test_one_and_two_workers_and_resume_give_the_same_run(nsga2_run, tmp_path):
     two = tmp_path / "two"
     start_run(small_config(**NSGA2, **{"runner.workers": 2}), two, handle_signals=False)
@@ -79,7 +80,7 @@ def test_pareto_csv_is_the_non_dominated_set_of_the_journal(nsga2_run):
             r["genome"], r["accuracy"], r["n_params"], r["fitness"], r["generation"])
         assert m.n_inputs == len(r["architecture"]["inputs"])
     # a multi-objective run keeps the network of every front member
-    from ga_nas.runner.run import weights_slug
+    from ga_nas.storage.run_dir import weights_slug
 
     kept = {p.name for p in (nsga2_run / "weights").iterdir()}
     assert {weights_slug(k) for k in listed} <= kept

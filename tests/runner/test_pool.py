@@ -9,6 +9,7 @@ from ga_nas.testing.faults import task
 from ga_nas.testing.pool_contract import PoolContract
 
 
+@pytest.mark.multiprocess
 class TestLokyPool(PoolContract):
     retries = 1
 
@@ -17,6 +18,7 @@ class TestLokyPool(PoolContract):
         return lambda context: LokyPool(2, context, timeout_s=2.0, retries=self.retries)
 
 
+@pytest.mark.multiprocess
 class TestDaskLocalCluster(PoolContract):
     retries = 0
 

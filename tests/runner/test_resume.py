@@ -15,8 +15,8 @@ import pytest
 
 from ga_nas.errors import CheckpointError, ConfigError
 from ga_nas.runner import resume_run, start_run
-from ga_nas.runner.run import TIMING_COLUMNS
 from ga_nas.storage import CheckpointStore
+from ga_nas.storage.history import TIMING_COLUMNS
 
 
 def history(run_dir):
@@ -45,7 +45,7 @@ def journal_keys(run_dir):
     return [json.loads(line)["key"] for line in (run_dir / "evaluations.jsonl").read_text().splitlines()]
 
 
-@pytest.mark.parametrize("workers", [1, 2])
+@pytest.mark.parametrize("workers", [1, pytest.param(2, marks=pytest.mark.multiprocess)])
 def test_k_generations_then_resume_equals_n_straight(tmp_path, make_config, workers):
     straight = tmp_path / "straight"
     start_run(make_config(**{"runner.workers": workers}), straight, handle_signals=False)
@@ -58,6 +58,7 @@ def test_k_generations_then_resume_equals_n_straight(tmp_path, make_config, work
     assert sorted(journal_keys(split)) == sorted(journal_keys(straight))  # nothing trained twice
 
 
+@pytest.mark.multiprocess
 def test_resume_with_another_worker_count_and_backend_is_allowed(tmp_path, make_config):
     straight = tmp_path / "straight"
     start_run(make_config(**{"runner.workers": 2}), straight, handle_signals=False)
@@ -82,6 +83,7 @@ def _run_script(config_doc, run_dir, delay_s):
     )
 
 
+@pytest.mark.multiprocess
 def test_sigkill_in_the_middle_of_a_generation_then_resume(tmp_path, make_config):
     config = make_config(**{"runner.workers": 2})
     straight = tmp_path / "straight"
@@ -187,7 +189,7 @@ def test_a_kill_between_saving_weights_and_journaling_is_resumed(tmp_path, make_
     start_run(make_config(**{"runner.workers": 1}), straight, handle_signals=False)
     run = tmp_path / "run"
     start_run(make_config(**{"runner.workers": 1, "ga.generations": 2}), run, handle_signals=False)
-    from ga_nas.runner.run import weights_slug
+    from ga_nas.storage.run_dir import weights_slug
 
     lines = (run / "evaluations.jsonl").read_text().splitlines()
     last_gen = [json.loads(x) for x in lines if json.loads(x)["generation"] == 1]

@@ -14,8 +14,8 @@ from run_helpers import small_config
 
 from ga_nas.errors import GaNasError
 from ga_nas.runner import resume_run, run_status, start_run
-from ga_nas.runner.run import TIMING_COLUMNS
 from ga_nas.storage import payload_digest
+from ga_nas.storage.history import TIMING_COLUMNS
 from ga_nas.storage.journal import record_checksum
 
 
@@ -55,7 +55,7 @@ def test_resuming_a_finished_run_changes_nothing_and_loads_no_data(finished, tmp
     def no_data(*a, **k):
         raise AssertionError("a no-op resume must not load (or generate) the data")
 
-    monkeypatch.setattr("ga_nas.runner.run.load_run_data", no_data)
+    monkeypatch.setattr("ga_nas.runner.setup.load_run_data", no_data)
     code, out, err = cli("resume", run_dir, "-q")
     assert code == 0, err
     assert "run finished" in out

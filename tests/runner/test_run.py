@@ -13,7 +13,7 @@ from ga_nas.encoding import GenomeLayout
 from ga_nas.errors import ConfigError
 from ga_nas.evolution import GeneticAlgorithm
 from ga_nas.runner import start_run
-from ga_nas.runner.run import TIMING_COLUMNS
+from ga_nas.storage.history import TIMING_COLUMNS
 from ga_nas.testing.faults import FaultyTrainer
 
 
@@ -40,6 +40,7 @@ def same_weights(a, b):
     )
 
 
+@pytest.mark.multiprocess
 def test_same_result_with_one_worker_two_workers_and_dask(tmp_path, make_config):
     runs = {}
     for name, changes in {
@@ -65,6 +66,7 @@ def test_same_result_with_one_worker_two_workers_and_dask(tmp_path, make_config)
     assert set(records[0]["errors"]) == {"train", "val", "test"}
 
 
+@pytest.mark.multiprocess
 def test_members_that_raise_crash_or_hang_get_fitness_zero_and_the_run_goes_on(tmp_path, make_config):
     config = make_config(**{"runner.eval_timeout_s": 4, "runner.retries": 1, "ga.generations": 2})
     layout = GenomeLayout.from_config(config.encoding, config.data.inputs, config.data.outputs)

@@ -101,6 +101,7 @@ def _same_run(a, b):
     ("signum", "moment"),
     [(signal.SIGINT, "workers-starting"), (signal.SIGTERM, "mid-generation")],
 )
+@pytest.mark.multiprocess
 def test_a_signal_to_the_process_group_stops_the_run_within_seconds_and_resume_finishes_it(
     tmp_path, config_path, straight, signum, moment
 ):
@@ -151,6 +152,7 @@ def test_a_signal_in_the_first_second_ends_the_run_cleanly(tmp_path, config_path
         assert err.strip().splitlines()[-1].startswith("ga-nas: interrupted"), err
 
 
+@pytest.mark.multiprocess
 def test_sigkill_of_the_main_process_leaves_no_process_of_the_run(tmp_path, config_path):
     run_dir = tmp_path / "run"
     proc = _start(config_path, run_dir)

@@ -13,6 +13,7 @@ import time
 
 import pytest
 
+from ga_nas.cli.app import flag_of
 from ga_nas.errors import CheckpointError
 from ga_nas.storage import RunDirectory
 from ga_nas.storage.lock import RunLock
@@ -45,6 +46,7 @@ def _racer(path, index, rounds, stale, barrier, guard, holders, max_holders, win
 
 
 @pytest.mark.parametrize("stale", [False, True], ids=["fresh", "stale-lock-file"])
+@pytest.mark.multiprocess
 def test_a_hundred_three_way_races_never_give_two_holders(tmp_path, stale):
     ctx = multiprocessing.get_context("fork")
     rounds = 100
@@ -86,6 +88,7 @@ def test_a_live_holder_is_refused_with_its_pid_and_a_stale_file_is_taken_over(tm
     lock.release()
 
 
+@pytest.mark.multiprocess
 def test_the_kernel_releases_the_lock_of_a_killed_process(tmp_path):
     path = tmp_path / "run.lock"
     code = (
@@ -117,7 +120,7 @@ def test_a_lock_of_another_host_is_named_and_taken_over_only_when_asked(tmp_path
         rd.lock().acquire()
     text = str(err.value)
     assert "pid 4242 on host old-container, taken " in text and "days ago" in text
-    assert f"ga-nas resume {tmp_path} --break-lock" in text
+    assert f"ga-nas resume {tmp_path} --break-lock" in err.value.render(flag_of)  # as the CLI shows it
     told = []
     lock = rd.lock()
     lock.acquire(break_lock=True, on_break=told.append)

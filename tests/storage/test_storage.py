@@ -89,7 +89,7 @@ def test_damaged_checkpoint_is_named_and_previous_one_used(tmp_path, damage):
 def test_run_directory_refuses_existing_run_and_nonempty_folder(tmp_path):
     rd = RunDirectory(tmp_path / "run")
     rd.create("seed: 1\n", {"name": "x"})
-    assert rd.read_info()["name"] == "x"
+    assert rd.read_info().name == "x"
     with pytest.raises(CheckpointError, match="already holds a run"):
         rd.create("seed: 2\n", {"name": "y"})
     assert rd.config_path.read_text() == "seed: 1\n"

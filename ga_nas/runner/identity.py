@@ -1,0 +1,87 @@
+"""A run's configuration identity: its document, its hash, and what a resume may change.
+
+The hash leaves out :data:`ga_nas.config.run.RESUMABLE_CHANGES` (the keys a resume may change:
+the generation count and where the work runs); any other difference from the configuration the
+run started with is refused, naming the keys that differ.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from ga_nas.config import validate
+from ga_nas.config.run import RESUMABLE_CHANGES, RunConfig
+from ga_nas.errors import ConfigError
+from ga_nas.storage.reader import RunReader
+
+
+def config_document(config: RunConfig) -> dict[str, Any]:
+    """The configuration as plain JSON data, every default filled in (``config.yaml``'s content)."""
+    return config.model_dump(mode="json", exclude_none=False)
+
+
+def without(doc: Mapping[str, Any], dotted: tuple[str, ...]) -> dict[str, Any]:
+    """A copy of ``doc`` without the dotted keys ``dotted``."""
+    out = json.loads(json.dumps(doc))
+    for key in dotted:
+        node = out
+        parts = key.split(".")
+        for part in parts[:-1]:
+            node = node.get(part, {})
+        if isinstance(node, dict):
+            node.pop(parts[-1], None)
+    return out
+
+
+def config_hash(config: RunConfig) -> str:
+    """SHA-256 of the configuration, leaving out what a resume may change."""
+    doc = without(config_document(config), RESUMABLE_CHANGES)
+    return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
+
+
+def differences(a: Any, b: Any, prefix: str = "") -> list[str]:
+    """The dotted keys whose values differ between the documents ``a`` and ``b``."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        out: list[str] = []
+        for key in sorted(set(a) | set(b)):
+            out += differences(a.get(key), b.get(key), f"{prefix}{key}.")
+        return out
+    return [] if a == b else [prefix.rstrip(".")]
+
+
+def load_run_config(run_dir: str | Path) -> RunConfig:
+    """The validated configuration of the run in ``run_dir`` (``config.yaml``), refused when it
+    differs from the one in ``run.json`` in anything a resume may not change."""
+    reader = RunReader(run_dir)
+    info = reader.info()
+    path = reader.rd.config_path
+    config = validate(RunConfig, reader.config_document(), str(path))
+    if isinstance(info.config, Mapping):
+        changed = differences(without(dict(info.config), RESUMABLE_CHANGES), without(config_document(config), RESUMABLE_CHANGES))
+        if changed:
+            raise ConfigError(
+                f"{path}: {', '.join(changed)} changed since the run started; a resume may change only "
+                f"{', '.join(RESUMABLE_CHANGES)}"
+            )
+    return config
+
+
+def with_changes(config: RunConfig, changes: Mapping[str, Any]) -> RunConfig:
+    """``config`` with the dotted ``changes`` (only :data:`RESUMABLE_CHANGES`), validated again."""
+    refused = sorted(k for k in changes if k not in RESUMABLE_CHANGES)
+    if refused:
+        raise ConfigError(
+            f"resume: {', '.join(refused)} cannot change when a run is resumed; only "
+            f"{', '.join(RESUMABLE_CHANGES)} may"
+        )
+    if not changes:
+        return config
+    doc = config_document(config)
+    for dotted, value in changes.items():
+        section, key = dotted.split(".")
+        doc[section][key] = value
+    return validate(RunConfig, doc, "resume")

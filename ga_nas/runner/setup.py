@@ -1,0 +1,87 @@
+"""What a run is made of, built in one place: :class:`RunSetup` and :func:`open_run`.
+
+A run's setup is its validated configuration, its data (read or generated, fingerprinted), the
+genome layout, the fitness function and the evaluation context every worker shares. A new run
+builds it from a configuration (:func:`new_setup`); a resume and the retraining of a member
+for its export build it from a run directory (:func:`open_run`), which also checks that the
+configuration and the data are still the run's: a resume continues, and a retraining reproduces,
+only on the same configuration and the same data.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ga_nas.config.run import RunConfig
+from ga_nas.encoding import GenomeLayout
+from ga_nas.errors import ConfigError
+from ga_nas.fitness.evaluate import EvaluationContext
+from ga_nas.fitness.penalty import FitnessFunction
+from ga_nas.runner.data import RunData, load_run_data
+from ga_nas.runner.identity import config_hash, load_run_config, with_changes
+from ga_nas.runner.progress import Progress, Silent
+from ga_nas.runner.reporting import load_data_reported
+from ga_nas.storage import RunDirectory
+from ga_nas.storage.run_info import RunInfo
+
+
+@dataclass(frozen=True)
+class RunSetup:
+    """A run's configuration, data, genome layout, fitness function and evaluation context."""
+
+    config: RunConfig
+    data: RunData
+    layout: GenomeLayout
+    fitness: FitnessFunction
+    context: EvaluationContext
+
+
+def new_setup(config: RunConfig, data: RunData, *, trainer: Any = None) -> RunSetup:
+    """The setup of ``config`` on ``data``; ``trainer`` replaces the configured one (tests)."""
+    layout = GenomeLayout.from_config(config.encoding, config.data.inputs, config.data.outputs)
+    fitness = FitnessFunction.from_config(config.fitness, layout)
+    context = EvaluationContext(
+        data=data.training, trainer_config=config.trainer_config().model_dump(mode="json"),
+        fitness=fitness, trainer=trainer,
+    )
+    return RunSetup(config=config, data=data, layout=layout, fitness=fitness, context=context)
+
+
+def check_same_data(data: RunData, info: RunInfo, *, purpose: str) -> None:
+    """:class:`ConfigError` if ``data`` is not the data the run of ``info`` was made on."""
+    if data.fingerprint != info.data_fingerprint:
+        raise ConfigError(
+            f"{data.source}: the data changed since the run started (fingerprint {data.fingerprint[:12]}..., "
+            f"the run has {str(info.data_fingerprint)[:12]}...); {purpose}"
+        )
+
+
+def open_run(
+    run_dir: str | Path,
+    *,
+    changes: Mapping[str, Any] | None = None,
+    progress: Progress | None = None,
+    trainer: Any = None,
+    purpose: str = "a run resumes only on the same data",
+) -> RunSetup:
+    """The setup of the run in ``run_dir``: its configuration (with the resumable ``changes``),
+    checked against the hash the run started with, and its data, checked against its fingerprint.
+
+    Raises:
+        CheckpointError: not a run directory, or its files are damaged.
+        ConfigError: a change a resume may not make, a configuration or data that differ from
+            the run's (``purpose`` ends the data message).
+    """
+    rd = RunDirectory(run_dir)
+    info = rd.read_info()
+    config = with_changes(load_run_config(rd.path), dict(changes or {}))
+    if info.config_hash != config_hash(config):
+        raise ConfigError(f"{rd.run_json}: the configuration differs from the one the run was started with")
+    data = load_data_reported(
+        progress or Silent(), config.data, lambda: load_run_data(config.data, seed=config.seed, config_dir=rd.path)
+    )
+    check_same_data(data, info, purpose=purpose)
+    return new_setup(config, data, trainer=trainer)

@@ -1,0 +1,99 @@
+"""Run directories written before the storage owned typed records keep loading and continuing.
+
+``tests/data/runs/v1_cache`` and ``v1_nocache`` were written by ga-nas at commit 6bdf35c (the
+code before ``EvaluationRecord``, ``RunInfo``, ``RunState`` and ``GenerationRow``): the small run
+of ``run_helpers`` on the inline backend, 2 generations, ``keep_best`` 2; the second with
+``fitness.cache: false`` and population 4. They are kept as they were written; the tests work
+on copies.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+from run_helpers import small_config
+
+from ga_nas.export import export_member
+from ga_nas.runner import resume_run, run_status, start_run
+from ga_nas.storage import EvaluationRecord, RunInfo, RunState, RunStatus
+from ga_nas.storage.checkpoint import CheckpointStore
+from ga_nas.storage.history import TIMING_COLUMNS, read_history
+from ga_nas.storage.journal import CHECKSUM_FIELD, Journal
+from ga_nas.storage.reader import read_run
+
+OLD = Path(__file__).resolve().parents[1] / "data" / "runs"
+SETTINGS = {
+    "v1_cache": {"runner.backend": "inline", "runner.workers": 1, "storage.keep_best": 2},
+    "v1_nocache": {"runner.backend": "inline", "runner.workers": 1, "storage.keep_best": 2,
+                   "ga.population": 4, "fitness.cache": False},
+}
+#: Fields of a record that say how (where, how long) it ran, not what it is.
+HOW = ("worker", "wall_time_s", "time_s", "train_time_s")
+
+
+def _copy(name: str, tmp_path: Path) -> Path:
+    return Path(shutil.copytree(OLD / name, tmp_path / name))
+
+
+def _what(records) -> list[dict]:
+    return sorted(
+        json.dumps({k: v for k, v in r.items() if k not in (*HOW, CHECKSUM_FIELD)}, sort_keys=True) for r in records
+    )
+
+
+def _history(run_dir: Path) -> list[dict]:
+    with open(run_dir / "history.csv", newline="") as fh:
+        return [{k: v for k, v in row.items() if k not in TIMING_COLUMNS} for row in csv.DictReader(fh)]
+
+
+@pytest.mark.parametrize("name", sorted(SETTINGS))
+def test_every_file_of_an_old_run_round_trips_through_its_type_unchanged(name):
+    run_dir = OLD / name
+    lines = Journal(run_dir / "evaluations.jsonl").records()
+    assert lines
+    for line in lines:
+        record = EvaluationRecord.from_json(line)
+        assert record.to_json() == {k: v for k, v in line.items() if k != CHECKSUM_FIELD}
+    info_doc = json.loads((run_dir / "run.json").read_text())
+    assert RunInfo.from_json(info_doc).to_json() == info_doc
+    for path in CheckpointStore(run_dir / "checkpoints").paths():
+        payload = CheckpointStore.read(path).payload
+        assert RunState.from_json(payload).to_json() == payload
+    rows = read_history(run_dir / "history.csv")
+    assert [r.generation for r in rows] == [0, 1]
+
+
+@pytest.mark.parametrize("name", sorted(SETTINGS))
+def test_an_old_run_reads_with_status_report_reader_and_ranking(name):
+    snapshot = read_run(OLD / name)
+    assert snapshot.status is RunStatus.FINISHED and not snapshot.problems
+    assert snapshot.generations_done == 2
+    info = json.loads((OLD / name / "run.json").read_text())
+    assert snapshot.ranking()[0].key == info["best"]["key"]
+    status = run_status(OLD / name)
+    assert status["state"] == "finished" and status["best"]["key"] == info["best"]["key"]
+    assert status["evaluations"] == len(Journal(OLD / name / "evaluations.jsonl").records())
+
+
+@pytest.mark.parametrize("name", sorted(SETTINGS))
+def test_an_old_run_resumed_for_one_more_generation_equals_a_straight_run(name, tmp_path):
+    old = _copy(name, tmp_path)
+    summary = resume_run(old, generations=3, handle_signals=False)
+    assert summary.status is RunStatus.FINISHED and summary.generations == 3
+    straight = tmp_path / "straight"
+    start_run(small_config(**SETTINGS[name], **{"ga.generations": 3}), straight, handle_signals=False)
+    assert _history(old) == _history(straight)
+    assert _what(Journal(old / "evaluations.jsonl").records()) == _what(Journal(straight / "evaluations.jsonl").records())
+    assert (old / "pareto.csv").read_text() == (straight / "pareto.csv").read_text()
+    assert sorted(p.name for p in (old / "weights").iterdir()) == sorted(p.name for p in (straight / "weights").iterdir())
+
+
+def test_the_best_member_of_an_old_run_exports_and_retrains_bit_for_bit(tmp_path):
+    old = _copy("v1_cache", tmp_path)
+    result = export_member(old, tmp_path / "export", member="best", retrain=True)
+    assert result.retrain is not None and result.retrain.matches
+    assert result.retrain.weights_compared

@@ -19,12 +19,12 @@ def option(name: str) -> str:
 
     Library code names its options by their parameter names and never by a command-line flag:
     ``ConfigError(f"{option('member')} 3: ranks start at 1")``. Read from Python, the marker is
-    the quoted name (``'member' 3: ranks start at 1``); the CLI renders it as its flag
-    (``--member 3: ranks start at 1``), so flag names live only in ``ga_nas.cli``.
+    the quoted name (``'member' 3: ranks start at 1``); the CLI renders it as the option's
+    command-line flag (``ga_nas.cli.app.flag_of``), so flag names live only in ``ga_nas.cli``.
     """
     if not re.fullmatch(r"[a-z][a-z0-9_]*", name):
         raise ValueError(f"option name {name!r}: expected lower-case letters, digits and underscores")
-    return "{option:%s}" % name
+    return f"{{option:{name}}}"
 
 
 def python_option(name: str) -> str:
@@ -39,7 +39,13 @@ class GaNasError(Exception):
 
     def render(self, name_option: Callable[[str], str] = python_option) -> str:
         """The message with every :func:`option` marker written by ``name_option``."""
-        return _OPTION.sub(lambda m: name_option(m.group(1)), super().__str__())
+        return _OPTION.sub(lambda m: name_option(m.group(1)), self.raw_message)
+
+    @property
+    def raw_message(self) -> str:
+        """The message with its :func:`option` markers, for the message of an error that wraps
+        this one (``f"{path}: {exc.raw_message}"``; ``f"{exc}"`` would write the Python names)."""
+        return super().__str__()
 
     def __str__(self) -> str:
         return self.render()
@@ -66,7 +72,7 @@ class ModelFileError(GaNasError):
 
 
 class OutputExistsError(GaNasError):
-    """An output path exists and overwriting was not allowed (use ``--force``)."""
+    """An output path exists and overwriting was not allowed (the ``force`` option)."""
 
 
 class TrainingError(GaNasError):

@@ -109,9 +109,10 @@ def main() -> None:
     parser.add_argument("run2")
     parser.add_argument("model")
     parser.add_argument("data")
-    parser.add_argument("--filter", default="100,0.3")
+    parser.add_argument("--filter", default="100,0.3", metavar="N,THRESHOLD")
     args = parser.parse_args()
-    settings = FilterSettings.parse(args.filter)
+    length, threshold = args.filter.split(",")
+    settings = FilterSettings(length=int(length), threshold=float(threshold))
     summary = {
         "run1": run_summary(args.run1),
         "run2": run_summary(args.run2),

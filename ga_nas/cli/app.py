@@ -95,7 +95,11 @@ def main(argv: Sequence[str] | None = None) -> None:
 
 
 #: Options whose flag is not ``--`` and the option's name with ``-`` for ``_``.
-FLAGS: dict[str, str] = {"set_values": "--set"}
+FLAGS: dict[str, str] = {
+    "set_values": "--set",  # ga_nas.runner.resume_run(set_values=...)
+    "overrides": "--set",  # KEY=VALUE strings (ga_nas.config.load_config, ga_nas.training.session)
+    "overwrite": "--force",  # ga_nas.models.save_network, LookupTableEstimator.save
+}
 
 
 def flag_of(name: str) -> str:

@@ -18,8 +18,13 @@ config_app = typer.Typer(
 app.add_typer(config_app, name="config")
 
 
-def _columns(text: str) -> list[str]:
-    return [c.strip() for c in text.split(",") if c.strip()]
+def _columns(text: str, flag: str, what: str, example: str) -> list[str]:
+    from ga_nas.errors import ConfigError
+
+    names = [c.strip() for c in text.split(",") if c.strip()]
+    if not names:
+        raise ConfigError(f"{flag}: give at least one {what} column, e.g. {flag} {example}")
+    return names
 
 
 @config_app.command("schema")
@@ -47,7 +52,13 @@ def init(
     """Write a commented starter run configuration for DATA (checked before it is written)."""
     from ga_nas.datasets.starter import write_starter_config
 
-    made = write_starter_config(data, _columns(inputs), _columns(outputs), out, name=name, force=force)
+    usage = (  # shown in the file's header, after ``ga-nas run``
+        "ga-nas export <run directory> --out <folder>",
+        f"ga-nas predict <folder> {data.name} --out predictions.csv",
+        f"ga-nas evaluate <folder> {data.name} --split test",
+    )
+    ins, outs = _columns(inputs, "--inputs", "input", "x1,x2"), _columns(outputs, "--outputs", "output", "y")
+    made = write_starter_config(data, ins, outs, out, name=name, force=force, usage=usage)
     split = "its split column" if made.split == "column" else "a random 70/15/15 split"
     typer.echo(f"wrote {made.path}: {made.rows:,} rows of {data}, {split}")
     typer.echo(f"run it with: ga-nas run {made.path}")

@@ -29,6 +29,7 @@ _SERIES_HELP = (
 
 
 def _filter_option(filter_text: str | None, no_filter: bool) -> Any:
+    from ga_nas.cli.parse import filter_settings
     from ga_nas.errors import ConfigError
     from ga_nas.estimator.settings import FilterSettings
 
@@ -36,7 +37,7 @@ def _filter_option(filter_text: str | None, no_filter: bool) -> Any:
         raise ConfigError("--filter and --no-filter exclude each other")
     if no_filter:
         return None
-    return FilterSettings.parse(filter_text) if filter_text is not None else FilterSettings()
+    return filter_settings(filter_text) if filter_text is not None else FilterSettings()
 
 
 @app.command("estimate")
@@ -53,10 +54,11 @@ def estimate(
 
     Writes the data's columns followed by alpha_hat (rad), mu_u_hat, mu_hat, reliable and, with the filter, mu_filtered and accepted. Rows are taken in order within each series.
     """
-    from ga_nas.estimator.evaluation import estimate_file, parse_series
+    from ga_nas.cli.parse import series_spec
+    from ga_nas.estimator.evaluation import estimate_file
 
     result = estimate_file(
-        model, data, out, filter=_filter_option(filter_text, no_filter), series=parse_series(series), force=force
+        model, data, out, filter=_filter_option(filter_text, no_filter), series=series_spec(series), force=force
     )
     accepted = "" if result.accepted is None else f", {result.accepted:,} accepted by the filter"
     typer.echo(f"wrote {result.path}: {result.rows:,} rows, {result.reliable:,} reliable{accepted}")
@@ -87,12 +89,12 @@ def evaluate(
 
     Every network: the RMSE and MAE (in the output's units) and R2 of each output on each split the data labels, and on all rows; with --out also metrics.csv. A friction model (outputs alpha and mu or mu_u), or a look-up table, also gets, per bin of the true |mu_u| (the last bin includes |mu_u| >= 1): the count and the mean and standard deviation of the absolute errors of alpha (rad), mu_u and mu, unfiltered; with the filter also of the filtered mu, under "filtered" in each JSON bin (the filter acts on mu only).
     """
-    from ga_nas.estimator.evaluation import parse_series
+    from ga_nas.cli.parse import series_spec
     from ga_nas.prediction import evaluate_model_files
 
     report = evaluate_model_files(
         model, data, baseline=baseline, tyre=tyre, split=split, filter=_filter_option(filter_text, no_filter),
-        series=parse_series(series), n_bins=bins, out=out, force=force,
+        series=series_spec(series), n_bins=bins, out=out, force=force,
     )
     if as_json:
         typer.echo(json.dumps(report, allow_nan=False))

@@ -45,9 +45,13 @@ def train(
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object with the result.")] = False,
 ) -> None:
     """Train one MLP with Levenberg-Marquardt or Adam and report the errors per split."""
+    from ga_nas.cli.parse import activation_names, column_names, hidden_sizes
     from ga_nas.training.session import architecture_from_options, config_from_options, train_file
 
-    arch = architecture_from_options(inputs, outputs, hidden, activation, output_activation)
+    arch = architecture_from_options(
+        column_names(inputs, "--inputs"), column_names(outputs, "--outputs"), hidden_sizes(hidden),
+        activation_names(activation), output_activation,
+    )
     cfg = config_from_options(
         trainer, config, overrides or (), epochs=epochs, restarts=restarts, scaling=scaling, device=device
     )

@@ -1,7 +1,7 @@
 """Loading YAML configuration files into validated models, with clear errors.
 
 ``load_config(path, Model)`` reads YAML with ``yaml.safe_load`` (never arbitrary objects),
-applies ``--set key=value`` overrides, validates, and turns a pydantic ``ValidationError``
+applies ``key.sub=value`` overrides, validates, and turns a pydantic ``ValidationError``
 into a :class:`~ga_nas.errors.ConfigError` whose message names the file, the dotted key,
 the bad value and what is allowed.
 """
@@ -17,7 +17,7 @@ from typing import Any, TypeVar
 import yaml
 from pydantic import BaseModel, ValidationError
 
-from ga_nas.errors import ConfigError
+from ga_nas.errors import ConfigError, option
 
 M = TypeVar("M", bound=BaseModel)
 
@@ -45,15 +45,15 @@ def read_yaml(path: str | Path) -> dict[str, Any]:
 def parse_override(item: str) -> tuple[list[str], Any]:
     """Parse one ``key.sub=value`` override; the value is read as YAML (``1``, ``true``, ``[a, b]``)."""
     if "=" not in item:
-        raise ConfigError(f"--set {item!r}: expected KEY=VALUE, for example ga.population=30")
+        raise ConfigError(f"{option('overrides')} {item!r}: expected KEY=VALUE, for example ga.population=30")
     key, _, raw = item.partition("=")
     key = key.strip()
     if not key or any(not part for part in key.split(".")):
-        raise ConfigError(f"--set {item!r}: the key must be a dotted path such as ga.population")
+        raise ConfigError(f"{option('overrides')} {item!r}: the key must be a dotted path such as ga.population")
     try:
         value = yaml.safe_load(raw) if raw.strip() else None
     except yaml.YAMLError as exc:
-        raise ConfigError(f"--set {item!r}: the value is not valid YAML: {exc}") from exc
+        raise ConfigError(f"{option('overrides')} {item!r}: the value is not valid YAML: {exc}") from exc
     return key.split("."), value
 
 
@@ -70,7 +70,7 @@ def apply_overrides(data: Mapping[str, Any], overrides: Iterable[str]) -> dict[s
                 node[part] = child
             elif not isinstance(child, dict):
                 prefix = ".".join(parts[: i + 1])
-                raise ConfigError(f"--set {item!r}: {prefix} is a value, not a section")
+                raise ConfigError(f"{option('overrides')} {item!r}: {prefix} is a value, not a section")
             node = child
         node[parts[-1]] = value
     return out
@@ -90,7 +90,7 @@ def format_validation_error(
     into the locations of union members (``training.lm.epochs``) are dropped, so the path
     is the one the user wrote (``training.epochs``). With ``model``, an unknown key gets the
     nearest allowed key and the section's allowed keys; a problem with a value set by one of
-    ``overrides`` (``--set key=value``) is blamed on that ``--set``, not on the file.
+    ``overrides`` (``key=value``) is blamed on that override, not on the file.
     """
     from ga_nas.config.suggest import allowed_keys, unknown_key_message
 
@@ -111,12 +111,12 @@ def format_validation_error(
             line += f" (got {err['input']!r})"
         given = [item for key, item in cli if loc == key or loc.startswith(key + ".")]
         if given:
-            line = f"--set {given[-1]}: {line}"
+            line = f"{option('overrides')} {given[-1]}: {line}"
         lines.append(line)
     prefix = f"{source}: " if source else ""
     if len(lines) == 1:
-        return (prefix if not lines[0].startswith("--set ") else "") + lines[0]
-    if all(line.startswith("--set ") for line in lines):
+        return (prefix if not lines[0].startswith(option("overrides")) else "") + lines[0]
+    if all(line.startswith(option("overrides")) for line in lines):
         prefix = ""
     return prefix + "invalid configuration:\n  " + "\n  ".join(lines)
 

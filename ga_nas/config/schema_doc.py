@@ -327,15 +327,15 @@ _HEADER = """\
 Every key that a run configuration (`ga-nas run CONFIG.yaml`) accepts, with its type,
 default, allowed values and meaning. A dataset spec file (`ga-nas dataset make SPEC.yaml`)
 has the keys of `data.generate` (tyre designs, or vehicle manoeuvres with `kind: manoeuvres`). Unknown keys are errors (the message suggests the nearest
-allowed key). `ga-nas config schema` prints this page, `ga-nas config schema --json` the JSON
-Schema of a run configuration, and `ga-nas config init --data FILE --inputs ... --outputs ...`
-writes a commented starter configuration for a data file of your own
-(example: `configs/own_data.yaml`).
+allowed key). `ga-nas config schema` prints this page (with its JSON option: the JSON Schema of
+a run configuration), and `ga-nas config init`, given a data file of your own and its input and
+output columns, writes a commented starter configuration for it (example: `configs/own_data.yaml`).
 
 **Paths** inside a configuration file (`data.path`, `data.generate` as a spec file,
 `tyre.tir`, `vehicle`) are relative to the folder of the file that holds them, so a config
-runs the same from any working folder; a path given with `--set` is relative to the working
-folder. A dataset spec's `output.path` is relative to the working folder (like `--out`).
+runs the same from any working folder; a path given on the command line (a `key=value`
+override) is relative to the working folder. A dataset spec's `output.path` is relative to the
+working folder (like an output path given on the command line).
 
 **Shorthands**: `data.split` takes `{{column: split}}` (labels in a column; the default),
 `{{fractions: [0.7, 0.15, 0.15]}}` (a seeded random split by the run's `seed`) or
@@ -375,14 +375,16 @@ def schema_json() -> dict[str, Any]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """``python -m ga_nas.config.schema_doc``: print the page (no arguments; the command line's
+    ``ga-nas config schema`` prints it too, and the JSON Schema)."""
     args = sys.argv[1:] if argv is None else argv
-    if args == ["--json"]:
-        sys.stdout.write(json.dumps(schema_json(), indent=2) + "\n")
-    elif not args:
-        sys.stdout.write(schema_markdown())
-    else:
-        sys.stderr.write("usage: python -m ga_nas.config.schema_doc [--json]\n")
+    if args:
+        sys.stderr.write(
+            "usage: python -m ga_nas.config.schema_doc > docs/configuration.md (no arguments; the JSON "
+            "Schema: ga-nas config schema, see its help)\n"
+        )
         return 2
+    sys.stdout.write(schema_markdown())
     return 0
 
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import yaml
 
 from ga_nas.atomic import atomic_write_text
-from ga_nas.errors import ConfigError, OutputExistsError
+from ga_nas.errors import ConfigError, OutputExistsError, option
 
 _TEMPLATE = """\
 # A starter run configuration for {data_name}, written by `ga-nas config init`.
@@ -25,10 +25,7 @@ _TEMPLATE = """\
 # Paths are relative to this file's folder.
 #
 #   ga-nas run {config_name}
-#   ga-nas export <run directory> --out <folder>
-#   ga-nas predict <folder> {data_name} --out predictions.csv
-#   ga-nas evaluate <folder> {data_name} --split test
-name: {name}
+{usage}name: {name}
 seed: 1                      # the whole run (GA, splits, initial weights) follows from it
 data:
   path: {data_path}
@@ -84,16 +81,20 @@ def starter_text(
     out: str | os.PathLike[str],
     *,
     name: str | None = None,
+    usage: Sequence[str] = (),
 ) -> tuple[str, int, str]:
     """The text of the starter config for ``data`` to be written at ``out``, the data's row
-    count and the split it uses. Reads and checks the data (columns present, numeric, finite)."""
+    count and the split it uses. Reads and checks the data (columns present, numeric, finite).
+
+    The header shows how to run the config (``ga-nas run``), then each line of ``usage`` (the
+    command line passes the commands that come after the run: export, predict, evaluate)."""
     from ga_nas.datasets.columns import base_columns
     from ga_nas.datasets.io import read_dataset
 
     if not inputs:
-        raise ConfigError("--inputs: give at least one input column, e.g. --inputs x1,x2")
+        raise ConfigError(f"{option('inputs')}: give at least one input column")
     if not outputs:
-        raise ConfigError("--outputs: give at least one output column, e.g. --outputs y")
+        raise ConfigError(f"{option('outputs')}: give at least one output column")
     data = Path(data)
     dataset = read_dataset(data, columns=base_columns([*inputs, *outputs]))
     frame = dataset.frame
@@ -109,6 +110,7 @@ def starter_text(
     text = _TEMPLATE.format(
         data_name=data.name,
         config_name=out.name,
+        usage="".join(f"#   {line}\n" for line in usage),
         name=name or _name_from(data.stem),
         data_path=yaml.safe_dump(Path(rel).as_posix(), default_style=None).splitlines()[0],
         inputs_line=f"  inputs: {_flow(inputs)}".ljust(29) + " ",
@@ -128,19 +130,21 @@ def write_starter_config(
     *,
     name: str | None = None,
     force: bool = False,
+    usage: Sequence[str] = (),
 ) -> StarterConfig:
-    """Write the starter config (validated as a run configuration first; atomically)."""
+    """Write the starter config (validated as a run configuration first; atomically); ``usage``:
+    as :func:`starter_text`."""
     from ga_nas.config import validate
     from ga_nas.config.run import RunConfig
 
     out = Path(out)
     if out.suffix.lower() not in (".yaml", ".yml"):
-        raise ConfigError(f"--out {out}: a configuration is written as a .yaml file")
+        raise ConfigError(f"{option('out')} {out}: a configuration is written as a .yaml file")
     if out.exists() and not force:
-        raise OutputExistsError(f"{out}: exists; use --force to overwrite")
+        raise OutputExistsError(f"{out}: exists; use {option('force')} to overwrite")
     if not out.resolve().parent.is_dir():
-        raise ConfigError(f"--out {out}: the folder {out.parent} does not exist")
-    text, rows, split = starter_text(data, inputs, outputs, out, name=name)
+        raise ConfigError(f"{option('out')} {out}: the folder {out.parent} does not exist")
+    text, rows, split = starter_text(data, inputs, outputs, out, name=name, usage=usage)
     raw = RunConfig.resolve_file_paths(yaml.safe_load(text), out.resolve().parent, [], str(out))
     validate(RunConfig, raw, str(out))
     atomic_write_text(out, text)

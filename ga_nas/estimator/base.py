@@ -122,7 +122,7 @@ class BaseFrictionEstimator(ABC):
                 try:
                     signals[name] = derive_signal(name, signals)
                 except DataError as exc:
-                    raise DataError(f"{data_name}: {exc}") from None
+                    raise DataError(f"{data_name}: {exc.raw_message}") from None
         return signals
 
     def _measured(self, frame: pd.DataFrame, data_name: str) -> dict[str, np.ndarray]:

@@ -9,7 +9,7 @@ refused unless ``force`` -- and written atomically, so a failed command writes n
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -17,7 +17,7 @@ from typing import Any
 import pandas as pd
 
 from ga_nas.datasets.columns import SPLITS
-from ga_nas.errors import ConfigError, DataError, ModelFileError, OutputExistsError
+from ga_nas.errors import ConfigError, DataError, ModelFileError, OutputExistsError, option
 from ga_nas.estimator.accuracy import AccuracyTable, accuracy_by_utilisation, plot_accuracy, write_csv
 from ga_nas.estimator.base import ESTIMATE_COLUMNS, FILTER_COLUMNS, BaseFrictionEstimator, SeriesSpec
 from ga_nas.estimator.settings import FilterSettings, LookupSettings, ReliabilitySettings
@@ -51,9 +51,9 @@ def select_split(frame: pd.DataFrame, split: str | None, data_name: str = "data"
     if split is None or split == SPLIT_ALL:
         return frame
     if split not in SPLITS:
-        raise ConfigError(f"--split {split!r}: allowed are {', '.join(SPLITS)} and {SPLIT_ALL}")
+        raise ConfigError(f"{option('split')} {split!r}: allowed are {', '.join(SPLITS)} and {SPLIT_ALL}")
     if "split" not in frame.columns:
-        raise DataError(f"{data_name}: has no 'split' column to take the {split!r} rows from; use --split all")
+        raise DataError(f"{data_name}: has no 'split' column to take the {split!r} rows from; choose {SPLIT_ALL!r} for {option('split')}")
     rows = frame[frame["split"] == split]
     if rows.empty:
         raise DataError(f"{data_name}: no rows labelled {split!r} in its 'split' column")
@@ -183,15 +183,15 @@ def evaluate_files(
     if out is not None:
         folder = Path(out)
         if folder.exists() and not folder.is_dir():
-            raise ConfigError(f"--out {folder}: exists and is not a folder")
+            raise ConfigError(f"{option('out')} {folder}: exists and is not a folder")
         targets = [folder / ACCURACY_CSV, folder / ACCURACY_PNG]
         existing = [str(p) for p in targets if p.exists()]
         if existing and not force:
-            raise OutputExistsError(f"{' and '.join(existing)} already exist; use --force to overwrite")
+            raise OutputExistsError(f"{' and '.join(existing)} already exist; use {option('force')} to overwrite")
     if baseline is not None and baseline != "lookup" and not Path(baseline).exists():
-        raise ConfigError(f"--baseline {baseline!r}: give 'lookup' or the path of a saved estimator")
+        raise ConfigError(f"{option('baseline')} {baseline!r}: give 'lookup' or the path of a saved estimator")
     if tyre is not None and baseline != "lookup":
-        raise ConfigError("--tyre goes with --baseline lookup")
+        raise ConfigError(f"{option('tyre')} goes with {option('baseline')} lookup")
 
     estimator = load_estimator(model)
     needed = [*estimator.required_columns, "alpha", "mu"]
@@ -225,7 +225,7 @@ def evaluate_files(
         rows = dataset.frame.loc[evaluations["estimator"].estimates.index]
         existing = [str(p) for p in timeseries_targets(rows, targets[0].parent).values() if p.exists()]
         if existing and not force:
-            raise OutputExistsError(f"{', '.join(existing)} already exist; use --force to overwrite")
+            raise OutputExistsError(f"{', '.join(existing)} already exist; use {option('force')} to overwrite")
         tables = {ev.label if k == "estimator" else f"baseline: {ev.label}": ev.table for k, ev in evaluations.items()}
         targets[0].parent.mkdir(parents=True, exist_ok=True)
         write_csv(tables, targets[0])
@@ -248,9 +248,9 @@ def build_lookup_file(
 
     out = Path(out)
     if out.suffix != ".npz":
-        raise ConfigError(f"--out {out}: a look-up table is written as a .npz file")
+        raise ConfigError(f"{option('out')} {out}: a look-up table is written as a .npz file")
     if out.exists() and not force:
-        raise OutputExistsError(f"{out}: exists; use --force to overwrite")
+        raise OutputExistsError(f"{out}: exists; use {option('force')} to overwrite")
     table = LookupTableEstimator.build(tyre, settings)
     table.save(out, overwrite=force)
     return table
@@ -298,8 +298,8 @@ def sidecar_tyre(dataset: Any) -> Any:
             utilisation=str(described.get("utilisation", "resultant")),  # before it was recorded: resultant
         )
     raise ConfigError(
-        f"--baseline lookup: {dataset.path} has no sidecar naming its tyre; give the tyre with --tyre, "
-        "e.g. --tyre builtin:tvd3"
+        f"{option('baseline')} lookup: {dataset.path} has no sidecar naming its tyre; give the tyre with "
+        f"{option('tyre')}, e.g. {option('tyre')} builtin:tvd3"
     )
 
 
@@ -307,24 +307,12 @@ def check_output_file(out: Path, force: bool, format_of: Any) -> str:
     """The format of a new data file ``out``; refused if it is a folder, exists without ``force``, or has no folder."""
     fmt = format_of(out)  # DataError for an unknown suffix
     if out.is_dir():
-        raise ConfigError(f"--out {out}: is a folder; give a .csv or .parquet file")
+        raise ConfigError(f"{option('out')} {out}: is a folder; give a .csv or .parquet file")
     if out.exists() and not force:
-        raise OutputExistsError(f"{out}: exists; use --force to overwrite")
+        raise OutputExistsError(f"{out}: exists; use {option('force')} to overwrite")
     if not out.parent.is_dir():
-        raise ConfigError(f"--out {out}: the folder {out.parent} does not exist")
+        raise ConfigError(f"{option('out')} {out}: the folder {out.parent} does not exist")
     return fmt
-
-
-def parse_series(text: str | None) -> SeriesSpec:
-    """``--series``: ``auto``, ``none`` or comma-separated label columns."""
-    if text is None or text == "auto":
-        return "auto"
-    if text == "none":
-        return None
-    names: Sequence[str] = [t.strip() for t in text.split(",") if t.strip()]
-    if not names:
-        raise ConfigError(f"--series {text!r}: give auto, none or column names such as manoeuvre,wheel")
-    return list(names)
 
 
 __all__ = [
@@ -337,7 +325,6 @@ __all__ = [
     "evaluate_estimator",
     "evaluate_files",
     "load_estimator",
-    "parse_series",
     "select_split",
     "sidecar_tyre",
 ]

@@ -255,13 +255,13 @@ class LookupTableEstimator(BaseFrictionEstimator):
         """Write the table to ``path`` (``.npz``): arrays ``fy_axis``, ``mz_axis``, the table
         arrays (``alpha``, ``mu``, ``slope``, ``count``, ``domain``), the load table and
         ``header`` (UTF-8 JSON bytes). Atomic; refuses an existing file unless ``overwrite``."""
-        from ga_nas.errors import OutputExistsError
+        from ga_nas.errors import OutputExistsError, option
 
         path = Path(path)
         if path.suffix != ".npz":
             raise ConfigError(f"{path}: a look-up table is saved as a .npz file")
         if path.exists() and not overwrite:
-            raise OutputExistsError(f"{path}: exists; use --force to overwrite")
+            raise OutputExistsError(f"{path}: exists; use {option('overwrite')} to replace it")
         arrays = {
             "fy_axis": self.fy_axis,
             "mz_axis": self.mz_axis,

@@ -11,7 +11,6 @@ from typing import Annotated
 from pydantic import Field, model_validator
 
 from ga_nas.config import StrictModel
-from ga_nas.errors import ConfigError
 
 
 class ReliabilitySettings(StrictModel):
@@ -66,31 +65,6 @@ class FilterSettings(StrictModel):
     length: Annotated[int, Field(ge=1, le=100_000)] = 20
     threshold: Annotated[float, Field(ge=0.0, lt=1.5)] = 0.3
     initial: Annotated[float, Field(gt=0.0, le=10.0)] = 1.0
-
-    @classmethod
-    def parse(cls, text: str) -> FilterSettings:
-        """From the command-line form ``"N,THRESHOLD"`` (e.g. ``"20,0.3"``) or ``"N"``."""
-        parts = [p.strip() for p in text.split(",")]
-        if not 1 <= len(parts) <= 2 or not all(parts):
-            raise ConfigError(f"--filter {text!r}: expected N,THRESHOLD, for example 20,0.3")
-        try:
-            length = int(parts[0])
-        except ValueError:
-            raise ConfigError(f"--filter {text!r}: the buffer length N must be an integer, got {parts[0]!r}") from None
-        values: dict[str, float | int] = {"length": length}
-        if len(parts) == 2:
-            try:
-                values["threshold"] = float(parts[1])
-            except ValueError:
-                raise ConfigError(f"--filter {text!r}: THRESHOLD must be a number, got {parts[1]!r}") from None
-        from pydantic import ValidationError
-
-        try:
-            return cls(**values)
-        except ValidationError as exc:
-            err = exc.errors()[0]
-            where = ".".join(str(p) for p in err["loc"]) or "filter"
-            raise ConfigError(f"--filter {text!r}: {where}: {err['msg']}") from None
 
 
 class LookupSettings(StrictModel):

@@ -39,7 +39,7 @@ import numpy as np
 from ga_nas.atomic import atomic_write_bytes
 from ga_nas.datasets.columns import unit_of
 from ga_nas.encoding import ACTIVATIONS, Architecture
-from ga_nas.errors import GaNasError, ModelFileError, OutputExistsError
+from ga_nas.errors import GaNasError, ModelFileError, OutputExistsError, option
 from ga_nas.models.network import Layer, Network
 from ga_nas.models.scaling import SCALING_KINDS, Scaler
 
@@ -116,7 +116,7 @@ def save_network(
         raise OutputExistsError(f"{directory}: exists and is not a folder")
     existing = [p.name for p in (directory / MODEL_JSON, directory / MODEL_WEIGHTS) if p.exists()]
     if existing and not overwrite:
-        raise OutputExistsError(f"{directory}: already holds {', '.join(existing)} (use --force to overwrite)")
+        raise OutputExistsError(f"{directory}: already holds {', '.join(existing)} (use {option('overwrite')} to replace them)")
     tensors = {}
     for i, layer in enumerate(network.layers):
         tensors[f"layers.{i}.weight"] = np.ascontiguousarray(layer.weight, dtype=np.float64)
@@ -262,7 +262,7 @@ def load_network_with_metadata(directory: str | os.PathLike[str]) -> tuple[Netwo
             layers[-1].activation,
         )
     except GaNasError as exc:
-        raise ModelFileError(f"{json_path}: {exc}") from None
+        raise ModelFileError(f"{json_path}: {exc.raw_message}") from None
     if "architecture" in doc:
         try:
             stated = Architecture.from_dict(doc["architecture"])

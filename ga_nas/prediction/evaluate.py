@@ -7,7 +7,7 @@ the data, scores every output, and for a friction model (outputs ``alpha`` and `
 (:func:`ga_nas.estimator.evaluation.evaluate_files`, Pasterkamp Fig. 5.33). Units are those of
 the data (SI, radians) everywhere: the JSON report, the CSV files and the printed tables.
 
-Files (``--out FOLDER``): ``metrics.csv`` (one row per split and output), and for a friction
+Files (in the folder ``out``): ``metrics.csv`` (one row per split and output), and for a friction
 model also ``accuracy.csv`` and ``accuracy.png``. :func:`write_evaluation_files` writes them
 from an :class:`OutputEvaluation`; further figures are added there.
 """
@@ -26,11 +26,11 @@ import pandas as pd
 
 from ga_nas.atomic import atomic_write_text
 from ga_nas.datasets.columns import SPLITS, unit_of
-from ga_nas.errors import ConfigError, OutputExistsError
+from ga_nas.errors import ConfigError, OutputExistsError, option
 from ga_nas.prediction.metrics import regression_metrics
 from ga_nas.prediction.predict import load_model, predict_frame
 
-#: The file of the per-output figures in ``--out``.
+#: The file of the per-output figures in the folder ``out``.
 METRICS_CSV = "metrics.csv"
 ALL_ROWS = "all"
 
@@ -149,14 +149,14 @@ def evaluate_model_files(
 
     model_path = Path(model)
     if split is not None and split not in (*SPLITS, ALL_ROWS):
-        raise ConfigError(f"--split {split!r}: allowed are {', '.join(SPLITS)} and {ALL_ROWS}")
+        raise ConfigError(f"{option('split')} {split!r}: allowed are {', '.join(SPLITS)} and {ALL_ROWS}")
     folder = Path(out) if out is not None else None
     if folder is not None:
         if folder.exists() and not folder.is_dir():
-            raise ConfigError(f"--out {folder}: exists and is not a folder")
+            raise ConfigError(f"{option('out')} {folder}: exists and is not a folder")
         existing = [str(p) for p in evaluation_files(folder) if p.exists()]
         if existing and not force:
-            raise OutputExistsError(f"{' and '.join(existing)} already exist; use --force to overwrite")
+            raise OutputExistsError(f"{' and '.join(existing)} already exist; use {option('force')} to overwrite")
 
     if not model_path.is_dir():  # a look-up table: the friction report only
         return {"kind": "friction", **evaluate_files(
@@ -167,7 +167,7 @@ def evaluate_model_files(
     friction = is_friction_model(network, doc)
     if not friction and (baseline is not None or tyre is not None):
         raise ConfigError(
-            f"--baseline and --tyre are for friction models (outputs alpha and mu or mu_u); {model_path} gives "
+            f"{option('baseline')} and {option('tyre')} are for friction models (outputs alpha and mu or mu_u); {model_path} gives "
             f"{', '.join(network.architecture.outputs)}"
         )
     from ga_nas.datasets.columns import base_columns

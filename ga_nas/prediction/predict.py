@@ -1,7 +1,7 @@
 """``ga-nas predict``: a saved network's outputs for every row of a data file.
 
 The network is read from its folder (``model.json`` + ``model.safetensors``, as ``ga-nas
-export`` and ``ga-nas train --save`` write it; nothing is unpickled). Its input columns must be
+export`` and ``ga-nas train`` write it; nothing is unpickled). Its input columns must be
 in the data, numeric and finite; derived inputs (``Fy_Fz = Fy / Fz`` and the like,
 :data:`ga_nas.datasets.columns.DERIVED`) are computed from their base columns. The output file
 holds the data's columns followed by one column ``<output>_hat`` per network output, in the
@@ -65,7 +65,7 @@ def predict_frame(network: Any, frame: pd.DataFrame, data_name: str = "data") ->
     try:
         frame = with_derived(frame, arch.inputs)
     except DataError as exc:
-        raise DataError(f"{data_name}: {exc}") from None
+        raise DataError(f"{data_name}: {exc.raw_message}") from None
     missing = [c for c in arch.inputs if c not in frame.columns]
     if missing:
         raise DataError(f"{data_name}: missing input column(s) {', '.join(map(repr, missing))} of the network")

@@ -1,7 +1,8 @@
 """Training a network on a dataset file: what ``ga-nas train`` calls.
 
-:func:`architecture_from_options` and :func:`config_from_options` turn command-line style
-options into the validated nouns; :func:`train_file` reads the data through
+:func:`architecture_from_options` and :func:`config_from_options` turn the command's options
+(typed values; the command line's text forms are parsed in :mod:`ga_nas.cli.parse`) into the
+validated nouns; :func:`train_file` reads the data through
 :func:`ga_nas.datasets.io.read_dataset`, trains and optionally saves the network.
 """
 
@@ -16,67 +17,60 @@ from typing import Any
 from ga_nas.config.loading import apply_overrides, read_yaml
 from ga_nas.config.training import TRAINER_KINDS, AdamConfig, LMConfig, TrainerSettings, parse_training_config
 from ga_nas.encoding import ACTIVATIONS, Architecture
-from ga_nas.errors import ConfigError, OutputExistsError
+from ga_nas.errors import ConfigError, OutputExistsError, option
 from ga_nas.training.data import TrainingData
 from ga_nas.training.result import TrainResult
 
 
-def parse_names(text: str, option: str) -> tuple[str, ...]:
-    """``"Fy,Mz,Fz"`` -> ``("Fy", "Mz", "Fz")``; empty names and repeats are errors."""
-    names = tuple(part.strip() for part in text.split(","))
-    if not text.strip() or any(not n for n in names):
-        raise ConfigError(f"{option} {text!r}: give comma-separated column names, e.g. Fy,Mz,Fz")
+def _column_names(names: Sequence[str], name: str) -> tuple[str, ...]:
+    if isinstance(names, str):
+        raise ConfigError(f"{option(name)} {names!r}: give a sequence of column names, e.g. ('Fy', 'Mz', 'Fz')")
+    names = tuple(names)
+    if not names or any(not isinstance(n, str) or not n for n in names):
+        raise ConfigError(f"{option(name)} {names!r}: give one or more column names, e.g. ('Fy', 'Mz', 'Fz')")
     if len(set(names)) != len(names):
-        raise ConfigError(f"{option} {text!r}: a column is named twice")
-    return names
-
-
-def parse_hidden(text: str | None) -> tuple[int, ...]:
-    """``"30,8"`` -> ``(30, 8)``; ``"0"``, ``""`` or ``None``: no hidden layer."""
-    if text is None or text.strip() in ("", "0"):
-        return ()
-    sizes = []
-    for part in text.split(","):
-        try:
-            size = int(part.strip())
-        except ValueError:
-            raise ConfigError(f"--hidden {text!r}: {part.strip()!r} is not an integer; e.g. --hidden 30 or 30,8") from None
-        if size < 1:
-            raise ConfigError(
-                f"--hidden {text!r}: layer sizes must be >= 1 (got {size}); --hidden 0 alone means no hidden layer"
-            )
-        sizes.append(size)
-    return tuple(sizes)
-
-
-def parse_activations(text: str, n_hidden: int) -> tuple[str, ...]:
-    """One activation per hidden layer, or one for all (``"tanh"`` or ``"tanh,logistic"``)."""
-    names = tuple(part.strip() for part in text.split(",")) if text.strip() else ()
-    for name in names:
-        if name not in ACTIVATIONS:
-            raise ConfigError(f"--activation: unknown activation {name!r}; allowed: {', '.join(ACTIVATIONS)}")
-    if len(names) == 1:
-        return names * n_hidden
-    if len(names) != n_hidden:
-        raise ConfigError(
-            f"--activation {text!r}: give one activation for all hidden layers or one per layer ({n_hidden})"
-        )
+        raise ConfigError(f"{option(name)} {','.join(names)!r}: a column is named twice")
     return names
 
 
 def architecture_from_options(
-    inputs: str, outputs: str, hidden: str | None, activation: str = "tanh", output_activation: str = "linear"
+    inputs: Sequence[str],
+    outputs: Sequence[str],
+    hidden: Sequence[int] = (),
+    activation: str | Sequence[str] = "tanh",
+    output_activation: str = "linear",
 ) -> Architecture:
-    ins, outs = parse_names(inputs, "--inputs"), parse_names(outputs, "--outputs")
+    """The network that ``ga-nas train`` trains: ``inputs`` and ``outputs`` are column names,
+    ``hidden`` the hidden layer sizes (``()``: no hidden layer), ``activation`` one activation
+    for every hidden layer or one per layer."""
+    ins, outs = _column_names(inputs, "inputs"), _column_names(outputs, "outputs")
     both = sorted(set(ins) & set(outs))
     if both:
-        raise ConfigError(f"--inputs and --outputs share {both}")
-    sizes = parse_hidden(hidden)
+        raise ConfigError(f"{option('inputs')} and {option('outputs')} share {both}")
+    sizes = tuple(hidden)
+    for size in sizes:
+        if isinstance(size, bool) or not isinstance(size, int) or size < 1:
+            raise ConfigError(
+                f"{option('hidden')} {list(sizes)}: layer sizes must be integers >= 1 (got {size!r}); "
+                "an empty sequence means no hidden layer"
+            )
+    names = (activation,) if isinstance(activation, str) else tuple(activation)
+    for name in names:
+        if name not in ACTIVATIONS:
+            raise ConfigError(f"{option('activation')}: unknown activation {name!r}; allowed: {', '.join(ACTIVATIONS)}")
+    if len(names) == 1:
+        names = names * len(sizes)
+    elif len(names) != len(sizes):
+        raise ConfigError(
+            f"{option('activation')} {','.join(names)!r}: give one activation for all hidden layers or one "
+            f"per layer ({len(sizes)})"
+        )
     if output_activation not in ACTIVATIONS:
         raise ConfigError(
-            f"--output-activation: unknown activation {output_activation!r}; allowed: {', '.join(ACTIVATIONS)}"
+            f"{option('output_activation')}: unknown activation {output_activation!r}; "
+            f"allowed: {', '.join(ACTIVATIONS)}"
         )
-    return Architecture(ins, outs, sizes, parse_activations(activation, len(sizes)), output_activation)
+    return Architecture(ins, outs, sizes, names, output_activation)
 
 
 def config_from_options(
@@ -87,7 +81,8 @@ def config_from_options(
 ) -> LMConfig | AdamConfig:
     """The trainer configuration: the ``training`` section of ``config_file`` (or the whole
     file if it has none; only its shared settings if ``trainer`` names another kind), then
-    the ``--set`` ``overrides``, then the explicit ``settings`` (``epochs=...``; ``None``
+    the ``overrides`` (``key=value`` strings, as :func:`ga_nas.config.apply_overrides` takes
+    them), then the explicit ``settings`` (``epochs=...``; ``None``
     values are skipped)."""
     data: dict[str, Any] = {}
     source = None
@@ -99,7 +94,7 @@ def config_from_options(
             raise ConfigError(f"{config_file}: training: expected a mapping of trainer settings, got {section!r}")
         data = dict(section)
     if trainer is not None and trainer not in TRAINER_KINDS:
-        raise ConfigError(f"--trainer {trainer!r}: allowed: {', '.join(TRAINER_KINDS)}")
+        raise ConfigError(f"{option('trainer')} {trainer!r}: allowed: {', '.join(TRAINER_KINDS)}")
     if trainer is not None:
         if data.get("kind", trainer) != trainer:
             # the file is for another trainer: keep only its shared settings
@@ -150,7 +145,7 @@ def train_file(
     if save_dir is not None and not force:
         existing = [n for n in (MODEL_JSON, MODEL_WEIGHTS) if (save_dir / n).exists()]
         if existing:
-            raise OutputExistsError(f"{save_dir}: already holds {', '.join(existing)} (use --force to overwrite)")
+            raise OutputExistsError(f"{save_dir}: already holds {', '.join(existing)} (use {option('force')} to overwrite)")
         if save_dir.exists() and not save_dir.is_dir():
             raise OutputExistsError(f"{save_dir}: exists and is not a folder")
     trainer = make_trainer(config)  # a bad device is refused here, before reading data

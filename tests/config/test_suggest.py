@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
+from ga_nas.cli.app import flag_of
 from ga_nas.config import load_config
 from ga_nas.config.run import RunConfig
 from ga_nas.config.suggest import allowed_keys, unknown_key_message
@@ -53,11 +56,13 @@ def test_a_bad_set_is_blamed_on_the_set_not_the_file(tmp_path):
     path.write_text(BASE)
     with pytest.raises(ConfigError) as info:
         load_config(path, RunConfig, ["ga.populaton=4"])
-    message = str(info.value)
+    message = info.value.render(flag_of)  # as the command line shows it
     assert message.startswith("--set ga.populaton=4: ga.populaton: unknown key; did you mean 'population'?")
     assert str(path) not in message
-    with pytest.raises(ConfigError, match=r"^--set ga.population=1: ga.population: Input should be greater"):
+    assert str(info.value).startswith("'overrides' ga.populaton=4: ")  # as Python shows it
+    with pytest.raises(ConfigError) as info:
         load_config(path, RunConfig, ["ga.population=1"])
+    assert re.match(r"^--set ga.population=1: ga.population: Input should be greater", info.value.render(flag_of))
     # a problem of the file itself still names the file
     path.write_text(BASE + "ga: {population: 1}\n")
     with pytest.raises(ConfigError, match=rf"^{path}: ga.population"):

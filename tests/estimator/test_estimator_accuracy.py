@@ -8,6 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from ga_nas.cli.app import flag_of
 from ga_nas.errors import DataError
 from ga_nas.estimator import accuracy_by_utilisation, plot_accuracy
 from ga_nas.estimator.accuracy import tables_frame, true_utilisation, write_csv
@@ -99,7 +100,8 @@ def test_split_selection():
     assert len(select_split(frame, "all")) == 3
     with pytest.raises(DataError, match="no rows labelled 'val'"):
         select_split(frame, "val")
-    with pytest.raises(DataError, match="use --split all"):
+    with pytest.raises(DataError, match="choose 'all' for 'split'") as info:
         select_split(frame.drop(columns="split"), "test", "d.csv")
+    assert info.value.render(flag_of).endswith("choose 'all' for --split")
     with pytest.raises(ConfigError, match="allowed are train, val, test"):
         select_split(frame, "holdout")

@@ -94,9 +94,11 @@ def test_batch_and_stream_agree_exactly(length, threshold, n, n_series, seed):
 
 
 def test_filter_settings_from_the_command_line():
-    assert FilterSettings.parse("15,0.25") == FilterSettings(length=15, threshold=0.25)
-    assert FilterSettings.parse("7") == FilterSettings(length=7)
+    from ga_nas.cli.parse import filter_settings
+
+    assert filter_settings("15,0.25") == FilterSettings(length=15, threshold=0.25)
+    assert filter_settings("7") == FilterSettings(length=7)
     for bad, message in (("x,0.3", "integer"), ("10,abc", "number"), ("0,0.3", "length"), ("1,2,3", "N,THRESHOLD"),
                          ("10,-1", "threshold")):
         with pytest.raises(ConfigError, match=message):
-            FilterSettings.parse(bad)
+            filter_settings(bad)

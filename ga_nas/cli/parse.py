@@ -1,0 +1,90 @@
+"""The text forms of command-line options, parsed into the typed values the library takes.
+
+Only the command line has a syntax of its own (comma-separated lists, ``N,THRESHOLD``); the
+library functions take tuples, numbers and settings objects, and check what the values mean
+(a column named twice, an unknown activation). The errors here are about the syntax, so they
+name the flag and the text as given.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from ga_nas.errors import ConfigError
+
+if TYPE_CHECKING:
+    from ga_nas.estimator.base import SeriesSpec
+    from ga_nas.estimator.settings import FilterSettings
+
+
+def column_names(text: str, flag: str) -> tuple[str, ...]:
+    """``"Fy,Mz,Fz"`` -> ``("Fy", "Mz", "Fz")``; an empty name (``"Fy,,Fz"``, ``""``) is an error."""
+    names = tuple(part.strip() for part in text.split(","))
+    if not text.strip() or any(not n for n in names):
+        raise ConfigError(f"{flag} {text!r}: give comma-separated column names, e.g. Fy,Mz,Fz")
+    return names
+
+
+def hidden_sizes(text: str | None) -> tuple[int, ...]:
+    """``--hidden``: ``"30,8"`` -> ``(30, 8)``; ``"0"``, ``""`` or ``None``: no hidden layer."""
+    if text is None or text.strip() in ("", "0"):
+        return ()
+    sizes = []
+    for part in text.split(","):
+        try:
+            size = int(part.strip())
+        except ValueError:
+            raise ConfigError(f"--hidden {text!r}: {part.strip()!r} is not an integer; e.g. --hidden 30 or 30,8") from None
+        if size < 1:
+            raise ConfigError(
+                f"--hidden {text!r}: layer sizes must be >= 1 (got {size}); --hidden 0 alone means no hidden layer"
+            )
+        sizes.append(size)
+    return tuple(sizes)
+
+
+def activation_names(text: str) -> tuple[str, ...]:
+    """``--activation``: ``"tanh"`` or ``"tanh,logistic"`` -> the names (checked by the library)."""
+    return tuple(part.strip() for part in text.split(",")) if text.strip() else ()
+
+
+def filter_settings(text: str) -> FilterSettings:
+    """``--filter``: ``"N,THRESHOLD"`` (e.g. ``"20,0.3"``) or ``"N"`` -> the filter's settings."""
+    from pydantic import ValidationError
+
+    from ga_nas.estimator.settings import FilterSettings
+
+    parts = [p.strip() for p in text.split(",")]
+    if not 1 <= len(parts) <= 2 or not all(parts):
+        raise ConfigError(f"--filter {text!r}: expected N,THRESHOLD, for example 20,0.3")
+    try:
+        length = int(parts[0])
+    except ValueError:
+        raise ConfigError(f"--filter {text!r}: the buffer length N must be an integer, got {parts[0]!r}") from None
+    values: dict[str, float | int] = {"length": length}
+    if len(parts) == 2:
+        try:
+            values["threshold"] = float(parts[1])
+        except ValueError:
+            raise ConfigError(f"--filter {text!r}: THRESHOLD must be a number, got {parts[1]!r}") from None
+    try:
+        return FilterSettings(**values)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        where = ".".join(str(p) for p in err["loc"]) or "filter"
+        raise ConfigError(f"--filter {text!r}: {where}: {err['msg']}") from None
+
+
+def series_spec(text: str | None) -> SeriesSpec:
+    """``--series``: ``auto``, ``none`` or comma-separated label columns."""
+    if text is None or text == "auto":
+        return "auto"
+    if text == "none":
+        return None
+    names = [t.strip() for t in text.split(",") if t.strip()]
+    if not names:
+        raise ConfigError(f"--series {text!r}: give auto, none or column names such as manoeuvre,wheel")
+    return names
+
+
+__all__ = ["activation_names", "column_names", "filter_settings", "hidden_sizes", "series_spec"]

@@ -44,11 +44,7 @@ FLAG = re.compile(r"(?<![\w-])--[a-z][a-z-]+")
 #: Files whose messages are converted by another branch of issue 14 (the integrator empties this
 #: list after merging them). Nothing else may spell a flag.
 NOT_YET_CONVERTED = (
-    "ga_nas/runner/",  # integrator
-    "ga_nas/storage/",  # integrator
-    "ga_nas/export/",  # integrator
-    "ga_nas/report/",  # integrator
-    "ga_nas/config/paths.py",  # integrator
+    "ga_nas/config/paths.py",  # datasets helper (issue 14, branch i14-data)
     "ga_nas/datasets/make.py",  # datasets helper
 )
 

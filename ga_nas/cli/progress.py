@@ -47,7 +47,7 @@ class PlainProgress:
         self._total = n_generations
 
     def on_evaluation(self, record: EvaluationRecord) -> None:
-        if record.status == "failed":
+        if not record.trained:
             self._line(f"member {record.key} failed: {record.reason}")
 
     def on_generation_end(self, row: GenerationRow) -> None:

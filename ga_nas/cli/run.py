@@ -76,7 +76,7 @@ class RichProgress:
         )
 
     def on_evaluation(self, record: EvaluationRecord) -> None:
-        if record.status == "failed":
+        if not record.trained:
             self.console.print(f"[yellow]member {record.key} failed: {record.reason}[/]")
         self.best = max(self.best, record.fitness)
         self._progress.update(self._generation, advance=1)

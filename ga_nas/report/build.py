@@ -13,6 +13,7 @@ from ga_nas.report.files import check_folder, write_files
 from ga_nas.report.html import GENERATOR, render_page
 from ga_nas.report.plots import PLOT_FILES, run_plots
 from ga_nas.report.snapshot import RunSnapshot, read_run
+from ga_nas.storage.records import RunStatus
 
 REPORT_PAGE = "index.html"
 REPORT_FILES: tuple[str, ...] = (REPORT_PAGE, *PLOT_FILES)
@@ -110,13 +111,13 @@ def run_notices(s: RunSnapshot) -> list[tuple[str, str]]:
                "and the best-member table, not in the figures.") if running_gen else ""
     notes: list[tuple[str, str]] = []
     reason = s.info.stop_reason
-    if s.status == "finished":
+    if s.status is RunStatus.FINISHED:
         notes.append(("finished", f"Finished after {done} generation(s)" + (f" (stop: {reason})." if reason else ".")))
-    elif s.status == "running":
+    elif s.status is RunStatus.RUNNING:
         notes.append(("progress", f"In progress: {done}{of} generation(s) finished; a process is writing this run, "
                                   "so the page shows the run as it was when it was written." + pending))
-    elif s.status in ("stopped", "interrupted"):
-        how = "Stopped" if s.status == "stopped" else "Interrupted (the process that wrote the run is gone)"
+    elif s.status.resumable:
+        how = "Stopped" if s.status is RunStatus.STOPPED else "Interrupted (the process that wrote the run is gone)"
         notes.append(("progress", f"{how} after {done}{of} generation(s); continue it with "
                                   f"`ga-nas resume {s.path}`." + pending))
     else:

@@ -116,8 +116,8 @@ def _best_table(s: RunSnapshot, top: int) -> list[str]:
     out.append(
         f"<p>The {len(shown)} fittest of the {len(ranking)} trained networks, ranked by fitness (Eq. 4.14). "
         "The fitness uses the validation errors only; the test errors never reached the search. "
-        f"Export one with <code>ga-nas export {escape(str(s.path))} --member RANK --out DIR</code> "
-        "(a member whose weights were not kept: add <code>--retrain</code>).</p>"
+        f"Export one with <code>ga-nas export {escape(str(s.path))}</code>, naming the member by its rank "
+        "(a member whose weights were not kept is trained again from its record).</p>"
     )
     head = ["rank", "network", "inputs", "genome", "generation", "fitness", "accuracy", "parameters"]
     head += [f"val RMSE {o} [{unit_of(o) or '-'}]" for o in outputs]
@@ -164,7 +164,7 @@ def _figures(s: RunSnapshot) -> list[str]:
          "evaluated in the run, with the most accurate network at each size or smaller; star: the best member."),
         (PARETO_PNG, "Pareto front and its hypervolume",
          "Left: the run's Pareto front (pareto.csv: no evaluated network is at least as good in every objective "
-         "and better in one), numbered as ga-nas export --member pareto:K counts, and the chosen member "
+         "and better in one), numbered as the export's member pareto:K counts, and the chosen member "
          "(best Eq. 4.14 fitness). Right: the hypervolume of the accuracy-parameters front of all networks "
          "evaluated up to each generation (reference: accuracy 0 and the largest network of the search space)."),
     ]

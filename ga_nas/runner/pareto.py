@@ -21,6 +21,7 @@ from ga_nas.storage.pareto import (
     pareto_front,
     write_pareto,
 )
+from ga_nas.storage.records import EvalStatus
 
 
 def write_run_pareto(path: str | Path, records: Iterable[Mapping[str, Any]], objectives: Sequence[str]) -> list[ParetoMember]:
@@ -38,12 +39,12 @@ def largest_network_params(layout: GenomeLayout) -> int:
 
 def on_front(record: Mapping[str, Any], records: Iterable[Mapping[str, Any]], objectives: Sequence[str]) -> bool:
     """Whether ``record`` (status ``ok``) is dominated by none of ``records``."""
-    if record.get("status") != "ok":
+    if record.get("status") != EvalStatus.OK:
         return False
     mine = _objectives(record, objectives)
     senses = [OBJECTIVE_SENSES[n] for n in objectives]
     return not any(
-        dominates(_objectives(r, objectives), mine, senses) for r in records if r.get("status") == "ok"
+        dominates(_objectives(r, objectives), mine, senses) for r in records if r.get("status") == EvalStatus.OK
     )
 
 

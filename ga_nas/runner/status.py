@@ -8,6 +8,7 @@ from typing import Any
 from ga_nas.errors import CheckpointError
 from ga_nas.storage.pareto import read_pareto
 from ga_nas.storage.reader import RunReader
+from ga_nas.storage.records import EvalStatus
 
 
 def run_status(run_dir: str | Path) -> dict[str, Any]:
@@ -25,7 +26,7 @@ def run_status(run_dir: str | Path) -> dict[str, Any]:
     status = info.run_status(live=rd.lock().is_locked())
     snapshot = reader.snapshot()
     best = next(iter(snapshot.ranking()), None)
-    n_failed = sum(1 for r in records if r.get("status") == "failed")
+    n_failed = sum(1 for r in records if r.get("status") == EvalStatus.FAILED)
     config = dict(info.config or {})
     return {
         "run_dir": str(rd.path),

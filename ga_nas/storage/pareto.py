@@ -28,6 +28,7 @@ from typing import Any
 
 from ga_nas.atomic import atomic_write_text
 from ga_nas.errors import CheckpointError
+from ga_nas.storage.records import EvalStatus
 
 PARETO_FILE = "pareto.csv"
 
@@ -118,7 +119,7 @@ def pareto_front(records: Iterable[Mapping[str, Any]], objectives: Sequence[str]
         raise ValueError(f"unknown objective(s) {unknown}; allowed: {', '.join(OBJECTIVE_SENSES)}")
     candidates = []
     for r in records:
-        if r.get("status") != "ok" or not math.isfinite(float(r.get("accuracy", math.nan))):
+        if r.get("status") != EvalStatus.OK or not math.isfinite(float(r.get("accuracy", math.nan))):
             continue
         candidates.append(
             ParetoMember(
@@ -182,7 +183,7 @@ def hypervolume_by_generation(records: Iterable[Mapping[str, Any]], max_params: 
     up to and including each generation (records with status ``ok``), generations in order."""
     by_generation: dict[int, list[tuple[float, float]]] = {}
     for r in records:
-        if r.get("status") != "ok":
+        if r.get("status") != EvalStatus.OK:
             continue
         accuracy = float(r.get("accuracy", math.nan))
         if math.isfinite(accuracy):

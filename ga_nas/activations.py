@@ -48,6 +48,9 @@ class Activation:
             ``tansig('activeInputRange')`` = [-2, 2] and ``logsig`` = [-4, 4]; ``None``: unbounded.
         target_range: the range the min-max scaling maps the training targets into when this is
             the output activation: the middle 80 % of a bounded range, ``[-1, 1]`` for linear.
+        steps: ``f`` as elementwise steps ``("mul" | "add", constant)`` or ``("tanh", None)``,
+            applied in order (the same operations, in the same order, as the forms above): what
+            the TorchScript and ONNX exports build their graphs from.
     """
 
     name: str
@@ -59,6 +62,7 @@ class Activation:
     output_range: tuple[float, float]
     active_input_range: tuple[float, float] | None
     target_range: tuple[float, float]
+    steps: tuple[tuple[str, float | None], ...] = ()
 
     @property
     def bounded(self) -> bool:
@@ -106,6 +110,7 @@ ACTIVATION_TABLE: dict[str, Activation] = {
         output_range=(0.0, 1.0),
         active_input_range=(-4.0, 4.0),
         target_range=(0.1, 0.9),
+        steps=(("mul", 0.5), ("tanh", None), ("add", 1.0), ("mul", 0.5)),
     ),
     "tanh": Activation(
         name="tanh",
@@ -117,11 +122,31 @@ ACTIVATION_TABLE: dict[str, Activation] = {
         output_range=(-1.0, 1.0),
         active_input_range=(-2.0, 2.0),
         target_range=(-0.8, 0.8),
+        steps=(("tanh", None),),
     ),
 }
 
 if tuple(ACTIVATION_TABLE) != ACTIVATIONS:  # pragma: no cover - a programming error
     raise RuntimeError(f"the activation table {tuple(ACTIVATION_TABLE)} must list ga_nas.encoding.ACTIVATIONS {ACTIVATIONS}")
+
+
+#: The elementwise operations a step may be.
+STEP_OPS = ("mul", "add", "tanh")
+
+
+def apply_steps(steps: tuple[tuple[str, float | None], ...], z: np.ndarray) -> np.ndarray:
+    """``steps`` applied to a numpy array (a new array): the reference for the exported graphs."""
+    out = np.array(z, dtype=np.float64, copy=True)
+    for op, constant in steps:
+        if op == "mul":
+            out *= constant
+        elif op == "add":
+            out += constant
+        elif op == "tanh":
+            np.tanh(out, out=out)
+        else:  # pragma: no cover - a programming error in the table
+            raise ValueError(f"unknown step {op!r}; allowed: {', '.join(STEP_OPS)}")
+    return out
 
 
 def activation(name: str) -> Activation:
@@ -132,4 +157,4 @@ def activation(name: str) -> Activation:
         raise ValueError(f"unknown activation {name!r}; allowed: {', '.join(ACTIVATION_TABLE)}") from None
 
 
-__all__ = ["ACTIVATION_TABLE", "Activation", "activation"]
+__all__ = ["ACTIVATION_TABLE", "STEP_OPS", "Activation", "activation", "apply_steps"]

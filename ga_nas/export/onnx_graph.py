@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from ga_nas.activations import activation
 from ga_nas.errors import ConfigError, option
 from ga_nas.models import Network
 
@@ -55,8 +56,12 @@ def onnx_bytes(network: Network, metadata: Mapping[str, str], *, doc_string: str
     out = network.output_scaler
     out_gain = out.unit_factor
     out_bias = out.inverse(np.zeros((1, out.n_columns)))[0]
-    if any(layer.activation == "logistic" for layer in network.layers):
-        half, one = constant("half", np.array(0.5)), constant("one", np.array(1.0))
+    constants: dict[float, str] = {}
+
+    def scalar(value: float) -> str:
+        if value not in constants:
+            constants[value] = constant(f"c{len(constants)}", np.array(value))
+        return constants[value]
 
     nodes.append(helper.make_node("Mul", [INPUT_NAME, constant("in_gain", in_gain)], ["scaled_gain"]))
     nodes.append(helper.make_node("Add", ["scaled_gain", constant("in_bias", in_bias)], ["a0"]))
@@ -68,17 +73,16 @@ def onnx_bytes(network: Network, metadata: Mapping[str, str], *, doc_string: str
             [z], transB=1, name=f"layer{i}",
         ))
         a = f"a{i + 1}"
-        if layer.activation == "tanh":
-            nodes.append(helper.make_node("Tanh", [z], [a]))
-        elif layer.activation == "logistic":
-            nodes += [
-                helper.make_node("Mul", [z, half], [f"{z}_half"]),
-                helper.make_node("Tanh", [f"{z}_half"], [f"{z}_tanh"]),
-                helper.make_node("Add", [f"{z}_tanh", one], [f"{z}_plus1"]),
-                helper.make_node("Mul", [f"{z}_plus1", half], [a]),
-            ]
-        else:
+        steps = activation(layer.activation).steps  # the activation table's elementwise steps
+        names = [z] + [f"{z}_s{j}" for j in range(1, len(steps))] + [a]
+        if not steps:
             nodes.append(helper.make_node("Identity", [z], [a]))
+        for j, (op, value) in enumerate(steps):
+            if op == "tanh":
+                nodes.append(helper.make_node("Tanh", [names[j]], [names[j + 1]]))
+            else:
+                kind = {"mul": "Mul", "add": "Add"}[op]
+                nodes.append(helper.make_node(kind, [names[j], scalar(float(value))], [names[j + 1]]))
         current = a
     nodes.append(helper.make_node("Mul", [current, constant("out_gain", out_gain)], ["unscaled_gain"]))
     nodes.append(helper.make_node("Add", ["unscaled_gain", constant("out_bias", out_bias)], [OUTPUT_NAME]))

@@ -28,23 +28,33 @@ EXTRA_FILE = "ga_nas.json"
 
 
 class _Dense(nn.Module):
-    """``activation(x @ weight.T + bias)``; the logistic function as ``0.5 (1 + tanh(z / 2))``,
-    as in training (:mod:`ga_nas.models.activations`)."""
+    """``activation(x @ weight.T + bias)``, the activation as the elementwise steps of its entry
+    in the activation table (:data:`ga_nas.activations.ACTIVATION_TABLE`, ``steps``): the same
+    operations in the same order as in training (the logistic as ``0.5 (1 + tanh(z / 2))``)."""
 
-    activation: str
+    ops: list[str]
+    constants: list[float]
 
     def __init__(self, weight: np.ndarray, bias: np.ndarray, activation: str) -> None:
+        from ga_nas.activations import activation as entry
+
         super().__init__()
         self.register_buffer("weight", torch.tensor(np.asarray(weight, dtype=np.float64)))
         self.register_buffer("bias", torch.tensor(np.asarray(bias, dtype=np.float64)))
-        self.activation = activation
+        steps = entry(activation).steps
+        self.ops = [op for op, _ in steps]
+        self.constants = [0.0 if c is None else float(c) for _, c in steps]
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         z = torch.nn.functional.linear(x, self.weight, self.bias)
-        if self.activation == "tanh":
-            return torch.tanh(z)
-        if self.activation == "logistic":
-            return torch.tanh(z * 0.5).add(1.0).mul(0.5)
+        for i in range(len(self.ops)):
+            op = self.ops[i]
+            if op == "mul":
+                z = z * self.constants[i]
+            elif op == "add":
+                z = z + self.constants[i]
+            else:
+                z = torch.tanh(z)
         return z
 
 

@@ -66,3 +66,13 @@ def test_linear_is_the_identity_with_the_default_ranges():
     assert act.derivative is None and not act.bounded
     assert act.output_range == act.target_range == (-1.0, 1.0)
     np.testing.assert_array_equal(act.numpy(Z), Z)
+
+
+@pytest.mark.parametrize("name", ["linear", "logistic", "tanh"])
+def test_the_steps_the_exports_build_from_are_the_numpy_form_bit_for_bit(name):
+    from ga_nas.activations import STEP_OPS, activation, apply_steps
+
+    entry = activation(name)
+    z = np.linspace(-40.0, 40.0, 4001)
+    assert all(op in STEP_OPS for op, _ in entry.steps)
+    assert np.array_equal(apply_steps(entry.steps, z), entry.numpy(z))

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ga_nas.encoding import ACTIVATIONS
+from ga_nas.storage.records import rank_key
 
 
 @dataclass(frozen=True)
@@ -71,8 +72,8 @@ class ParameterEvolution:
 
 
 def best_member(members: Sequence[Mapping[str, Any]]) -> Mapping[str, Any]:
-    """The fittest member (ties: the smallest key, as the runner ranks)."""
-    return min(members, key=lambda m: (-_fitness(m), str(m.get("key"))))
+    """The fittest member (ties: the smallest key): the runner's ranking (``storage.records.rank_key``)."""
+    return min(members, key=rank_key)
 
 
 def _fitness(member: Mapping[str, Any]) -> float:

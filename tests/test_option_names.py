@@ -43,10 +43,7 @@ FLAG = re.compile(r"(?<![\w-])--[a-z][a-z-]+")
 
 #: Files whose messages are converted by another branch of issue 14 (the integrator empties this
 #: list after merging them). Nothing else may spell a flag.
-NOT_YET_CONVERTED = (
-    "ga_nas/config/paths.py",  # datasets helper (issue 14, branch i14-data)
-    "ga_nas/datasets/make.py",  # datasets helper
-)
+NOT_YET_CONVERTED: tuple[str, ...] = ()
 
 
 def _string_parts(tree: ast.AST) -> list[tuple[int, str]]:

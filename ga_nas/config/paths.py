@@ -8,8 +8,8 @@ from any working folder and a missing file is reported under the key that names 
     data.generate.tyre.tir     a .tir property file (not ``builtin:...``)
     data.generate.vehicle      a vehicle parameter file (not ``builtin:...``)
 
-A value given on the command line (``--set data.path=x.csv``) is relative to the working
-folder, as any command-line path is. Absolute paths and ``builtin:`` references are kept.
+A value given as an override (``data.path=x.csv`` in ``overrides``; on the command line, its
+set option) is relative to the working folder, as any command-line path is. Absolute paths and ``builtin:`` references are kept.
 
 Three entry points, all before or after validation, none inside a validator (no model touches
 the file system):
@@ -30,7 +30,7 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ga_nas.errors import ConfigError
+from ga_nas.errors import ConfigError, option
 
 if TYPE_CHECKING:
     from ga_nas.config.run import RunConfig
@@ -119,7 +119,7 @@ def resolve_config_paths(
 ) -> dict[str, Any]:
     """A copy of the raw run configuration ``data`` with its file references absolute.
 
-    ``base``: the folder of the config file; ``cli_keys``: the dotted keys set with ``--set``
+    ``base``: the folder of the config file; ``cli_keys``: the dotted keys set by overrides
     (their paths are relative to the working folder). A spec file under ``data.generate`` is
     read and inlined, its own references made absolute relative to the spec file.
     """
@@ -130,7 +130,7 @@ def resolve_config_paths(
         if not isinstance(value, str):
             continue
         if _from_command_line(key, cli_keys):
-            folder, origin = Path.cwd(), "the working folder (--set)"
+            folder, origin = Path.cwd(), f"the working folder ({option('overrides')})"
         else:
             folder, origin = base, f"{source}'s folder"
         # a missing data file is reported when the data is read (data.path: ...), after the

@@ -46,7 +46,7 @@ from ga_nas.datasets.sampling import operating_points
 from ga_nas.datasets.sidecar import DatasetSidecar, TyreDatasetSidecar, provenance, sidecar_path
 from ga_nas.datasets.splits import split_labels, split_sizes
 from ga_nas.datasets.streams import NOISE, SAMPLING, SPLIT, derive
-from ga_nas.errors import ConfigError, DataError, GaNasError, OutputExistsError
+from ga_nas.errors import ConfigError, DataError, GaNasError, OutputExistsError, option
 
 BUILTIN_PREFIX = "builtin:"
 
@@ -327,7 +327,7 @@ def check_output(path: str | Path, *, force: bool) -> None:
     existing = _existing_outputs(path)
     if existing and not force:
         names = " and ".join(str(p) for p in existing)
-        raise OutputExistsError(f"{names} already exist{'s' if len(existing) == 1 else ''}; use --force to overwrite")
+        raise OutputExistsError(f"{names} already exist{'s' if len(existing) == 1 else ''}; use {option('force')} to overwrite")
 
 
 def write_dataset(
@@ -429,7 +429,7 @@ def output_target(spec: DatasetSpec, out: str | Path | None = None) -> tuple[Pat
         try:
             return Path(out), format_of_suffix(out)
         except ValueError as exc:
-            raise ConfigError(f"--out: {exc}") from None
+            raise ConfigError(f"{option('out')}: {exc}") from None
     path, fmt = spec.output.resolved(spec.name)
     return Path(path), fmt
 

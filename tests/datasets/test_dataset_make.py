@@ -202,7 +202,7 @@ def test_existing_output_is_refused_and_left_unchanged(tmp_path):
     frame, meta = make_dataset(spec_of(SPEC))
     path = tmp_path / "d.parquet"
     path.write_bytes(b"old data")
-    with pytest.raises(OutputExistsError, match="d.parquet already exists; use --force"):
+    with pytest.raises(OutputExistsError, match="d.parquet already exists; use 'force' to overwrite"):
         write_dataset(frame, meta, path)
     assert path.read_bytes() == b"old data" and not (tmp_path / "d.json").exists()
     # an existing sidecar alone is refused too

@@ -33,9 +33,9 @@ def make(
     from ga_nas.datasets.make import make_dataset_file
 
     made = make_dataset_file(spec, out=out, force=force, overrides=overrides or ())
-    splits = ", ".join(f"{k} {v:,}" for k, v in made.sidecar["splits"].items())
+    splits = ", ".join(f"{k} {v:,}" for k, v in made.sidecar.splits.items())
     typer.echo(f"wrote {made.path}: {len(made.frame):,} rows ({splits}), {made.frame.shape[1]} columns")
-    typer.echo(f"      {made.sidecar_path} (sidecar), fingerprint {made.sidecar['fingerprint']}")
+    typer.echo(f"      {made.sidecar_path} (sidecar), fingerprint {made.sidecar.fingerprint}")
 
 
 @dataset_app.command("info")

@@ -51,15 +51,15 @@ def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = No
             raise DataError(f"data.path: {config.path}: no such file")
         dataset = read_dataset(config.path, columns=needed)
         frame, fingerprint, source = dataset.frame, dataset.fingerprint, str(config.path)
-        utilisation = _sidecar_utilisation(dataset.meta)
+        utilisation = dataset.utilisation
     else:
         from ga_nas.datasets.make import make_dataset
         from ga_nas.errors import GaNasError
 
         try:
             # paths inside the spec were made absolute when the run started
-            frame, _sidecar = make_dataset(config.generate)
-            utilisation = _sidecar_utilisation(_sidecar)
+            frame, sidecar = make_dataset(config.generate)
+            utilisation = sidecar.utilisation
         except GaNasError as exc:
             raise type(exc)(f"data.generate ({config.generate.name}): {exc}") from None
         missing = [c for c in needed if c not in frame.columns]
@@ -90,15 +90,6 @@ def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = No
         )
     counts = {"train": training.train.n, "val": training.val.n, "test": training.test.n}
     return RunData(training=training, fingerprint=fingerprint, source=source, n_rows=counts, utilisation=utilisation)
-
-
-def _sidecar_utilisation(meta: Any) -> str | None:
-    """The ``mu_u`` definition a dataset sidecar records for its tyre, if any."""
-    from collections.abc import Mapping
-
-    tyre = meta.get("tyre") if isinstance(meta, Mapping) else None
-    value = tyre.get("utilisation") if isinstance(tyre, Mapping) else None
-    return value if isinstance(value, str) else None
 
 
 def _where(frame: pd.DataFrame, where: dict[str, Any], source: str) -> pd.DataFrame:

@@ -24,6 +24,7 @@ from typing import Any
 import yaml
 
 from ga_nas import __version__
+from ga_nas.config.paths import resolve_run_paths
 from ga_nas.config.run import RunConfig
 from ga_nas.errors import CheckpointError, ConfigError, option
 from ga_nas.fitness.evaluate import EvaluationContext
@@ -64,32 +65,6 @@ def _pool_factory(config: RunConfig, context: EvaluationContext) -> Callable[[],
 # ---------------------------------------------------------------------------------------------
 # a new run
 # ---------------------------------------------------------------------------------------------
-def _resolve_paths(config: RunConfig, base: Path) -> RunConfig:
-    """Make the data path (and a generated dataset's .tir path) absolute, so the run directory's
-    config means the same thing from any working folder."""
-    data = config.data
-    update: dict[str, Any] = {}
-    if data.path is not None and not data.path.is_absolute():
-        update["path"] = (Path.cwd() / data.path).resolve()
-    spec = data.generate
-    if spec is not None:
-        def absolute(ref: str) -> str:
-            return ref if ref.startswith("builtin:") or Path(ref).is_absolute() else str((base / ref).resolve())
-
-        tyre = getattr(spec, "tyre", None)
-        tir = getattr(tyre, "tir", None)
-        if isinstance(tir, str) and absolute(tir) != tir:
-            spec = spec.model_copy(update={"tyre": tyre.model_copy(update={"tir": absolute(tir)})})
-        vehicle = getattr(spec, "vehicle", None)
-        if isinstance(vehicle, str) and absolute(vehicle) != vehicle:
-            spec = spec.model_copy(update={"vehicle": absolute(vehicle)})
-        if spec is not data.generate:
-            update["generate"] = spec
-    if not update:
-        return config
-    return config.model_copy(update={"data": data.model_copy(update=update)})
-
-
 def default_run_dir(config: RunConfig, root: Path = Path("runs")) -> Path:
     stamp = datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
     path = root / f"{config.name}-{stamp}"
@@ -120,7 +95,7 @@ def _start_run(
     trainer: Any, stop: StopFlag,
 ) -> RunSummary:
     base = Path(config_path).parent if config_path else Path.cwd()
-    config = _resolve_paths(config, base)
+    config = resolve_run_paths(config, base)
     # Everything that can be wrong with the inputs is found before the run directory exists.
     shown = progress or Silent()
     data = load_data_reported(shown, config.data, lambda: load_run_data(config.data, seed=config.seed, config_dir=base))

@@ -1,6 +1,8 @@
 """The genetic algorithm over network architectures (thesis Sec. 4.3.6); the only package importing DEAP.
 
-- :class:`GeneticAlgorithm`: the ask/tell generation loop, with ``state_dict``/``from_state``.
+- :class:`GeneticAlgorithm`: the ask/tell generation loop, with ``state_dict``/``from_state``
+  (the state's schema and checks: :mod:`ga_nas.evolution.state`); :class:`Batch` of
+  :class:`Member`: what ``ask`` hands out (:mod:`ga_nas.evolution.members`).
 - :func:`evolve`: a simple in-process driver; :class:`Callback`: the per-generation hook.
 - operators: selection (:class:`Tournament`, :class:`Roulette`, :class:`LinearRanking`),
   crossover (:class:`OnePoint`, :class:`TwoPoint`, :class:`Uniform`), mutation (:class:`BitFlip`).
@@ -8,9 +10,10 @@
 - seeding: :func:`evaluation_seed`, the per-generation streams, the DEAP ``random`` guard.
 """
 
-from ga_nas.evolution.algorithm import STATE_SCHEMA, Batch, GeneticAlgorithm, Member
+from ga_nas.evolution.algorithm import GeneticAlgorithm
 from ga_nas.evolution.driver import Callback, EvaluateFn, EvolutionResult, evolve
 from ga_nas.evolution.history import GenerationRecord, HallOfFame, HallOfFameEntry, mean_pairwise_hamming
+from ga_nas.evolution.members import Batch, Member
 from ga_nas.evolution.operators import (
     CROSSOVERS,
     MUTATIONS,
@@ -33,6 +36,7 @@ from ga_nas.evolution.selection import (
     linear_ranking_probabilities,
     selection_from_config,
 )
+from ga_nas.evolution.state import STATE_SCHEMA
 from ga_nas.evolution.termination import (
     FitnessGoal,
     MaxGenerations,

@@ -31,9 +31,9 @@ uninterrupted one.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass, replace
-from typing import Any, Literal
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
+from typing import Any
 
 import deap
 import numpy as np
@@ -42,64 +42,13 @@ from ga_nas.config.ga import GaConfig
 from ga_nas.encoding import Architecture, Genome, GenomeLayout
 from ga_nas.errors import CheckpointError, ConfigError
 from ga_nas.evolution.history import GenerationRecord, HallOfFame, HallOfFameEntry, mean_pairwise_hamming
+from ga_nas.evolution.members import Batch, Member, Origin
 from ga_nas.evolution.multiobjective import Nsga2, objective_vector
 from ga_nas.evolution.operators import Crossover, Mutation, crossover_from_config, mutation_from_config
 from ga_nas.evolution.seeding import Purpose, breeding_rng, check_seed, evaluation_seed
 from ga_nas.evolution.selection import Selection, selection_from_config
+from ga_nas.evolution.state import STATE_SCHEMA, check_compatible, member_entries, read_saved
 from ga_nas.evolution.termination import Termination, terminations_from_config
-
-STATE_SCHEMA = "ga_nas.evolution.state/1"
-
-#: Settings that may differ when a run is resumed: they end it later or sooner, or keep more.
-RESUMABLE_CHANGES = frozenset({"generations", "stop", "hall_of_fame"})
-
-Origin = Literal["initial", "elite", "offspring", "immigrant"]
-
-
-@dataclass(frozen=True)
-class Member:
-    """One member of a generation: its genome, the network it decodes to, and (once known) its fitness."""
-
-    genome: Genome
-    architecture: Architecture
-    origin: Origin
-    fitness: float | None = None
-
-    @property
-    def key(self) -> str:
-        return self.architecture.key
-
-
-@dataclass(frozen=True)
-class Batch:
-    """The members of one generation, as :meth:`GeneticAlgorithm.ask` hands them out."""
-
-    generation: int
-    members: tuple[Member, ...]
-
-    def __iter__(self) -> Iterator[Member]:
-        return iter(self.members)
-
-    def __len__(self) -> int:
-        return len(self.members)
-
-    @property
-    def keys(self) -> tuple[str, ...]:
-        """The distinct canonical keys of the generation, in member order."""
-        return tuple(dict.fromkeys(m.key for m in self.members))
-
-    @property
-    def pending_keys(self) -> tuple[str, ...]:
-        """The distinct keys that still need a fitness, in member order."""
-        return tuple(dict.fromkeys(m.key for m in self.members if m.fitness is None))
-
-    def pending(self) -> dict[str, Architecture]:
-        """Key -> architecture of every network to evaluate (each once)."""
-        out: dict[str, Architecture] = {}
-        for m in self.members:
-            if m.fitness is None:
-                out.setdefault(m.key, m.architecture)
-        return out
 
 
 class GeneticAlgorithm:
@@ -428,19 +377,13 @@ class GeneticAlgorithm:
             },
             "layout": self.layout.to_dict(),
             "config": self.config.model_dump(mode="json"),
-            "population": [
-                {"genome": m.genome.to_str(), "key": m.key, "origin": m.origin, "fitness": m.fitness}
-                for m in self._population
-            ],
+            "population": member_entries(self._population),
             "hall_of_fame": self._hall_of_fame.to_list(),
             "history": [r.to_dict() for r in self._history],
             "evaluated": dict(self._evaluated),
             "cache": self.cache,
             "accuracy": dict(self._accuracy),
-            "parents": [
-                {"genome": m.genome.to_str(), "key": m.key, "origin": m.origin, "fitness": m.fitness}
-                for m in self._parents
-            ],
+            "parents": member_entries(self._parents),
             "versions": {"deap": deap.__version__, "numpy": np.__version__},
         }
 
@@ -465,28 +408,7 @@ class GeneticAlgorithm:
         stop reason is decided afresh from the history and the given config, so a run that
         ended after its generation count can be extended. Raises :class:`CheckpointError`.
         """
-        if not isinstance(state, Mapping) or state.get("schema") != STATE_SCHEMA:
-            found = state.get("schema") if isinstance(state, Mapping) else type(state).__name__
-            raise CheckpointError(f"GA state: schema {found!r}, expected {STATE_SCHEMA!r}")
-        if state.get("layout") != layout.to_dict():
-            raise CheckpointError(
-                "GA state: written for another genome layout "
-                f"(saved {_layout_summary(state.get('layout'))}, given {_layout_summary(layout.to_dict())})"
-            )
-        saved_config = state.get("config")
-        if not allow_config_change:
-            current = config.model_dump(mode="json")
-            changed = sorted(
-                k
-                for k in set(current) | set(saved_config or {})
-                if k not in RESUMABLE_CHANGES and (saved_config or {}).get(k) != current.get(k)
-            )
-            if changed:
-                raise CheckpointError(
-                    "GA state: the ga config differs from the saved one in "
-                    f"{', '.join('ga.' + k for k in changed)}; only "
-                    f"{', '.join('ga.' + k for k in sorted(RESUMABLE_CHANGES))} may change on resume"
-                )
+        check_compatible(layout, config, state, allow_config_change=allow_config_change)
         try:
             ga = cls(
                 layout,
@@ -498,62 +420,23 @@ class GeneticAlgorithm:
                 terminations=terminations,
                 cache=bool(state.get("cache", True)),
             )
-            population = _members(layout, state["population"], "population")
-            parents = _members(layout, state.get("parents", []), "parents")
-            accuracy = {str(k): float(v) for k, v in state.get("accuracy", {}).items()}
-            history = [GenerationRecord.from_dict(r) for r in state["history"]]
-            evaluated = {str(k): float(v) for k, v in state["evaluated"].items()}
-            hall_entries = [HallOfFameEntry.from_dict(e) for e in state["hall_of_fame"]]
-            for i, entry in enumerate(hall_entries):
-                if layout.key(entry.genome) != entry.key:
-                    raise ValueError(f"hall_of_fame[{i}] decodes to another network than {entry.key!r}")
-            hall = HallOfFame(config.hall_of_fame, hall_entries)
-            next_generation = int(state["next_generation"])
+            saved = read_saved(layout, config, state)
         except CheckpointError:
             raise
         except (KeyError, TypeError, ValueError, AttributeError, ConfigError) as exc:
             raise CheckpointError(f"GA state: missing or malformed entry: {exc}") from None
-        if next_generation != len(history) or (next_generation > 0) != bool(population):
-            raise CheckpointError(
-                f"GA state: next_generation {next_generation} disagrees with {len(history)} history "
-                f"records and {len(population)} members"
-            )
-        unknown = [m.key for m in population if m.key not in evaluated]
-        if unknown or not all(math.isfinite(f) for f in evaluated.values()):
-            raise CheckpointError(f"GA state: population keys without a finite cached fitness: {unknown[:3]}")
-        ga._next_generation = next_generation
-        ga._population = tuple(population)
-        ga._history = history
-        ga._evaluated = evaluated
-        ga._accuracy = accuracy
-        ga._parents = tuple(parents)
-        if ga.nsga2 is not None and history and (
-            not parents or any(m.key not in accuracy for m in (*population, *parents))
-        ):
-            raise CheckpointError("GA state: an NSGA-II run needs its parents and their accuracies")
-        ga._hall_of_fame = hall
-        ga._stop_reason = ga._termination_reason() if history else None
+        saved.check(nsga2=ga.nsga2 is not None)
+        ga._next_generation = saved.next_generation
+        ga._population = saved.population
+        ga._history = saved.history
+        ga._evaluated = saved.evaluated
+        ga._accuracy = saved.accuracy
+        ga._parents = saved.parents
+        ga._hall_of_fame = saved.hall_of_fame
+        ga._stop_reason = ga._termination_reason() if saved.history else None
         return ga
 
     def __repr__(self) -> str:
         state = f"done: {self._stop_reason}" if self.done else f"generation {self._next_generation}"
         return f"GeneticAlgorithm(seed={self.seed}, {state}, {self.layout!r})"
 
-
-def _members(layout: GenomeLayout, entries: Any, name: str) -> list[Member]:
-    out = []
-    for i, entry in enumerate(entries):
-        genome = Genome(entry["genome"])
-        member = Member(genome, layout.decode(genome), entry["origin"], float(entry["fitness"]))
-        if member.key != entry["key"]:
-            raise ValueError(f"{name}[{i}] decodes to {member.key!r}, saved as {entry['key']!r}")
-        if member.origin not in ("initial", "elite", "offspring", "immigrant"):
-            raise ValueError(f"{name}[{i}] has origin {member.origin!r}")
-        out.append(member)
-    return out
-
-
-def _layout_summary(data: Any) -> str:
-    if not isinstance(data, Mapping):
-        return repr(data)
-    return f"{data.get('length')} bits, inputs {data.get('inputs')}, outputs {data.get('outputs')}"

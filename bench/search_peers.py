@@ -16,6 +16,8 @@ Contenders (all in this process, one thread, one after the other, interleaved by
 
 - ``ga``: ga-nas's GA with the quickstart's settings (population 16, tournament 3, one-point
   crossover 0.8, bit flip 0.05, elitism 1, 10 % immigrants), selection on Eq. 4.14;
+- ``ga_gray``: the same with ``encoding.code: gray`` (the same networks and codes per network,
+  each field read as a reflected Gray code, so a one-bit flip steps to the next node count);
 - ``nsga2``: the same with ``ga.selection: {kind: nsga2}`` on (accuracy, n_params);
 - ``tpe``: Optuna's ``TPESampler`` maximising Eq. 4.14;
 - ``optuna_nsga2``: Optuna's ``NSGAIISampler`` (population 16) on (accuracy max, n_params min);
@@ -59,13 +61,15 @@ from ga_nas.evolution import GeneticAlgorithm, evaluation_seed  # noqa: E402
 from ga_nas.storage.pareto import hypervolume, non_dominated  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-METHODS = ("ga", "nsga2", "tpe", "optuna_nsga2", "random")
+METHODS = ("ga", "ga_gray", "nsga2", "tpe", "optuna_nsga2", "random")
 LABELS = {
     "ga": "ga-nas GA (Eq. 4.14)",
+    "ga_gray": "ga-nas GA, Gray code",
     "nsga2": "ga-nas NSGA-II",
     "tpe": "Optuna TPE",
     "optuna_nsga2": "Optuna NSGA-II",
     "random": "random search",
+    "oracle": "the best any contender found",
 }
 
 
@@ -167,13 +171,17 @@ class Budget:
 
 
 # -- the contenders ---------------------------------------------------------------------------
-def run_ga(problem: Problem, budget: Budget, seed: int, multiobjective: bool) -> None:
+def run_ga(problem: Problem, budget: Budget, seed: int, multiobjective: bool, code: str | None = None) -> None:
     ga_config = problem.config.ga.model_copy(update={"generations": 100_000})
+    layout = problem.layout
+    if code is not None:  # the same networks, the genome's fields read as another code
+        encoding = problem.config.encoding.model_copy(update={"code": code})
+        layout = GenomeLayout.from_config(encoding, problem.config.data.inputs, problem.config.data.outputs)
     if multiobjective:
         doc = ga_config.model_dump(mode="json")
         doc["selection"] = {"kind": "nsga2"}
         ga_config = type(ga_config).model_validate(doc)
-    ga = GeneticAlgorithm(problem.layout, ga_config, seed=seed)
+    ga = GeneticAlgorithm(layout, ga_config, seed=seed)
     while not budget.spent:
         batch = ga.ask()
         # as the runner counts: every bred member (elites are copies, not requests) whose network
@@ -257,6 +265,8 @@ def run_one(problem: Problem, method: str, seed: int, budget_n: int) -> dict[str
     clock_before = problem.train_clock_s
     if method in ("ga", "nsga2"):
         run_ga(problem, budget, seed, multiobjective=method == "nsga2")
+    elif method == "ga_gray":
+        run_ga(problem, budget, seed, multiobjective=False, code="gray")
     elif method in ("tpe", "optuna_nsga2"):
         run_optuna(problem, budget, seed, "tpe" if method == "tpe" else "nsga2")
     elif method == "random":
@@ -317,6 +327,100 @@ def analyse(results: list[dict[str, Any]], methods: list[str], caches: list[Path
         if shares:
             lines.append(f"| {LABELS[m]} | {statistics.median(shares):.0%} | {statistics.median(region):.0%} | "
                          f"median {statistics.median(places):g} (seeds: {', '.join(map(str, places))}) |")
+    return "\n".join(lines)
+
+
+#: The paired comparisons the report makes: (contender, against, measure).
+PAIRS = (
+    ("ga", "random", "best_fitness"),
+    ("ga", "tpe", "best_fitness"),
+    ("ga_gray", "random", "best_fitness"),
+    ("ga_gray", "tpe", "best_fitness"),
+    ("ga_gray", "ga", "best_fitness"),
+    ("nsga2", "optuna_nsga2", "hypervolume"),
+    ("oracle", "random", "best_fitness"),  # the most any search could gain over random search here
+)
+
+
+def sign_test_p(wins: int, losses: int) -> float:
+    """Two-sided exact sign test (ties left out): the chance of a split at least this uneven."""
+    n = wins + losses
+    if n == 0:
+        return 1.0
+    k = min(wins, losses)
+    return min(1.0, 2 * sum(math.comb(n, i) for i in range(k + 1)) / 2**n)
+
+
+def paired(results: list[dict[str, Any]], a: str, b: str, measure: str) -> dict[str, Any] | None:
+    """``a`` against ``b`` seed by seed on ``measure``: wins/ties/losses, median difference, sign test, Wilcoxon."""
+    va = {r["seed"]: float(r[measure]) for r in results if r["method"] == a}
+    vb = {r["seed"]: float(r[measure]) for r in results if r["method"] == b}
+    seeds = sorted(set(va) & set(vb))
+    if not seeds:
+        return None
+    diffs = [va[s] - vb[s] for s in seeds]
+    wins, losses = sum(d > 0 for d in diffs), sum(d < 0 for d in diffs)
+    wilcoxon_p = 1.0
+    if wins + losses:
+        from scipy.stats import wilcoxon  # the bench extra
+
+        wilcoxon_p = float(wilcoxon(diffs, zero_method="wilcox").pvalue)  # ties (equal values) left out
+    return {"a": a, "b": b, "measure": measure, "seeds": seeds, "wins": wins, "ties": len(seeds) - wins - losses,
+            "losses": losses, "median_diff": statistics.median(diffs), "mean_diff": statistics.mean(diffs),
+            "sign_p": sign_test_p(wins, losses), "wilcoxon_p": wilcoxon_p,
+            "per_seed": {s: (va[s], vb[s]) for s in seeds}}
+
+
+def paired_table(results: list[dict[str, Any]]) -> tuple[str, list[dict[str, Any]]]:
+    lines = ["| contender vs peer | measure | seeds | wins / ties / losses | median (mean) difference | "
+             "sign test p | Wilcoxon p |", "|---|---|---|---|---|---|---|"]
+    out = []
+    best: dict[int, float] = {}
+    for r in results:
+        best[r["seed"]] = max(best.get(r["seed"], -math.inf), float(r["best_fitness"]))
+    with_oracle = [*results, *({"method": "oracle", "seed": s, "best_fitness": f} for s, f in best.items())]
+    for a, b, measure in PAIRS:
+        row = paired(with_oracle, a, b, measure)
+        if row is None:
+            continue
+        out.append(row)
+        seeds = row["seeds"]
+        span = f"{seeds[0]}-{seeds[-1]}" if seeds == list(range(seeds[0], seeds[-1] + 1)) else ",".join(map(str, seeds))
+        lines.append(f"| {LABELS[a]} vs {LABELS[b]} | {measure.replace('_', ' ')} | {span} | "
+                     f"{row['wins']} / {row['ties']} / {row['losses']} | {row['median_diff']:+.4f} "
+                     f"({row['mean_diff']:+.4f}) | {row['sign_p']:.3f} | {row['wilcoxon_p']:.3f} |")
+    return "\n".join(lines), out
+
+
+def genome_shares(layout: GenomeLayout) -> dict[str, float]:
+    """Key -> the share of all genomes that decode to it (the chance a uniform random genome is that network)."""
+    from ga_nas.encoding import Genome
+
+    counts: dict[str, int] = {}
+    n = 2**layout.length
+    for i in range(n):
+        key = layout.key(Genome(format(i, f"0{layout.length}b")))
+        counts[key] = counts.get(key, 0) + 1
+    return {k: c / n for k, c in counts.items()}
+
+
+def noise_band(caches: list[Path], layout: GenomeLayout, budget: int, tol: float) -> str:
+    """Per seed: the networks within ``tol`` of the best any contender trained, their genome share ``p``
+    and random search's chance ``1 - (1 - p) ** budget`` to train at least one of them."""
+    fitness: dict[int, dict[str, float]] = {}
+    for path in caches:
+        for entry in json.loads(path.read_text()):
+            fitness.setdefault(int(entry["bench_seed"]), {})[entry["key"]] = float(entry["fitness"])
+    shares = genome_shares(layout)
+    lines = [f"| seed | networks trained (any contender) | best Eq. 4.14 | networks within {tol} of it | "
+             f"their share of the genomes | random search's chance to train one in {budget} |",
+             "|---|---|---|---|---|---|"]
+    for seed in sorted(fitness):
+        f = fitness[seed]
+        best = max(f.values())
+        band = [k for k, v in f.items() if v >= best - tol]
+        p = sum(shares[k] for k in band)
+        lines.append(f"| {seed} | {len(f)} | {best:.4f} | {len(band)} | {p:.2%} | {1 - (1 - p) ** budget:.0%} |")
     return "\n".join(lines)
 
 
@@ -413,6 +517,8 @@ def main() -> None:
                         help="only report the results of these files (of the same budget; seeds are merged)")
     parser.add_argument("--analyse", type=Path, nargs="+", default=None,
                         help="training caches (--train-cache files) to analyse where each contender searched")
+    parser.add_argument("--noise", type=float, nargs="+", default=[0.005],
+                        help="with --analyse: the Eq. 4.14 band(s) below each seed's best to count networks in")
     parser.add_argument("--train-cache", type=Path, default=None,
                         help="JSON file of trained networks (seed, key) -> record, read and extended: training is "
                              "deterministic, so a rerun trains only networks not trained before")
@@ -468,8 +574,14 @@ def main() -> None:
                 }))
     rows = summarise(results, methods)
     print(markdown_table(rows, budget_n))
+    pairs_md, pairs = paired_table(results)
+    print(pairs_md)
     if args.analyse:
         print(analyse(results, methods, args.analyse))
+        config = load_config(args.config, RunConfig)
+        layout = GenomeLayout.from_config(config.encoding, config.data.inputs, config.data.outputs)
+        for tol in args.noise:
+            print(noise_band(args.analyse, layout, budget_n, tol))
     by = {r["method"]: r for r in rows}
     ratios = {}
     if "ga" in by and "tpe" in by:
@@ -478,6 +590,7 @@ def main() -> None:
         ratios["ga_minus_random_best"] = by["ga"]["best_fitness"][0] - by["random"]["best_fitness"][0]
     if "nsga2" in by and "optuna_nsga2" in by:
         ratios["nsga2_over_optuna_nsga2_hv"] = by["nsga2"]["hypervolume"][0] / by["optuna_nsga2"]["hypervolume"][0]
+    ratios["paired"] = [{k: v for k, v in row.items() if k != "per_seed"} for row in pairs]
     print(json.dumps({"bench": "search_peers", "budget": budget_n, "medians": {
         r["method"]: {"best_fitness": r["best_fitness"][0], "hypervolume": r["hypervolume"][0],
                       "cache_hits": r["cache_hits"][0], "time_s": r["time_s"][0]} for r in rows}, **ratios}))

@@ -424,6 +424,27 @@ def noise_band(caches: list[Path], layout: GenomeLayout, budget: int, tol: float
     return "\n".join(lines)
 
 
+def training_noise(caches: list[Path], above: float = 0.94, min_seeds: int = 3) -> str:
+    """How much a network's Eq. 4.14 moves with the seed (its training seed is the seed's): over the
+    networks trained at ``min_seeds`` seeds or more whose median Eq. 4.14 is above ``above``, the
+    standard deviation and the range over those seeds."""
+    by_key: dict[str, dict[int, float]] = {}
+    for path in caches:
+        for entry in json.loads(path.read_text()):
+            by_key.setdefault(entry["key"], {})[int(entry["bench_seed"])] = float(entry["fitness"])
+    top = {k: list(v.values()) for k, v in by_key.items()
+           if len(v) >= min_seeds and statistics.median(v.values()) > above}
+    if not top:
+        return f"no network trained at {min_seeds} seeds or more has a median Eq. 4.14 above {above}"
+    sds = [statistics.pstdev(v) for v in top.values()]
+    spans = [max(v) - min(v) for v in top.values()]
+    counts = [len(v) for v in top.values()]
+    return (f"training noise: {len(top)} networks trained at {min(counts)}-{max(counts)} seeds (median "
+            f"{statistics.median(counts):g}) with median Eq. 4.14 > {above}: standard deviation over the seeds median "
+            f"{statistics.median(sds):.4f} [{min(sds):.4f}, {max(sds):.4f}], range median "
+            f"{statistics.median(spans):.4f} [max {max(spans):.4f}]")
+
+
 def _one_layer_all_inputs(key: str) -> bool:
     inputs, hidden, _ = key.split("|")
     return inputs == "in=Fy+Mz+Fz" and hidden != "h=-" and "," not in hidden
@@ -582,6 +603,7 @@ def main() -> None:
         layout = GenomeLayout.from_config(config.encoding, config.data.inputs, config.data.outputs)
         for tol in args.noise:
             print(noise_band(args.analyse, layout, budget_n, tol))
+        print(training_noise(args.analyse))
     by = {r["method"]: r for r in rows}
     ratios = {}
     if "ga" in by and "tpe" in by:

@@ -18,7 +18,8 @@ def finished_run(tmp_path_factory):
     from ga_nas.runner import start_run
 
     run_dir = tmp_path_factory.mktemp("export-run") / "small"
-    start_run(small_config(**{"ga.generations": 2, "runner.workers": 1}), run_dir, handle_signals=False)
+    start_run(small_config(**{"ga.generations": 2, "runner.backend": "inline", "runner.workers": 1}), run_dir,
+              handle_signals=False)
     snapshot = read_run(run_dir)
     ranking = snapshot.ranking()
     # the tests need members with and without kept weights

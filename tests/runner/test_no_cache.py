@@ -60,7 +60,7 @@ def test_every_member_trained_the_same_with_1_and_2_workers_and_after_a_resume(t
 
 def test_cache_on_trains_a_key_once(tmp_path, make_config):
     run_dir = tmp_path / "cached"
-    start_run(make_config(**{"runner.workers": 1}), run_dir, handle_signals=False)
+    start_run(make_config(**{"runner.backend": "inline", "runner.workers": 1}), run_dir, handle_signals=False)
     records = journal(run_dir)
     assert len({r["key"] for r in records}) == len(records) < 6 * 4
     assert all("training" not in r for r in records)

@@ -45,7 +45,7 @@ def journal(run_dir):
 @pytest.fixture(scope="module")
 def nsga2_run(tmp_path_factory):
     run_dir = tmp_path_factory.mktemp("nsga2") / "straight"
-    start_run(small_config(**NSGA2, **{"runner.workers": 1}), run_dir, handle_signals=False)
+    start_run(small_config(**NSGA2, **{"runner.backend": "inline", "runner.workers": 1}), run_dir, handle_signals=False)
     return run_dir
 
 
@@ -88,7 +88,8 @@ def test_pareto_csv_is_the_non_dominated_set_of_the_journal(nsga2_run):
 
 def test_single_objective_runs_write_the_front_too(tmp_path):
     run_dir = tmp_path / "single"
-    start_run(small_config(**{"ga.generations": 1, "runner.workers": 1}), run_dir, handle_signals=False)
+    start_run(small_config(**{"ga.generations": 1, "runner.backend": "inline", "runner.workers": 1}), run_dir,
+              handle_signals=False)
     front = read_pareto(run_dir / "pareto.csv")
     assert front and front[0].n_params == min(r["n_params"] for r in journal(run_dir) if r["status"] == "ok")
 

@@ -41,16 +41,21 @@ def outcome(run_dir):
     }
 
 
+#: One worker, in the test's process: for the tests that are not about worker processes.
+INLINE = {"runner.backend": "inline", "runner.workers": 1}
+
+
 def journal_keys(run_dir):
     return [json.loads(line)["key"] for line in (run_dir / "evaluations.jsonl").read_text().splitlines()]
 
 
 @pytest.mark.parametrize("workers", [1, pytest.param(2, marks=pytest.mark.multiprocess)])
 def test_k_generations_then_resume_equals_n_straight(tmp_path, make_config, workers):
+    where = {"runner.workers": workers, "runner.backend": "inline" if workers == 1 else "loky"}
     straight = tmp_path / "straight"
-    start_run(make_config(**{"runner.workers": workers}), straight, handle_signals=False)
+    start_run(make_config(**where), straight, handle_signals=False)
     split = tmp_path / "split"
-    first = start_run(make_config(**{"runner.workers": workers, "ga.generations": 2}), split, handle_signals=False)
+    first = start_run(make_config(**where, **{"ga.generations": 2}), split, handle_signals=False)
     assert first.generations == 2
     second = resume_run(split, generations=4, handle_signals=False)
     assert second.status == "finished" and second.generations == 4
@@ -125,9 +130,9 @@ def test_sigkill_in_the_middle_of_a_generation_then_resume(tmp_path, make_config
 @pytest.mark.parametrize("damage", ["truncate", "alter"])
 def test_damaged_checkpoint_is_detected_and_the_previous_one_used(tmp_path, make_config, damage):
     straight = tmp_path / "straight"
-    start_run(make_config(**{"runner.workers": 1}), straight, handle_signals=False)
+    start_run(make_config(**INLINE), straight, handle_signals=False)
     run = tmp_path / "run"
-    start_run(make_config(**{"runner.workers": 1, "ga.generations": 3}), run, handle_signals=False)
+    start_run(make_config(**INLINE, **{"ga.generations": 3}), run, handle_signals=False)
     newest = run / "checkpoints" / "gen-000003.json"
     text = newest.read_text()
     newest.write_text(text[: len(text) // 3] if damage == "truncate" else text.replace('"fitness": 0.', '"fitness": 1.', 1))
@@ -151,7 +156,7 @@ def test_damaged_checkpoint_is_detected_and_the_previous_one_used(tmp_path, make
 
 def test_resume_refuses_a_changed_config_naming_the_key(tmp_path, make_config):
     run = tmp_path / "run"
-    start_run(make_config(**{"runner.workers": 1, "ga.generations": 1}), run, handle_signals=False)
+    start_run(make_config(**INLINE, **{"ga.generations": 1}), run, handle_signals=False)
     with pytest.raises(ConfigError, match=r"ga\.population"):
         resume_run(run, set_values={"ga.population": 8}, handle_signals=False)
     config_yaml = run / "config.yaml"
@@ -173,7 +178,7 @@ def test_resume_refuses_changed_data(tmp_path, make_config):
     frame["alpha"] = frame["Fy"] / 100
     path = tmp_path / "d.csv"
     frame.to_csv(path, index=False)
-    config = make_config(**{"runner.workers": 1, "ga.generations": 1, "data.generate": None, "data.path": str(path)})
+    config = make_config(**INLINE, **{"ga.generations": 1, "data.generate": None, "data.path": str(path)})
     run = tmp_path / "run"
     start_run(config, run, handle_signals=False)
     frame.loc[3, "Fy"] = 99.0
@@ -186,9 +191,9 @@ def test_a_kill_between_saving_weights_and_journaling_is_resumed(tmp_path, make_
     """Weights are saved before the journal line; a kill in between leaves weights of a member
     that is not journaled. The resumed run trains it again (to the same weights) and goes on."""
     straight = tmp_path / "straight"
-    start_run(make_config(**{"runner.workers": 1}), straight, handle_signals=False)
+    start_run(make_config(**INLINE), straight, handle_signals=False)
     run = tmp_path / "run"
-    start_run(make_config(**{"runner.workers": 1, "ga.generations": 2}), run, handle_signals=False)
+    start_run(make_config(**INLINE, **{"ga.generations": 2}), run, handle_signals=False)
     from ga_nas.storage.run_dir import weights_slug
 
     lines = (run / "evaluations.jsonl").read_text().splitlines()

@@ -122,7 +122,7 @@ def test_unknown_input_column_is_refused_before_anything_is_written(tmp_path, cl
 
 
 def test_run_refuses_an_existing_run_directory(tmp_path, make_config):
-    config = make_config(**{"ga.generations": 1, "runner.workers": 1})
+    config = make_config(**{"ga.generations": 1, "runner.backend": "inline", "runner.workers": 1})
     start_run(config, tmp_path / "run", handle_signals=False)
     before = (tmp_path / "run" / "history.csv").read_text()
     from ga_nas.errors import CheckpointError

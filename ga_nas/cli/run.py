@@ -114,7 +114,9 @@ def _abort_hint(run_dir: Path) -> Iterator[None]:
     try:
         yield
     except KeyboardInterrupt:
-        if (Path(run_dir) / "run.json").exists():
+        from ga_nas.storage import RunDirectory
+
+        if RunDirectory(run_dir).exists():
             print(f"ga-nas: aborted; continue with: ga-nas resume {shlex.quote(str(run_dir))}", file=sys.stderr)
         else:
             print("ga-nas: interrupted before the run started; nothing was written", file=sys.stderr)

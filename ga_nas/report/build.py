@@ -65,7 +65,7 @@ def build_report(
         OutputExistsError: the folder holds other files of the report's names (without ``force``).
     """
     snapshot = read_run(run_dir)
-    folder = Path(out_dir) if out_dir is not None else snapshot.path / "report"
+    folder = Path(out_dir) if out_dir is not None else snapshot.directory.report_dir
     check_folder(folder)
     if not force:
         _check_overwrite(folder)

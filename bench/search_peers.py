@@ -94,7 +94,7 @@ class Problem:
             genome = self.layout.encode(arch)
             task = EvaluationTask(arch.key, genome.to_str(), arch.to_dict(), evaluation_seed(seed, arch.key), 0)
             started = time.perf_counter()
-            record = evaluate_member(task, self.context).record
+            record = evaluate_member(task, self.context).record.to_json()  # plain data, cached as JSON
             record["bench_train_s"] = time.perf_counter() - started
             self.train_clock_s += record["bench_train_s"]
             self.trained[slot] = record

@@ -3,6 +3,8 @@ the run, no dashboard and no HTTP routes unless asked."""
 
 from __future__ import annotations
 
+import gc
+
 import pytest
 
 pytest.importorskip("distributed")
@@ -18,14 +20,25 @@ def _escape():
 
 
 def _attempt(Client, address, security):
-    """What a foreign client's attempt to run code ends in: the exception, or its result."""
+    """What a foreign client's attempt to run code ends in: the exception, or its result.
+
+    The garbage collector is off while a client starts: a client whose start failed is collected
+    later, and distributed's ``Client.__del__`` closes it by joining the loop runner, which
+    deadlocks when the collection happens inside the next client's start (which holds the loop
+    runner's lock). Seen on CI as a hang in ``Client.__init__`` -> ``LoopRunner.start`` -> ``gc`` ->
+    ``Client.__del__`` -> ``LoopRunner.stop``. So the failed client is collected at once, here.
+    """
     for _ in range(3):
+        gc.disable()
         try:
             client = Client(address, timeout=5, security=security, set_as_default=False)
         except (OSError, TypeError, TimeoutError) as exc:
-            return exc
+            return exc.with_traceback(None)  # no frame of the failed client stays referenced
         except AssertionError:  # distributed's IO loop did not start within 10 s (a loaded machine)
             continue
+        finally:
+            gc.enable()
+            gc.collect()
         try:  # pragma: no cover - only if the connection was accepted
             return client.submit(_escape).result(timeout=30)
         finally:

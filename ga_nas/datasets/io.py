@@ -322,6 +322,20 @@ def describe_dataset(dataset: Dataset) -> dict[str, Any]:
 # --------------------------------------------------------------------------- atomic writes
 
 
+def frame_writer(frame: pd.DataFrame, fmt: str) -> Callable[[Path], None]:
+    """Writes ``frame`` (no index) as ``fmt`` (``"csv"`` or ``"parquet"``) to a path given later:
+    a file writer for :func:`write_atomic`. The files that derive from a dataset (predictions,
+    estimates) are written with it; ``dataset make`` writes through Arrow (faster CSV)."""
+
+    def write(path: Path) -> None:
+        if fmt == "parquet":
+            frame.to_parquet(path, index=False)
+        else:
+            frame.to_csv(path, index=False)
+
+    return write
+
+
 def write_atomic(files: Mapping[Path, Callable[[Path], None]]) -> None:
     """Write several files all-or-nothing (see :func:`ga_nas.atomic.write_all`)."""
     write_all(files)

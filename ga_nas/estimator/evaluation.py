@@ -128,7 +128,7 @@ def estimate_file(
     """Estimate every row of ``data`` with the estimator at ``model`` and write the data's
     columns followed by the estimates (:data:`ESTIMATE_COLUMNS`, with a filter also
     :data:`FILTER_COLUMNS`) to ``out`` (``.csv`` or ``.parquet``)."""
-    from ga_nas.datasets.io import format_of, read_dataset, write_atomic
+    from ga_nas.datasets.io import format_of, frame_writer, read_dataset, write_atomic
 
     out = Path(out)
     fmt = check_output_file(out, force, format_of)
@@ -143,13 +143,7 @@ def estimate_file(
     estimates = estimator.predict(frame, filter=filter, series=series, data_name=str(dataset.path))
     result = pd.concat([frame, estimates], axis=1)
 
-    def write(tmp: Path) -> None:
-        if fmt == "parquet":
-            result.to_parquet(tmp, index=False)
-        else:
-            result.to_csv(tmp, index=False)
-
-    write_atomic({out: write})
+    write_atomic({out: frame_writer(result, fmt)})
     accepted = int(estimates["accepted"].sum()) if filter is not None else None
     return EstimateResult(out, len(result), int(estimates["reliable"].sum()), accepted, estimator)
 

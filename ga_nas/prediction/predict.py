@@ -93,7 +93,7 @@ def predict_file(
     the predictions to ``out`` (``.csv`` or ``.parquet``, atomically; an existing file only with
     ``force``)."""
     from ga_nas.datasets.columns import base_columns
-    from ga_nas.datasets.io import read_dataset, write_atomic
+    from ga_nas.datasets.io import frame_writer, read_dataset, write_atomic
 
     out = Path(out)
     fmt = _check_output(out, force)
@@ -107,11 +107,5 @@ def predict_file(
                         "predictions would overwrite")
     result = pd.concat([dataset.frame, predictions], axis=1)
 
-    def write(tmp: Path) -> None:
-        if fmt == "parquet":
-            result.to_parquet(tmp, index=False)
-        else:
-            result.to_csv(tmp, index=False)
-
-    write_atomic({out: write})
+    write_atomic({out: frame_writer(result, fmt)})
     return PredictResult(out, len(result), tuple(arch.inputs), tuple(arch.outputs))

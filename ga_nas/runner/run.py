@@ -108,7 +108,8 @@ def _start_run(
         config=doc, data_fingerprint=data.fingerprint, data_source=data.source, data_rows=data.n_rows,
         data_utilisation=data.utilisation, genome_length=setup.layout.length, versions=_versions(),
         status=RunStatus.RUNNING.value,
-    ).update(data_utilisation=data.utilisation)  # written even when None (the sidecar says nothing)
+        present=frozenset({"data_utilisation"}),  # written even when None (the sidecar says nothing)
+    )
     preflight(config, data, rd.path)
     if stop.requested:
         raise KeyboardInterrupt  # asked to stop before anything was written
@@ -187,7 +188,8 @@ def _resume_run(
 def _restore(session: Session, rd: RunDirectory) -> None:
     """Put ``session`` where the run was: its newest good checkpoint plus the journal after it."""
     shown = session.progress
-    for problem in RunReader(rd.path).resume_state().damaged_checkpoints:
+    _, damaged = rd.checkpoints().latest()
+    for problem in damaged:
         # kept under another name: the resumed run writes a new file of the same generation
         moved = rd.checkpoints().quarantine(problem.path)
         shown.message(f"warning: {problem}; moved aside to {moved.name}")

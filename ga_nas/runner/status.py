@@ -7,14 +7,14 @@ from typing import Any
 
 from ga_nas.errors import CheckpointError
 from ga_nas.storage.pareto import read_pareto
-from ga_nas.storage.reader import RunReader
-from ga_nas.storage.records import EvalStatus
+from ga_nas.storage.reader import RunReader, typed_records
+from ga_nas.storage.records import EvalStatus, best_record
 
 
 def run_status(run_dir: str | Path) -> dict[str, Any]:
     """Generation, best so far, evaluations, and the state: ``running``, ``resumable`` or ``finished``.
 
-    Reads only (the tolerant reader); works on a run in progress (another process may be writing).
+    Reads only, tolerantly; works on a run in progress (another process may be writing).
     ``status`` is the run's :class:`ga_nas.storage.records.RunStatus` (a run killed while it ran
     reads as interrupted), ``state`` what can be done with it.
     """
@@ -24,8 +24,8 @@ def run_status(run_dir: str | Path) -> dict[str, Any]:
     checkpoint, problems = rd.checkpoints().latest()
     records, journal_problems = rd.journal().read()
     status = info.run_status(live=rd.lock().is_locked())
-    snapshot = reader.snapshot()
-    best = next(iter(snapshot.ranking()), None)
+    untyped: list[str] = []  # lines that pass the journal's checks but are not records of this version
+    best = best_record(typed_records(records, rd.journal_path, problems=untyped))
     n_failed = sum(1 for r in records if r.get("status") == EvalStatus.FAILED)
     config = dict(info.config or {})
     return {
@@ -43,7 +43,7 @@ def run_status(run_dir: str | Path) -> dict[str, Any]:
         },
         "checkpoint": None if checkpoint is None else checkpoint.path.name,
         "damaged_checkpoints": [str(p) for p in problems],
-        "damaged_records": [str(p) for p in journal_problems],
+        "damaged_records": [*(str(p) for p in journal_problems), *untyped],
         "objectives": config.get("ga", {}).get("objectives", ["accuracy", "n_params"]),
         "pareto": _front(rd.pareto_path),
     }

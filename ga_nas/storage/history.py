@@ -19,7 +19,7 @@ from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
-from ga_nas.atomic import atomic_write_text
+from ga_nas.atomic import atomic_write_csv
 
 HISTORY_VERSION = 1
 
@@ -135,12 +135,7 @@ def _cell(column: str, value: str | None) -> Any:
 
 def write_history(path: str | Path, rows: Iterable[GenerationRow]) -> None:
     """Write ``history.csv`` atomically."""
-    buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=list(HISTORY_COLUMNS), lineterminator="\n")
-    writer.writeheader()
-    for row in rows:
-        writer.writerow(row.to_csv_row())
-    atomic_write_text(Path(path), buf.getvalue())
+    atomic_write_csv(path, HISTORY_COLUMNS, (row.to_csv_row() for row in rows))
 
 
 def read_history(path: str | Path, problems: list[str] | None = None) -> list[GenerationRow]:

@@ -19,14 +19,13 @@ a number between 0 and the best accuracy, larger is better.
 from __future__ import annotations
 
 import csv
-import io
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
-from ga_nas.atomic import atomic_write_text
+from ga_nas.atomic import atomic_write_csv
 from ga_nas.errors import CheckpointError
 from ga_nas.storage.records import EvalStatus
 
@@ -158,12 +157,7 @@ def hypervolume(points: Iterable[tuple[float, float]], max_params: int) -> float
 
 def write_pareto(path: str | Path, front: Sequence[ParetoMember]) -> None:
     """Write ``pareto.csv`` atomically."""
-    buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=list(COLUMNS), lineterminator="\n")
-    writer.writeheader()
-    for member in front:
-        writer.writerow(member.to_row())
-    atomic_write_text(Path(path), buf.getvalue())
+    atomic_write_csv(path, COLUMNS, (member.to_row() for member in front))
 
 
 def read_pareto(path: str | Path) -> list[ParetoMember]:

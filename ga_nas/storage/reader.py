@@ -23,7 +23,7 @@ each is used for what it alone says.
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -166,10 +166,7 @@ class RunReader:
     def journal_records(self) -> list[EvaluationRecord]:
         """The journal's valid records in the order written (refused lines are left out; a
         resume moves them aside first)."""
-        out = []
-        for number, doc in enumerate(self.rd.journal().records(), start=1):
-            out.append(EvaluationRecord.from_json(doc, where=f"{self.rd.journal_path}: record {number}"))
-        return out
+        return typed_records(self.rd.journal().records(), self.rd.journal_path)
 
     def resume_state(self) -> ResumeState:
         checkpoint, damaged = self.rd.checkpoints().latest()
@@ -261,12 +258,7 @@ class RunReader:
             return {}
         problems += [f"{p}; skipped" for p in refused]
         records: dict[str, EvaluationRecord] = {}
-        for number, doc in enumerate(found, start=1):
-            try:
-                record = EvaluationRecord.from_json(doc, where=f"{path}: record {number}")
-            except CheckpointError as exc:
-                problems.append(f"{exc}; skipped")
-                continue
+        for record in typed_records(found, path, problems):
             # fitness.cache: false journals every training of a key: the key's record is its best
             if record.training is not None:
                 keep_best_training(records, record)
@@ -301,6 +293,21 @@ class RunReader:
         return found
 
 
+def typed_records(docs: Iterable[Mapping[str, Any]], path: Path, problems: list[str] | None = None) -> list[EvaluationRecord]:
+    """The journal lines ``docs`` (of the journal at ``path``) as records, in order. Strict
+    (``problems`` is ``None``): a line that is not a record raises :class:`CheckpointError`;
+    tolerant: it is skipped and described in ``problems``."""
+    out = []
+    for number, doc in enumerate(docs, start=1):
+        try:
+            out.append(EvaluationRecord.from_json(doc, where=f"{path}: record {number}"))
+        except CheckpointError as exc:
+            if problems is None:
+                raise
+            problems.append(f"{exc}; skipped")
+    return out
+
+
 def _list_of_dicts(value: Any) -> list[dict[str, Any]]:
     if not isinstance(value, list):
         return []
@@ -312,4 +319,4 @@ def read_run(run_dir: str | Path) -> RunSnapshot:
     return RunReader(run_dir).snapshot()
 
 
-__all__ = ["EvalStatus", "ResumeState", "RunReader", "RunSnapshot", "read_run"]
+__all__ = ["EvalStatus", "ResumeState", "RunReader", "RunSnapshot", "read_run", "typed_records"]

@@ -26,6 +26,7 @@ from functools import cached_property
 from typing import Any
 
 from ga_nas.errors import CheckpointError
+from ga_nas.storage.journal import CHECKSUM_FIELD, schema_problem
 
 #: Version of the record layout; written as ``record_version`` only from version 2 on (a record
 #: without it is version 1, the layout of every journal written so far).
@@ -197,8 +198,6 @@ class EvaluationRecord(Mapping[str, Any]):
         """The record of a journal line or checkpoint entry; :class:`CheckpointError` naming
         ``where`` and the field if it is not one. A ``sha256`` field (the journal's checksum)
         is dropped; fields this version does not know are kept in :attr:`extra`."""
-        from ga_nas.storage.journal import CHECKSUM_FIELD, schema_problem
-
         if isinstance(doc, EvaluationRecord):
             return doc
         problem = schema_problem(dict(doc) if isinstance(doc, Mapping) else doc)

@@ -28,8 +28,8 @@ encoding:
 training: {kind: lm, epochs: 200, restarts: 1}   # one initialisation per member, as Matlab's trainlm
 fitness: {accuracy: inverse_nrmse, INI: 0.0, HNI1: 0.05, HNI2: 0.1, cache: true}
 # cache: true trains a network once per run and keeps its fitness; the thesis trains every member of
-# every generation anew (Sec. 4.3.6, cache: false), which about doubles the trainings and the 12-minute
-# run time measured here (docs/thesis_comparison.md)
+# every generation anew (Sec. 4.3.6, --set fitness.cache=false): 400 trainings instead of about 220,
+# and larger winners with a slightly higher fitness (measured in docs/thesis_comparison.md, note 6)
 ga:
   population: 20
   generations: 20

@@ -233,6 +233,41 @@ def lm_vs_adam(data, seed: int = 0):
     }
 
 
+def _epoch_only(epochs: int, repeats: int) -> None:
+    """Child mode of :func:`pin_cost`: ga-nas LM's time per epoch in this process, as JSON."""
+    from ga_nas.machine import kernel_record
+
+    torch.set_num_threads(1)
+    data = brush_data()
+    theta0 = initial_parameters_batch(ParameterLayout.of(ARCH), "nguyen_widrow", 0, 1)[0].numpy()
+    ours = run_ga_nas(data, theta0, epochs, repeats)
+    print(json.dumps({"per_epoch_s": ours["per_epoch_s"], "final_mse": ours["final_mse"], "kernels": kernel_record()}))
+
+
+def pin_cost(epochs: int, repeats: int, rounds: int) -> dict:
+    """ga-nas LM's time per epoch with the kernel pins (ga_nas/machine.py) and without, each in
+    a fresh process (MKL reads its setting when a process starts), interleaved over ``rounds``."""
+    import subprocess
+
+    from ga_nas.machine import PINS, SET_BY_GA_NAS
+
+    bare = {k: v for k, v in os.environ.items() if k not in (*PINS, SET_BY_GA_NAS)}
+    bare["GA_NAS_REEXEC"] = "1"  # (a marker only: this script does not start itself again)
+    pinned = {**bare, **{k: os.environ.get(k, v) for k, v in PINS.items()}}
+    times: dict[str, list[float]] = {"pinned": [], "unpinned": []}
+    kernels = {}
+    for _ in range(rounds):
+        for name, env in (("pinned", pinned), ("unpinned", bare)):
+            out = subprocess.run([sys.executable, __file__, "--epoch-only", "--epochs", str(epochs),
+                                  "--repeats", str(repeats)], env=env, capture_output=True, text=True, check=True)
+            doc = json.loads(out.stdout.strip().splitlines()[-1])
+            times[name].append(doc["per_epoch_s"])
+            kernels[name] = doc["kernels"]
+    pinned_s, unpinned_s = min(times["pinned"]), min(times["unpinned"])
+    return {"pinned_s": pinned_s, "unpinned_s": unpinned_s, "pinned_over_unpinned": pinned_s / unpinned_s,
+            "rounds": rounds, "times": times, "kernels": kernels}
+
+
 def _ratio(a: float, b: float | None) -> float | None:
     return None if not b else a / b
 
@@ -242,7 +277,12 @@ def main() -> None:
     parser.add_argument("--epochs", type=int, default=100)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--peer-repeats", type=int, default=3)
+    parser.add_argument("--pin-rounds", type=int, default=5, help="rounds of the pinned/unpinned comparison (0: skip)")
+    parser.add_argument("--epoch-only", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.epoch_only:
+        _epoch_only(args.epochs, args.repeats)
+        return
     torch.set_num_threads(1)
 
     data = brush_data()
@@ -259,6 +299,7 @@ def main() -> None:
     same_loss = time_to_loss(data, theta0, ours["per_epoch_s"],
                              {"torch_lm": peer["final_mse"], "scipy_lm": minpack["final_mse"]})
     race = lm_vs_adam(data)
+    pins = pin_cost(args.epochs, args.repeats, args.pin_rounds) if args.pin_rounds else None
     peer_total = peer["per_epoch_s"] * peer["epochs"]
     minpack_total = minpack["per_iteration_s"] * minpack["iterations"]
 
@@ -279,6 +320,7 @@ def main() -> None:
         },
         "same_loss": same_loss,
         "lm_vs_adam": race,
+        "kernel_pins": pins,
     }
 
     ms = 1e3
@@ -305,6 +347,11 @@ def main() -> None:
     print(f"LM vs Adam to val MSE {race['target_val_mse']:.3e}: LM {race['lm']['time_s']:.3f} s "
           f"({race['lm']['epochs']} epochs), Adam {race['adam']['time_s']:.3f} s ({race['adam']['epochs']} epochs), "
           f"Adam/LM {race['adam_over_lm']:.1f}x")
+    if pins is not None:
+        print(f"kernel pins (ga_nas/machine.py): {pins['pinned_s'] * ms:.3f} ms/epoch pinned, {pins['unpinned_s'] * ms:.3f} "
+              f"unpinned (best of {pins['rounds']} fresh processes each, interleaved): pinned/unpinned "
+              f"{pins['pinned_over_unpinned']:.3f}; MKL branch {pins['kernels']['pinned'].get('mkl_cnr_branch')} against "
+              f"{pins['kernels']['unpinned'].get('mkl_cnr_branch')}")
     print(json.dumps(figures))
 
 

@@ -35,3 +35,23 @@ def make_config():
     from run_helpers import small_config
 
     return small_config
+
+
+#: The determinism and fingerprint tests: alone = batched = grouped trainings, the same bits in
+#: another process, data fingerprints against old files, old run directories resumed and exported,
+#: a resume equal to a straight run, the data check. tests/test_isa_matrix.py runs them again under
+#: another instruction-set setting, so a machine-dependent bit fails here, not first on a user's.
+ISA_MODULES = (
+    "training/test_kernels.py", "training/test_lm.py", "training/test_trainer_contract.py",
+    "datasets/test_sidecar.py", "datasets/test_dataset_make.py", "datasets/test_digest.py",
+    "datasets/vehicle/test_dataset.py", "storage/test_old_run_dirs.py", "runner/test_data_check.py",
+    "runner/test_resume.py", "export/test_export.py",
+)
+
+
+def pytest_collection_modifyitems(config, items):
+    tests_dir = os.path.dirname(os.path.abspath(__file__))
+    for item in items:
+        relative = os.path.relpath(str(item.fspath), tests_dir).replace(os.sep, "/")
+        if relative in ISA_MODULES:
+            item.add_marker(pytest.mark.isa)

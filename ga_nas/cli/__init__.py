@@ -26,6 +26,10 @@ from typing import Any  # noqa: E402
 
 def main(argv: Sequence[str] | None = None) -> None:
     """Entry point of the ``ga-nas`` console script (see :func:`ga_nas.cli.app.main`)."""
+    if argv is None:  # the command itself (not a call from Python): compute with the pinned kernels
+        from ga_nas.machine import reexec_pinned
+
+        reexec_pinned()
     try:
         from ga_nas.cli.app import main as app_main
     except KeyboardInterrupt:

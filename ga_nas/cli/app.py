@@ -124,4 +124,4 @@ def _register_commands() -> None:
 
 
 # One module per command group; add new modules here.
-COMMAND_MODULES: tuple[str, ...] = ("dataset", "train", "run", "estimate", "export", "config", "predict")
+COMMAND_MODULES: tuple[str, ...] = ("dataset", "train", "run", "estimate", "export", "config", "predict", "machine")

@@ -62,7 +62,8 @@ def export_command(
 def _print_retrain(report: Any) -> None:
     what = "errors, fitness and weights" if report.weights_compared else "errors and fitness"
     note = "" if report.weights_compared else "; the run kept no weights to compare"
-    typer.echo(f"retrained  in {report.time_s:.2f} s on one thread: reproduces the recorded {what} exactly "
+    how = "exactly" if report.exact else f"within {report.tolerance:g} relative, not to the bit ({report.why_tolerance})"
+    typer.echo(f"retrained  in {report.time_s:.2f} s on one thread: reproduces the recorded {what} {how} "
                f"({len(report.comparisons)} values compared{note})")
     width = max(len(c.field) for c in report.comparisons)
     tensors = 0
@@ -72,7 +73,8 @@ def _print_retrain(report: Any) -> None:
         elif not c.field.startswith("weights."):
             typer.echo(f"  {c.field:<{width}}  recorded {c.recorded!r:<22}  retrained {c.retrained!r}")
     if report.weights_compared:
-        typer.echo(f"  {'weights':<{width}}  {tensors} tensors and the scalings bitwise equal to the run's copy")
+        equal = "bitwise equal to" if report.exact else "within the tolerance of"
+        typer.echo(f"  {'weights':<{width}}  {tensors} tensors and the scalings {equal} the run's copy")
 
 
 def _export_json(result: Any) -> dict[str, Any]:

@@ -3,10 +3,15 @@
 The member is trained exactly as the run's workers trained it: the same data (read or generated
 again from the run's configuration, checked against the run's data fingerprint), the same
 trainer configuration, the member's recorded seed, one torch thread, and the same evaluation
-code (:func:`ga_nas.fitness.evaluate.evaluate_member`). The result must then equal the record
-bit for bit: status, epochs, stop reason, fitness, accuracy, the normalised errors and the RMSE
-of every output on every split; and, when the run kept the member's network, every weight.
-Anything else is a :class:`RetrainMismatchError` that lists what differs.
+code (:func:`ga_nas.fitness.evaluate.evaluate_member`). On the machine the run was made on, the
+result must then equal the record bit for bit: status, epochs, stop reason, fitness, accuracy,
+the normalised errors and the RMSE of every output on every split; and, when the run kept the
+member's network, every weight. On another machine (another CPU, BLAS or C library: run.json's
+machine record, :mod:`ga_nas.machine`), or on data that differ from the run's in their last bits,
+bits need not match: the numbers must then agree within
+:data:`~ga_nas.machine.CROSS_MACHINE_RTOL` (weights relative to their layer's largest
+magnitude) and the counts and words (status, epochs, stop reason) exactly. Anything else is a
+:class:`RetrainMismatchError` that lists what differs.
 
 Before training, the record's identity is checked: its architecture must have its key, its
 genome must decode to it, and its seed must be the one the run's master seed gives that key.
@@ -56,6 +61,18 @@ class Comparison:
             return bool(np.array_equal(self.recorded, self.retrained))
         return _same(self.recorded, self.retrained)
 
+    def within(self, rtol: float) -> bool:
+        """Equal, or numbers (and weights, relative to their largest magnitude) within ``rtol``."""
+        if self.same:
+            return True
+        a, b = self.recorded, self.retrained
+        if isinstance(a, np.ndarray) and isinstance(b, np.ndarray):
+            scale = max(float(np.max(np.abs(a), initial=0.0)), float(np.max(np.abs(b), initial=0.0)), 1e-300)
+            return a.shape == b.shape and self.max_abs_diff is not None and self.max_abs_diff <= rtol * scale
+        if isinstance(a, float) and isinstance(b, float) and math.isfinite(a) and math.isfinite(b):
+            return abs(a - b) <= rtol * max(abs(a), abs(b))
+        return False
+
     def describe(self) -> str:
         if self.max_abs_diff is not None:
             return f"{self.field}: largest difference {self.max_abs_diff:.3g}"
@@ -101,18 +118,32 @@ class RetrainReport:
     network: Network
     record: dict[str, Any] = field(repr=False)
     time_s: float = 0.0
+    #: ``None``: bit for bit required (the run's machine and data bits); else the tolerance, and why
+    tolerance: float | None = None
+    why_tolerance: str | None = None
 
     @property
-    def matches(self) -> bool:
+    def exact(self) -> bool:
+        """Every compared value equal to the bit."""
         return all(c.same for c in self.comparisons)
 
     @property
+    def matches(self) -> bool:
+        """Reproduced: bit for bit, or within :attr:`tolerance` where one applies."""
+        return not self.differences
+
+    @property
     def differences(self) -> list[Comparison]:
-        return [c for c in self.comparisons if not c.same]
+        if self.tolerance is None:
+            return [c for c in self.comparisons if not c.same]
+        return [c for c in self.comparisons if not c.within(self.tolerance)]
 
     def to_dict(self) -> dict[str, Any]:
         return {
             "reproduced": self.matches,
+            "bit_for_bit": self.exact,
+            "tolerance": self.tolerance,
+            **({"why_tolerance": self.why_tolerance} if self.why_tolerance else {}),
             "threads": 1,
             "weights_compared": self.weights_compared,
             "time_s": round(self.time_s, 3),
@@ -180,6 +211,7 @@ def retrain_member(snapshot: RunSnapshot, record: EvaluationRecord, *, kept: Net
 
     check_identity(snapshot, record, load_run_config(snapshot.path))
     setup = open_run(snapshot.path, purpose="the member can only be retrained on the run's data")
+    tolerance, why = _tolerance(snapshot, setup.data)
     task = EvaluationTask(
         key=record.key, genome=record.genome, architecture=dict(record.architecture), seed=record.seed,
         generation=record.generation,
@@ -204,8 +236,19 @@ def retrain_member(snapshot: RunSnapshot, record: EvaluationRecord, *, kept: Net
         comparisons += _weight_comparisons(kept, network)
     return RetrainReport(
         key=record.key, comparisons=tuple(comparisons), weights_compared=kept is not None,
-        network=network, record=retrained, time_s=elapsed,
+        network=network, record=retrained, time_s=elapsed, tolerance=tolerance, why_tolerance=why,
     )
+
+
+def _tolerance(snapshot: RunSnapshot, data: Any) -> tuple[float | None, str | None]:
+    """Bit for bit on the run's machine and data; :data:`CROSS_MACHINE_RTOL` elsewhere, and why."""
+    from ga_nas.machine import CROSS_MACHINE_RTOL, machine_differences, machine_record
+
+    here = machine_record()
+    reasons = list(dict.fromkeys(d for m in snapshot.info.machines() for d in machine_differences(m, here)))
+    if data.tolerated is not None:
+        reasons.append(f"the data differ from the run's in their last bits ({data.tolerated.describe()})")
+    return (CROSS_MACHINE_RTOL, "; ".join(reasons)) if reasons else (None, None)
 
 
 def _weight_comparisons(kept: Network, network: Network) -> list[Comparison]:

@@ -20,7 +20,10 @@ class RunData:
 
     ``training`` is a :class:`ga_nas.training.TrainingData` with all candidate inputs;
     ``fingerprint`` identifies the source data (file or generated frame) for resume checks;
-    ``utilisation`` is the ``mu_u`` definition its sidecar records (``None``: not recorded).
+    ``utilisation`` is the ``mu_u`` definition its sidecar records (``None``: not recorded);
+    ``digest`` the source data's :func:`~ga_nas.datasets.digest.data_digest` (for a resume on
+    another machine); ``tolerated``, after a resume's data check, what it tolerated
+    (a :class:`~ga_nas.datasets.digest.DigestComparison`; ``None``: the data are the run's to the bit).
     """
 
     training: Any
@@ -28,11 +31,22 @@ class RunData:
     source: str
     n_rows: dict[str, int]
     utilisation: str | None = None
+    digest: Any = None
+    tolerated: Any = None
+
+    def adopting(self, fingerprint: str, tolerated: Any) -> RunData:
+        """This data under the run's own ``fingerprint`` (a resume that found it the run's data
+        within a tolerance: checkpoints, kept networks and records keep naming the run's data)."""
+        from dataclasses import replace
+
+        training = replace(self.training, fingerprint=fingerprint)
+        return replace(self, training=training, fingerprint=fingerprint, tolerated=tolerated)
 
 
 def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = None) -> RunData:
     """Read or generate the data of ``config``, keep the rows ``where`` selects, label the splits."""
     from ga_nas.datasets.columns import base_columns, with_derived
+    from ga_nas.datasets.digest import data_digest
     from ga_nas.datasets.io import fingerprint as frame_fingerprint
     from ga_nas.datasets.io import read_dataset
     from ga_nas.datasets.splits import check_split_column, split_labels
@@ -73,6 +87,7 @@ def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = No
             raise DataError(f"data.generate: column(s) {bad} of the generated data hold NaN or inf")
         fingerprint, source = frame_fingerprint(frame), f"data.generate ({config.generate.name})"
 
+    digest = data_digest(frame)
     frame = with_derived(_where(frame, config.where, source), config.inputs)
     if config.every > 1:
         frame = frame.iloc[:: config.every].reset_index(drop=True)
@@ -89,7 +104,8 @@ def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = No
             "(label some rows 'val', or use data.split: {fractions: [0.7, 0.15, 0.15]})"
         )
     counts = {"train": training.train.n, "val": training.val.n, "test": training.test.n}
-    return RunData(training=training, fingerprint=fingerprint, source=source, n_rows=counts, utilisation=utilisation)
+    return RunData(training=training, fingerprint=fingerprint, source=source, n_rows=counts, utilisation=utilisation,
+                   digest=digest)
 
 
 def _where(frame: pd.DataFrame, where: dict[str, Any], source: str) -> pd.DataFrame:

@@ -28,6 +28,8 @@ from ga_nas.config.paths import resolve_run_paths
 from ga_nas.config.run import RunConfig
 from ga_nas.errors import CheckpointError, ConfigError, option
 from ga_nas.fitness.evaluate import EvaluationContext
+from ga_nas.machine import describe as describe_machine
+from ga_nas.machine import machine_differences, machine_record, unpinned_warnings
 from ga_nas.runner.data import load_run_data
 from ga_nas.runner.guards import cost_warnings
 from ga_nas.runner.identity import config_document, config_hash, load_run_config, with_changes
@@ -103,11 +105,13 @@ def _start_run(
     report_warnings(shown, cost_warnings(config, setup.layout, data.n_rows["train"]))
     rd = RunDirectory(run_dir if run_dir is not None else default_run_dir(config))
     doc = config_document(config)
+    machine = machine_record()
+    report_warnings(shown, unpinned_warnings(config.runner.backend, machine["kernels"]))
     info = RunInfo(
         name=config.name, created=datetime.now(UTC).isoformat(timespec="seconds"), config_hash=config_hash(config),
         config=doc, data_fingerprint=data.fingerprint, data_source=data.source, data_rows=data.n_rows,
-        data_utilisation=data.utilisation, genome_length=setup.layout.length, versions=_versions(),
-        status=RunStatus.RUNNING.value,
+        data_utilisation=data.utilisation, data_digest=data.digest, genome_length=setup.layout.length,
+        versions=_versions(), machine=machine, status=RunStatus.RUNNING.value,
         present=frozenset({"data_utilisation"}),  # written even when None (the sidecar says nothing)
     )
     preflight(config, data, rd.path)
@@ -172,6 +176,7 @@ def _resume_run(
     if info.status == RunStatus.FINISHED and changes.get("ga.generations", config.ga.generations) == config.ga.generations:
         return _finished_summary(rd, info)  # nothing to do: change nothing, not even run.json
     setup = open_run(rd.path, changes=changes, progress=progress, trainer=trainer)
+    new_machine = _say_machine(progress or Silent(), info)
     preflight(setup.config, setup.data, rd.path)
     lock = rd.lock()
     # held from here to the end of the run (released by _drive)
@@ -182,7 +187,8 @@ def _resume_run(
     except BaseException:
         lock.release()
         raise
-    return _drive(session, rd, update_config=changes, lock=lock)
+    resumed_on = None if new_machine is None else [*(info.resumed_on or ()), new_machine]
+    return _drive(session, rd, update_config=changes, lock=lock, resumed_on=resumed_on)
 
 
 def _restore(session: Session, rd: RunDirectory) -> None:
@@ -216,6 +222,22 @@ def _restore(session: Session, rd: RunDirectory) -> None:
     shown.message(f"resuming {rd.path} at {where}; {added} evaluation(s) of the interrupted generation are in the journal")
 
 
+def _say_machine(shown: Progress, info: RunInfo) -> dict[str, Any] | None:
+    """One line when the run resumes on a machine other than the one it started on; that
+    machine's record if run.json does not hold it yet (``None`` otherwise)."""
+    here = machine_record()
+    differences = machine_differences(info.machine, here)
+    if not differences:
+        return None
+    shown.message(
+        f"note: this run started on {describe_machine(info.machine)}, this machine is {describe_machine(here)} "
+        f"({'; '.join(differences)}): its results agree with a run made here within the tolerance of "
+        "docs/operations.md (machines), not necessarily to the bit"
+    )
+    seen = any(not machine_differences(m, here) for m in info.resumed_on or ())
+    return None if seen else here
+
+
 def _finished_summary(rd: RunDirectory, info: RunInfo) -> RunSummary:
     best = None
     if isinstance(info.best, Mapping):
@@ -229,11 +251,14 @@ def _finished_summary(rd: RunDirectory, info: RunInfo) -> RunSummary:
 # ---------------------------------------------------------------------------------------------
 # driving a session
 # ---------------------------------------------------------------------------------------------
-def _drive(session: Session, rd: RunDirectory, *, update_config: Mapping[str, Any] | None = None, lock: Any = None) -> RunSummary:
+def _drive(session: Session, rd: RunDirectory, *, update_config: Mapping[str, Any] | None = None, lock: Any = None,
+           resumed_on: list[dict[str, Any]] | None = None) -> RunSummary:
     if lock is None:
         lock = rd.lock()
         lock.acquire()
     with lock:
+        if resumed_on is not None:
+            rd.update_info(resumed_on=resumed_on)
         if update_config:
             doc = config_document(session.config)
             rd.update_info(config=doc)
@@ -259,9 +284,12 @@ def _drive(session: Session, rd: RunDirectory, *, update_config: Mapping[str, An
 
 def _versions() -> dict[str, str]:
     # DEAP's version from its distribution metadata: only evolution imports DEAP (import contracts)
+    import platform
     from importlib.metadata import version
 
     import numpy
+    import pandas
     import torch
 
-    return {"ga_nas": __version__, "torch": torch.__version__, "deap": version("deap"), "numpy": numpy.__version__}
+    return {"ga_nas": __version__, "torch": torch.__version__, "deap": version("deap"), "numpy": numpy.__version__,
+            "pandas": pandas.__version__, "python": platform.python_version()}

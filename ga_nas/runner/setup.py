@@ -21,11 +21,11 @@ from ga_nas.errors import ConfigError
 from ga_nas.fitness.evaluate import EvaluationContext
 from ga_nas.fitness.penalty import FitnessFunction
 from ga_nas.runner.data import RunData, load_run_data
+from ga_nas.runner.data_check import check_same_data
 from ga_nas.runner.identity import config_hash, load_run_config, with_changes
 from ga_nas.runner.progress import Progress, Silent
 from ga_nas.runner.reporting import load_data_reported
 from ga_nas.storage import RunDirectory
-from ga_nas.storage.run_info import RunInfo
 
 
 @dataclass(frozen=True)
@@ -50,15 +50,6 @@ def new_setup(config: RunConfig, data: RunData, *, trainer: Any = None) -> RunSe
     return RunSetup(config=config, data=data, layout=layout, fitness=fitness, context=context)
 
 
-def check_same_data(data: RunData, info: RunInfo, *, purpose: str) -> None:
-    """:class:`ConfigError` if ``data`` is not the data the run of ``info`` was made on."""
-    if data.fingerprint != info.data_fingerprint:
-        raise ConfigError(
-            f"{data.source}: the data changed since the run started (fingerprint {data.fingerprint[:12]}..., "
-            f"the run has {str(info.data_fingerprint)[:12]}...); {purpose}"
-        )
-
-
 def open_run(
     run_dir: str | Path,
     *,
@@ -80,8 +71,7 @@ def open_run(
     config = with_changes(load_run_config(rd.path), dict(changes or {}))
     if info.config_hash != config_hash(config):
         raise ConfigError(f"{rd.run_json}: the configuration differs from the one the run was started with")
-    data = load_data_reported(
-        progress or Silent(), config.data, lambda: load_run_data(config.data, seed=config.seed, config_dir=rd.path)
-    )
-    check_same_data(data, info, purpose=purpose)
+    shown = progress or Silent()
+    data = load_data_reported(shown, config.data, lambda: load_run_data(config.data, seed=config.seed, config_dir=rd.path))
+    data = check_same_data(data, info, rd, purpose=purpose, say=shown.message)
     return new_setup(config, data, trainer=trainer)

@@ -36,8 +36,14 @@ class RunInfo:
     data_source: str | None = None
     data_rows: Mapping[str, int] | None = None
     data_utilisation: str | None = None
+    #: The data's digest (:func:`ga_nas.datasets.digest.data_digest`; from issue 24 on).
+    data_digest: Mapping[str, Any] | None = None
     genome_length: int | None = None
     versions: Mapping[str, str] | None = None
+    #: The machine the run started on (:func:`ga_nas.machine.machine_record`; from issue 24 on).
+    machine: Mapping[str, Any] | None = None
+    #: The other machines it was resumed on (their records, in order; ``None``: none).
+    resumed_on: tuple[Mapping[str, Any], ...] | list[Mapping[str, Any]] | None = None
     status: str | None = None
     pid: int | None = None
     stop_reason: str | None = None
@@ -81,6 +87,10 @@ class RunInfo:
         if unknown:
             raise TypeError(f"run.json has no field {', '.join(sorted(unknown))}")
         return replace(self, **changes, present=self.present | frozenset(changes))
+
+    def machines(self) -> list[Any]:
+        """Every machine the run computed on: where it started (``None`` if unrecorded) and where it resumed."""
+        return [self.machine, *(self.resumed_on or ())]
 
     def run_status(self, *, live: bool) -> RunStatus:
         return RunStatus.observed(self.status, live=live)

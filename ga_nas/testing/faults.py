@@ -24,6 +24,14 @@ def task(payload: tuple[str, float], context: dict[str, Any]) -> float:
     return x * context["scale"]
 
 
+def kernels(payload: Any, context: Any) -> dict[str, Any]:
+    """A pool task: the worker's :func:`ga_nas.machine.kernel_record` (with MKL's branch where the
+    worker has loaded torch already; loading it here could take longer than a test's time limit)."""
+    from ga_nas.machine import kernel_record
+
+    return kernel_record()
+
+
 class FaultyTrainer:
     """A trainer that misbehaves for chosen networks and trains the others normally.
 

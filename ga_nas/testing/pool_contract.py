@@ -20,12 +20,13 @@ after ``retries + 1`` attempts, and no task may be lost or reported twice.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from typing import Any, ClassVar
 
 import pytest
 
-from ga_nas.testing.faults import task
+from ga_nas.testing.faults import kernels, task
 
 TASKS = [("a", ("ok", 1.0)), ("b", ("raise", 2.0)), ("c", ("exit", 3.0)), ("d", ("hang", 4.0)), ("e", ("ok", 5.0))]
 FAILURES = {"b": "raised RuntimeError: injected failure", "c": "worker process died", "d": "ran past the time limit"}
@@ -53,6 +54,19 @@ class PoolContract:
             assert not out.ok and out.value is None
             assert out.error is not None and out.error.startswith(reason), out.error
             assert out.attempts == self.retries + 1 and len(out.failures) == self.retries + 1
+
+    def test_workers_compute_with_the_pinned_kernels(self, make_pool: Callable[[Any], Any]) -> None:
+        from ga_nas.machine import wanted_pins
+
+        with make_pool({"scale": 1.0}) as pool:
+            (outcome,) = list(pool.map(kernels, [("k", None)]))
+        assert outcome.ok, outcome.error
+        record = outcome.value
+        assert record["pinned"] and not record["missing"], record  # in the worker's starting environment
+        for var, value in wanted_pins().items():
+            assert record["variables"][var] == os.environ.get(var, value)
+        if "mkl_cnr_branch" in record:  # MKL reports its CNR mode: on (AVX2 on Intel, AUTO elsewhere)
+            assert record["mkl_cnr_branch"] != "OFF"
 
 
 __all__ = ["FAILURES", "TASKS", "PoolContract"]

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import subprocess
 import sys
 import textwrap
@@ -169,7 +170,11 @@ class TrainerContract:
         cls = type(trainer)
         code = _CHILD.format(path=_import_root(cls), module=cls.__module__, name=cls.__qualname__,
                              config=json.dumps(trainer.config.model_dump()))
-        env = {"OMP_NUM_THREADS": "1", "PATH": "/usr/bin:/bin", "PYTHONPATH": str(Path(ga_nas.__file__).parents[1])}
+        from ga_nas.machine import KERNEL_VARIABLES
+
+        # a clean environment but for the kernel variables (ga_nas.machine): those every process of ga-nas has
+        env = {"OMP_NUM_THREADS": "1", "PATH": "/usr/bin:/bin", "PYTHONPATH": str(Path(ga_nas.__file__).parents[1]),
+               **{k: os.environ[k] for k in KERNEL_VARIABLES if k in os.environ}}
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
         assert out.returncode == 0, out.stderr
         assert out.stdout.strip() == parameter_digest(trainer, seed=77)

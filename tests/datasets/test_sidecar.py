@@ -8,6 +8,7 @@ import copy
 import json
 from dataclasses import fields
 
+import numpy as np
 import pytest
 from testpaths import REPO_ROOT
 
@@ -22,6 +23,7 @@ from ga_nas.datasets.sidecar import (
     read_sidecar,
 )
 from ga_nas.errors import DataError
+from ga_nas.testing.documents import differences
 
 OLD = REPO_ROOT / "tests" / "data" / "sidecars"
 # what differs between two makings of the same spec: the time, the version, where the spec and data were
@@ -61,15 +63,38 @@ def test_an_old_manoeuvre_sidecar_loads_with_its_fields_and_writes_back_the_same
     assert doc == old_doc("manoeuvres_v1") and list(doc) == list(old_doc("manoeuvres_v1"))
 
 
+#: How closely data generated on another machine agree with the old files (relative to each
+#: column's largest magnitude): numpy's SIMD loops and libm are not pinned (ga_nas/machine.py), and
+#: the vehicle model integrates their last bits (measured here: 1.6e-15 against the development machine).
+DATA_RTOL = 1e-12
+
+
+def _column_differences(frame, recorded, rtol):
+    out = []
+    assert list(frame.columns) == list(recorded.columns) and len(frame) == len(recorded)
+    for name in frame.columns:
+        a, b = frame[name], recorded[name]
+        if a.dtype.kind == "f":
+            scale = max(float(np.abs(b).max()), 1e-300)
+            worst = float(np.abs(a.to_numpy() - b.to_numpy()).max()) / scale
+            if not worst <= rtol:
+                out.append(f"{name}: {worst:.2g} of its magnitude")
+        elif not a.astype(str).equals(b.astype(str)):
+            out.append(f"{name}: other values")
+    return out
+
+
 @pytest.mark.parametrize("name", ["tyre_v1", "manoeuvres_v1"])
 def test_todays_makers_record_what_the_old_code_recorded(name):
     spec_path = OLD / f"{name}.yaml"
     frame, sidecar = make_dataset(load_dataset_spec(spec_path), spec_path=spec_path)
     old = DatasetSidecar.from_json(old_doc(name))
     assert type(sidecar) is type(old)
-    assert sidecar.fingerprint == old.fingerprint  # the same data, to the bit
-    now = {k: v for k, v in sidecar.to_json().items() if k not in MAKING}
-    assert now == {k: v for k, v in old.to_json().items() if k not in MAKING}
+    if sidecar.fingerprint != old.fingerprint:  # another machine's last bits: the data within DATA_RTOL
+        assert _column_differences(frame, read_dataset(OLD / f"{name}.csv").frame, DATA_RTOL) == []
+    skip = (*MAKING, "fingerprint")
+    now = {k: v for k, v in sidecar.to_json().items() if k not in skip}
+    assert differences(now, {k: v for k, v in old.to_json().items() if k not in skip}, rtol=DATA_RTOL) == []
 
 
 def test_a_sidecar_survives_a_round_trip_through_its_file(tmp_path):

@@ -5,6 +5,12 @@ code before ``EvaluationRecord``, ``RunInfo``, ``RunState`` and ``GenerationRow`
 of ``run_helpers`` on the inline backend, 2 generations, ``keep_best`` 2; the second with
 ``fitness.cache: false`` and population 4. They are kept as they were written; the tests work
 on copies.
+
+They were written on the development machine; resumed or exported on another machine (another
+CPU, or the second setting of the instruction-set matrix, tests/test_isa_matrix.py), their first
+two generations carry that machine's last bits. So a resumed old run is compared with a straight
+run made here within :data:`ga_nas.machine.CROSS_MACHINE_RTOL` (words, counts, keys, genomes and
+selection exactly), and the generation computed here to the bit.
 """
 
 from __future__ import annotations
@@ -18,12 +24,14 @@ import pytest
 from run_helpers import small_config
 
 from ga_nas.export import export_member
+from ga_nas.machine import CROSS_MACHINE_RTOL
 from ga_nas.runner import resume_run, run_status, start_run
 from ga_nas.storage import EvaluationRecord, RunInfo, RunState, RunStatus
 from ga_nas.storage.checkpoint import CheckpointStore
 from ga_nas.storage.history import TIMING_COLUMNS, read_history
 from ga_nas.storage.journal import CHECKSUM_FIELD, Journal
 from ga_nas.storage.reader import read_run
+from ga_nas.testing.documents import differences
 
 OLD = Path(__file__).resolve().parents[1] / "data" / "runs"
 SETTINGS = {
@@ -40,14 +48,20 @@ def _copy(name: str, tmp_path: Path) -> Path:
 
 
 def _what(records) -> list[dict]:
-    return sorted(
-        json.dumps({k: v for k, v in r.items() if k not in (*HOW, CHECKSUM_FIELD)}, sort_keys=True) for r in records
-    )
+    what = [{k: v for k, v in r.items() if k not in (*HOW, CHECKSUM_FIELD)} for r in records]
+    # in an order that does not depend on the values' last bits
+    return sorted(what, key=lambda r: json.dumps({k: v for k, v in r.items() if not isinstance(v, (float, dict))},
+                                                 sort_keys=True))
 
 
 def _history(run_dir: Path) -> list[dict]:
     with open(run_dir / "history.csv", newline="") as fh:
         return [{k: v for k, v in row.items() if k not in TIMING_COLUMNS} for row in csv.DictReader(fh)]
+
+
+def _csv(path: Path) -> list[dict]:
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
 
 
 @pytest.mark.parametrize("name", sorted(SETTINGS))
@@ -86,14 +100,22 @@ def test_an_old_run_resumed_for_one_more_generation_equals_a_straight_run(name, 
     assert summary.status is RunStatus.FINISHED and summary.generations == 3
     straight = tmp_path / "straight"
     start_run(small_config(**SETTINGS[name], **{"ga.generations": 3}), straight, handle_signals=False)
-    assert _history(old) == _history(straight)
-    assert _what(Journal(old / "evaluations.jsonl").records()) == _what(Journal(straight / "evaluations.jsonl").records())
-    assert (old / "pareto.csv").read_text() == (straight / "pareto.csv").read_text()
+    assert differences(_history(old), _history(straight)) == []
+    resumed_records = _what(Journal(old / "evaluations.jsonl").records())
+    straight_records = _what(Journal(straight / "evaluations.jsonl").records())
+    assert differences(resumed_records, straight_records) == []
+    # the generation trained here: new networks to the bit (the old run's first two came from its machine)
+    old_keys = {r["key"] for r in resumed_records if r["generation"] < 2}
+    assert [r for r in resumed_records if r["key"] not in old_keys] == [r for r in straight_records if r["key"] not in old_keys]
+    assert differences(_csv(old / "pareto.csv"), _csv(straight / "pareto.csv")) == []
     assert sorted(p.name for p in (old / "weights").iterdir()) == sorted(p.name for p in (straight / "weights").iterdir())
 
 
-def test_the_best_member_of_an_old_run_exports_and_retrains_bit_for_bit(tmp_path):
+def test_the_best_member_of_an_old_run_exports_and_retrains_within_the_cross_machine_tolerance(tmp_path):
     old = _copy("v1_cache", tmp_path)
     result = export_member(old, tmp_path / "export", member="best", retrain=True)
     assert result.retrain is not None and result.retrain.matches
     assert result.retrain.weights_compared
+    # the old run records no machine: bit for bit is not promised, the tolerance is
+    assert result.retrain.tolerance == CROSS_MACHINE_RTOL
+    assert "does not record its machine" in result.retrain.why_tolerance

@@ -124,17 +124,24 @@ def _abort_hint(run_dir: Path) -> Iterator[None]:
 
 
 def _print_summary(summary: Any) -> None:
+    """The run's last lines: how it ended, the best member, and the commands to go on with (the
+    report, then the export of the winner; a stopped run's last line is how to continue it)."""
+    from ga_nas.cli.app import flag_of
+    from ga_nas.errors import render_options
+    from ga_nas.report.commands import export_command, report_command, resume_command
+
     best = summary.best or {}
     typer.echo(f"run {summary.status} ({summary.stop_reason or 'stopped'}) after {summary.generations} generation(s), "
                f"{summary.evaluations} evaluation(s): {summary.run_dir}")
     if best:
         typer.echo(f"best: {best.get('key')}  fitness {best.get('fitness'):.6f}  ({best.get('n_params')} parameters)")
     if summary.status == "stopped":
-        typer.echo(f"continue with: ga-nas resume {shlex.quote(str(summary.run_dir))}")
+        typer.echo(f"report so far: {report_command(summary.run_dir)}")
+        typer.echo(f"continue with: {resume_command(summary.run_dir)}")
         raise typer.Exit(EXIT_STOPPED)
-    else:
-        typer.echo(f"export the winner with: ga-nas export {shlex.quote(str(summary.run_dir))} "
-                   f"--out {shlex.quote(str(summary.run_dir / 'export'))}")
+    typer.echo(f"write the report with: {report_command(summary.run_dir)}")
+    if best:
+        typer.echo(f"export the winner with: {render_options(export_command(summary.run_dir), flag_of)}")
 
 
 @app.command("run")

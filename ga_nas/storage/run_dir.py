@@ -14,6 +14,7 @@
       weights/<slug>/      the networks of the best members (model.json + model.safetensors each;
                            ``<slug>``: :func:`weights_slug` of the member's key)
       report/              what ``ga-nas report`` draws (default folder)
+      export/              the folder the hints of the report and of a run's end export into
       run.lock             flock-ed while a process runs in this directory (see ga_nas.storage.lock)
 
 Every path is named here and nowhere else; the typed contents are in ``records``, ``history``
@@ -80,6 +81,12 @@ class RunDirectory:
     @property
     def report_dir(self) -> Path:
         return self.path / "report"
+
+    @property
+    def export_dir(self) -> Path:
+        """Where the export command that the report and a run's last lines name writes (not the
+        run's own files: ``ga-nas export`` writes only where it is told)."""
+        return self.path / "export"
 
     @property
     def checkpoint_dir(self) -> Path:

@@ -98,9 +98,10 @@ def report_command(
     force: Annotated[bool, typer.Option("--force", help="overwrite files of the same names not written by ga-nas report")] = False,
 ) -> None:
     """Write an HTML report of a run (fitness, parameter evolution, accuracy vs size, best members)."""
+    from ga_nas.cli.app import flag_of
     from ga_nas.report import build_report
 
-    result = build_report(run_dir, out, force=force, top=top)
+    result = build_report(run_dir, out, force=force, top=top, name_option=flag_of)
     for note in result.notices:
         typer.echo(note)
     for problem in result.problems:

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import os
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 from html import escape
 from pathlib import Path
 
-from ga_nas.errors import OutputExistsError, option
+from ga_nas.errors import OutputExistsError, option, python_option
 from ga_nas.report.files import check_folder, write_files
 from ga_nas.report.html import GENERATOR, render_page
 from ga_nas.report.plots import PLOT_FILES, run_plots
@@ -52,6 +53,7 @@ def build_report(
     *,
     force: bool = False,
     top: int = 10,
+    name_option: Callable[[str], str] = python_option,
 ) -> ReportResult:
     """Write ``index.html`` and its PNGs for the run in ``run_dir`` into ``out_dir``
     (default ``RUN_DIR/report``).
@@ -59,6 +61,11 @@ def build_report(
     Works on a finished run and on one in progress (even before its first generation ends);
     reads only. A report folder is rewritten freely; another folder that holds files of these
     names but no ga-nas report is refused unless ``force``.
+
+    The page names a command to export a member, which works as written where ``name_option``
+    writes options as the CLI's flags (``ga-nas report`` passes ``ga_nas.cli.app.flag_of``);
+    the default writes an option's parameter name (:func:`ga_nas.errors.python_option`), as a
+    message read from Python does.
 
     Raises:
         CheckpointError: ``run_dir`` is not a run directory.
@@ -73,7 +80,7 @@ def build_report(
     from ga_nas import __version__
 
     html_notices = [(kind, re.sub(r"`([^`]+)`", r"<code>\1</code>", escape(text))) for kind, text in notices]
-    page = render_page(snapshot, notices=html_notices, top=top, version=__version__)
+    page = render_page(snapshot, notices=html_notices, top=top, version=__version__, name_option=name_option)
     files = {REPORT_PAGE: page.encode("utf-8"), **run_plots(snapshot)}
     written = write_files(folder, files)
     return ReportResult(

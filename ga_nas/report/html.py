@@ -4,7 +4,8 @@ the PNGs written next to it."""
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+import re
+from collections.abc import Callable, Mapping, Sequence
 from datetime import UTC, datetime
 from html import escape
 from typing import Any
@@ -12,6 +13,8 @@ from typing import Any
 import yaml
 
 from ga_nas.datasets.columns import unit_of
+from ga_nas.errors import option, python_option, render_options
+from ga_nas.report.commands import export_command
 from ga_nas.report.plots import ACCURACY_PNG, FITNESS_PNG, PARAMETERS_PNG, PARETO_PNG
 from ga_nas.report.snapshot import RunSnapshot, architecture_of
 
@@ -33,11 +36,15 @@ code, .key { font-family: ui-monospace, SFMono-Regular, Menlo, monospace; font-s
 figure { margin: 1em 0; } figure img { max-width: 100%; border: 1px solid #eee; }
 figcaption { color: #555; font-size: 0.9em; max-width: 60em; }
 .muted { color: #777; }
+div.wide { overflow-x: auto; max-width: 100%; }
+table.members th, table.members td { padding: 0.25em 0.4em; }
 """
 
 
-def render_page(snapshot: RunSnapshot, *, notices: Sequence[tuple[str, str]], top: int, version: str) -> str:
-    """The page of ``snapshot``; ``notices``: ``(kind, text)`` with kind ``finished``/``progress``/``problem``."""
+def render_page(snapshot: RunSnapshot, *, notices: Sequence[tuple[str, str]], top: int, version: str,
+                name_option: Callable[[str], str] = python_option) -> str:
+    """The page of ``snapshot``; ``notices``: ``(kind, text)`` with kind ``finished``/``progress``/``problem``;
+    ``name_option``: how the commands on the page name an option (the CLI's flags; see :func:`build_report`)."""
     s = snapshot
     parts = [
         "<!DOCTYPE html>",
@@ -52,7 +59,7 @@ def render_page(snapshot: RunSnapshot, *, notices: Sequence[tuple[str, str]], to
     for kind, text in notices:
         parts.append(f'<div class="notice {escape(kind)}">{text}</div>')
     parts += _summary(s)
-    parts += _best_table(s, top)
+    parts += _best_table(s, top, name_option)
     parts += _figures(s)
     parts += _history_table(s)
     parts += _settings(s)
@@ -106,7 +113,7 @@ def _rows_text(rows: Any) -> str:
     return " (" + ", ".join(f"{escape(str(k))} {escape(str(v))}" for k, v in rows.items()) + " rows)"
 
 
-def _best_table(s: RunSnapshot, top: int) -> list[str]:
+def _best_table(s: RunSnapshot, top: int, name_option: Callable[[str], str]) -> list[str]:
     ranking = s.ranking()
     out = ["<h2>Best members</h2>"]
     if not ranking:
@@ -116,33 +123,73 @@ def _best_table(s: RunSnapshot, top: int) -> list[str]:
     out.append(
         f"<p>The {len(shown)} fittest of the {len(ranking)} trained networks, ranked by fitness (Eq. 4.14). "
         "The fitness uses the validation errors only; the test errors never reached the search. "
-        f"Export one with <code>ga-nas export {escape(str(s.path))}</code>, naming the member by its rank "
-        "(a member whose weights were not kept is trained again from its record).</p>"
+        "Each network is shown with its genome; hover over it for its key.</p>"
     )
-    head = ["rank", "network", "inputs", "genome", "generation", "fitness", "accuracy", "parameters"]
+    out.append(_export_hint(s, ranking[0], name_option))
+    head = ["rank", "network and genome", "inputs", "generation", "fitness", "accuracy", "parameters"]
     head += [f"val RMSE {o} [{unit_of(o) or '-'}]" for o in outputs]
     head += [f"test RMSE {o} [{unit_of(o) or '-'}]" for o in outputs]
-    head += ["status", "weights kept"]
-    out.append("<table><tr>" + "".join(f"<th>{escape(h)}</th>" for h in head) + "</tr>")
+    head.append("status")
+    out.append('<div class="wide"><table class="members"><tr>'
+               + "".join(f"<th>{escape(h)}</th>" for h in head) + "</tr>")
     for rank, record in enumerate(shown, start=1):
         arch = architecture_of(record)
+        network = _breakable(escape(arch.describe())) if arch else "?"
         cells = [
             _td(rank, num=True),
-            f'<td title="{escape(record.key)}">{escape(arch.describe() if arch else "?")}</td>',
-            _td(", ".join(arch.inputs) if arch else "?"),
-            f'<td class="key">{escape(record.genome)}</td>',
+            f'<td title="{escape(record.key)}">{network}<br><span class="key">{_grouped(escape(record.genome))}</span></td>',
+            f"<td>{_breakable(escape(', '.join(arch.inputs))) if arch else '?'}</td>",
             _td(record.generation, num=True),
             _td(_num(record.fitness), num=True),
             _td(_num(record.accuracy), num=True),
             _td(record.n_params, num=True),
         ]
         for split in ("val", "test"):
-            cells += [_td(_num(record.error(split, o), 4), num=True) for o in outputs]
-        cells.append(_td(record.status))
-        cells.append(_td("yes" if s.has_weights(record.key) else "no"))
+            cells += [_td(_error_text(_recorded_error(record, split, o)), num=True) for o in outputs]
+        kept = "weights kept" if s.has_weights(record.key) else "weights not kept"
+        cells.append(_td(f"{record.status}, {kept}"))
         out.append("<tr>" + "".join(cells) + "</tr>")
-    out.append("</table>")
+    out.append("</table></div>")
     return out
+
+
+def _export_hint(s: RunSnapshot, best: Any, name_option: Callable[[str], str]) -> str:
+    """How to export a member: a command that works as written, and what the export does."""
+    kept = s.has_weights(best.key)
+    command = render_options(export_command(s.path, retrain=not kept), name_option)
+    member, retrain = (render_options(option(name), name_option) for name in ("member", "retrain"))
+    best_note = ("" if kept else
+                 f" (the best member's weights were not kept, so this command has <code>{escape(retrain)}</code>)")
+    return (
+        f"<p>Export the best member with <code>{escape(command)}</code>{best_note}; another one by adding "
+        f"<code>{escape(member)} RANK</code> with its rank from the table. The export writes the member's kept "
+        f"network (status: weights kept); a member whose weights were not kept is refused unless "
+        f"<code>{escape(retrain)}</code> is added, which trains it again from its recorded seed and exports it "
+        "only if it reproduces its recorded errors and fitness.</p>"
+    )
+
+
+def _recorded_error(record: Any, split: str, output: str) -> Any:
+    """The recorded RMSE as the journal holds it (a text such as ``n/a`` stays text)."""
+    errors = record["errors"].get(split) if isinstance(record["errors"], Mapping) else None
+    return errors.get(output) if isinstance(errors, Mapping) else None
+
+
+def _error_text(value: Any) -> str | None:
+    """An RMSE with 4 decimals, or 3 significant digits below 1e-3 (as narrow as ``0.0234``)."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and 0 < abs(value) < 1e-3:
+        return f"{value:.3g}"
+    return _num(value, 4)
+
+
+def _breakable(text: str) -> str:
+    """Escaped ``text`` that may break after ``-``, ``_`` and ``,`` (so a long name cannot widen its column)."""
+    return re.sub(r"([-_,])(?=\w)", r"\1<wbr>", text)
+
+
+def _grouped(bits: str, size: int = 8) -> str:
+    """A genome that may break every ``size`` bits."""
+    return "<wbr>".join(bits[i:i + size] for i in range(0, len(bits), size))
 
 
 def _figures(s: RunSnapshot) -> list[str]:
@@ -254,6 +301,10 @@ def _td(value: Any, *, num: bool = False) -> str:
 
 
 def _num(value: Any, digits: int = 5) -> str | None:
+    """A number with ``digits`` decimals (significant digits below 1e-3); a text as written (a
+    journal's ``n/a`` shows as ``n/a``, not as ``nan``); ``None`` (shown ``-``) for anything else."""
+    if isinstance(value, str):
+        return value
     if not isinstance(value, (int, float)) or isinstance(value, bool):
         return None
     if not math.isfinite(value):

@@ -168,20 +168,30 @@ def write_csv(tables: Mapping[str, AccuracyTable], path: str | Path) -> None:
 
 
 def plot_accuracy(tables: Mapping[str, AccuracyTable], path: str | Path, *, title: str | None = None) -> None:
-    """A PNG in the manner of Fig. 5.33: per quantity (alpha in degrees, mu_u, mu) the mean
-    absolute error per bin (solid) and the mean plus one standard deviation (dashed), for each
-    table; the filtered friction estimate in the mu panel. Uses matplotlib's Agg canvas (no
-    display, no global backend change). Atomic write."""
+    """:func:`accuracy_figure` as a PNG at ``path``, drawn on matplotlib's Agg canvas (no display,
+    no global backend change). Atomic write."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
 
     from ga_nas.atomic import atomic_open
 
-    fig = Figure(figsize=(12, 3.8), dpi=110)
+    fig = accuracy_figure(tables, title=title)
     FigureCanvasAgg(fig)
+    with atomic_open(path, "wb", encoding=None) as fh:
+        fig.savefig(fh, format="png")
+
+
+def accuracy_figure(tables: Mapping[str, AccuracyTable], *, title: str | None = None) -> Any:
+    """A figure in the manner of Fig. 5.33: per quantity (alpha in degrees, mu_u, mu) the mean
+    absolute error per bin (solid) and the mean plus one standard deviation (dashed), for each
+    table; the filtered friction estimate in the mu panel. The legend is under the panels (one
+    row per table), where it covers no line."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(12, 3.8), dpi=110, layout="constrained")
     axes = fig.subplots(1, 3)
     labels = {"alpha": "|error of alpha| [deg]", "mu_u": "|error of mu_u| [-]", "mu": "|error of mu| [-]"}
     colours = ["tab:blue", "tab:orange", "tab:green", "tab:red"]
+    per_table = 2
     for c, (label, table) in enumerate(tables.items()):
         f = table.frame
         centre = 0.5 * (f["lo"] + f["hi"])
@@ -189,6 +199,7 @@ def plot_accuracy(tables: Mapping[str, AccuracyTable], path: str | Path, *, titl
         series = [("alpha", "alpha", ""), ("mu_u", "mu_u", ""), ("mu", "mu", "")]
         if table.filtered:
             series.append(("mu", "mu_filtered", " (filtered)"))
+            per_table = 4
         for panel, column, suffix in series:
             ax = axes[ERROR_QUANTITIES.index(panel)]
             scale = 180.0 / np.pi if panel == "alpha" else 1.0
@@ -204,11 +215,10 @@ def plot_accuracy(tables: Mapping[str, AccuracyTable], path: str | Path, *, titl
         ax.set_xlim(0.0, max(t.upper for t in tables.values()))
         ax.set_ylim(bottom=0.0)
         ax.grid(True, alpha=0.3)
-    axes[2].legend(fontsize=7, loc="upper right")
+    handles, names = axes[2].get_legend_handles_labels()  # the mu panel holds every series
+    fig.legend(handles, names, loc="outside lower center", ncols=per_table, fontsize=7, frameon=False)
     fig.suptitle(title or "Absolute error by utilised friction (last bin includes |mu_u| >= 1)", fontsize=10)
-    fig.tight_layout()
-    with atomic_open(path, "wb", encoding=None) as fh:
-        fig.savefig(fh, format="png")
+    return fig
 
 
 __all__ = [
@@ -216,6 +226,7 @@ __all__ = [
     "FILTERED_QUANTITIES",
     "AccuracyTable",
     "accuracy_by_utilisation",
+    "accuracy_figure",
     "plot_accuracy",
     "tables_frame",
     "true_utilisation",

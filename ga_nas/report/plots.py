@@ -221,7 +221,7 @@ def accuracy_size_figure(
                        label="best member")
         ax.set_xscale("log")
         _plain_log_ticks(ax, [m["n_params"] for m in (*shown, *everything)])
-        ax.legend(loc="lower right", fontsize=8)
+        _legend_below(fig, ax)
         ax.grid(True, alpha=0.3, which="both")
     ax.set_xlabel("number of parameters (weights and biases)")
     ax.set_ylabel("validation accuracy")
@@ -280,6 +280,7 @@ def pareto_figure(
     fig = _figure(11.0, 4.2)
     ax, hv_ax = fig.subplots(1, 2, gridspec_kw={"width_ratios": [3, 2]})
     everything = _trained(evaluated)
+    star = None
     if not everything:
         _empty(ax, "no trained network yet")
     else:
@@ -291,16 +292,13 @@ def pareto_figure(
             fa = np.array([m.accuracy for m in front], dtype=float)
             ax.plot(fn, fa, "o-", color="C0", ms=5, lw=1,
                     label=f"Pareto front ({len(front)}; {', '.join(objectives)})")
-            for m in front:
-                ax.annotate(str(m.rank), (m.n_params, m.accuracy), textcoords="offset points", xytext=(3, -9),
-                            fontsize=7, color="C0")
         star = next((m for m in everything if m.get("key") == chosen_key), None)
         if star is not None:
             ax.scatter([star["n_params"]], [star["accuracy"]], marker="*", s=160, color=_BEST, zorder=5,
                        label="chosen member (best Eq. 4.14)")
         ax.set_xscale("log")
         _plain_log_ticks(ax, list(n))
-        ax.legend(loc="lower right", fontsize=8)
+        _legend_below(fig, ax)
         ax.grid(True, alpha=0.3, which="both")
     ax.set_xlabel("number of parameters (weights and biases)")
     ax.set_ylabel("validation accuracy")
@@ -315,7 +313,41 @@ def pareto_figure(
     hv_ax.set_xlabel("generation")
     hv_ax.set_ylabel("hypervolume (accuracy x parameter fraction)")
     hv_ax.set_title("Hypervolume of the accuracy-parameters front")
+    if everything and front:
+        _label_front(ax, front, star)
     return fig
+
+
+def _label_front(ax, front: Sequence[Any], star: Mapping[str, Any] | None) -> None:
+    """Each front member's K (``pareto:K``) beside its point, no two labels overlapping (on the
+    laid-out figure: call it last). Where the front is too crowded for some, a note says how many
+    are left out, and the labels are placed again around it."""
+    from ga_nas.report.labels import place_labels
+
+    def place(avoid=()):
+        return place_labels(ax, [(m.n_params, m.accuracy) for m in front], [str(m.rank) for m in front],
+                            marks=[(star["n_params"], star["accuracy"])] if star is not None else [],
+                            mark_pt=7.0, avoid=avoid, fontsize=7, color="C0")
+
+    def note_text(left_out: int) -> str:
+        return f"{left_out} of {len(front)} numbers left out where the front is crowded (pareto.csv lists every K)"
+
+    placement = place()
+    if not placement.left_out:
+        return
+    placement.remove()
+    note = ax.text(0.01, 0.99, note_text(len(front)), transform=ax.transAxes, ha="left", va="top", fontsize=7,
+                   color="0.35", in_layout=False)  # as wide as its text can get
+    note.set_text(note_text(place(avoid=[note]).left_out))
+
+
+def _legend_below(fig: Figure, ax) -> None:
+    """The legend of ``ax`` under the figure's axes, where it covers no point (constrained layout
+    makes room for it)."""
+    handles, labels = ax.get_legend_handles_labels()
+    columns = 2 if fig.get_figwidth() < 8 else 3  # the widest entries side by side fit the figure
+    fig.legend(handles, labels, loc="outside lower center", ncols=min(len(handles), columns), fontsize=8,
+               frameon=False)
 
 
 def _largest_params(space: Mapping[str, Any], outputs: Sequence[str]) -> int | None:

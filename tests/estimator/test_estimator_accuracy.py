@@ -105,3 +105,24 @@ def test_split_selection():
     assert info.value.render(flag_of).endswith("choose 'all' for --split")
     with pytest.raises(ConfigError, match="allowed are train, val, test"):
         select_split(frame, "holdout")
+
+
+def test_the_legend_covers_no_line_of_the_figure():
+    """The errors grow with |mu_u|, so every panel's lines end at its top right, where a legend
+    inside the mu panel sat; the legend is under the panels now."""
+    from figure_checks import points_under_legends
+
+    from ga_nas.estimator.accuracy import accuracy_figure
+
+    rng = np.random.default_rng(1)
+    mu_u = rng.uniform(-1.1, 1.1, 600)
+    grow = np.abs(mu_u)
+    truth, est = frames(mu_u, grow * 0.01, grow * 0.05, grow * 0.2 * rng.random(600), grow * 0.1)
+    tables = {"runs/x/export": accuracy_by_utilisation(truth, est), "baseline: lookup": accuracy_by_utilisation(truth, est)}
+    fig = accuracy_figure(tables, title="t")
+    assert points_under_legends(fig) == []
+    (legend,) = fig.legends
+    assert [t.get_text() for t in legend.get_texts()][:4] == [
+        "runs/x/export mean", "runs/x/export mean + std", "runs/x/export (filtered) mean",
+        "runs/x/export (filtered) mean + std"]
+    assert len(legend.get_texts()) == 8

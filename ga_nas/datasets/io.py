@@ -203,8 +203,24 @@ def _check_numeric(path: Path, frame: pd.DataFrame, name: str) -> None:
         rows = np.flatnonzero(~finite)
         raise DataError(
             f"{path}: column {name!r} must hold finite numbers; {len(rows)} values are NaN, inf or empty, "
-            f"first at {_row_ref(path, int(rows[0]))}: {arr[rows[0]]}"
+            f"first at {_row_ref(path, int(rows[0]))}: {_as_written(path, frame, name, int(rows[0]), arr[rows[0]])}"
         )
+
+
+def _as_written(path: Path, frame: pd.DataFrame, name: str, row: int, value: float) -> str:
+    """A cell as the file holds it: in a CSV file the text (``'n/a'``, ``''``, ``'NaN'``), which
+    the reader took for a missing number, read again for the message; in Parquet the value."""
+    if format_of(path) != "csv":
+        return str(value)
+    column = frame.columns.get_loc(name)
+    if not isinstance(column, int):
+        return str(value)
+    try:
+        raw = pd.read_csv(path, usecols=[column], dtype=str, keep_default_na=False, encoding="utf-8-sig",
+                          skiprows=range(1, row + 1), nrows=1)
+        return repr(str(raw.iloc[0, 0]))
+    except (OSError, ValueError, IndexError, pd.errors.ParserError):
+        return str(value)
 
 
 def _used_columns(frame: pd.DataFrame, columns: Sequence[str] | None) -> list[str]:

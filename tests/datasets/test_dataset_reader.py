@@ -107,8 +107,10 @@ def test_missing_column_names_file_column_and_what_there_is(tmp_path):
         read_dataset(path, columns=["Mz", "kappa"])
 
 
-@pytest.mark.parametrize(("bad", "shown"), [(np.nan, "nan"), (np.inf, "inf"), (-np.inf, "-inf")])
-def test_non_finite_values_are_named_with_count_and_first_row(tmp_path, bad, shown):
+# a CSV cell is named as the file writes it (pandas writes NaN as an empty cell), a Parquet value as the number
+@pytest.mark.parametrize(("bad", "shown", "written"), [(np.nan, "nan", "''"), (np.inf, "inf", "'inf'"),
+                                                       (-np.inf, "-inf", "'-inf'")])
+def test_non_finite_values_are_named_with_count_and_first_row(tmp_path, bad, shown, written):
     f = frame()
     f.loc[[2, 4], "Fy"] = bad
     for suffix in (".csv", ".parquet"):
@@ -118,7 +120,29 @@ def test_non_finite_values_are_named_with_count_and_first_row(tmp_path, bad, sho
             read_dataset(path, columns=["Fy", "Mz"])
         message = str(info.value)
         assert message.startswith(f"{path}: column 'Fy' must hold finite numbers; 2 values are NaN, inf or empty")
-        assert f"first at row 2{' (line 4 of the file)' if suffix == '.csv' else ''}: {shown}" in message
+        where = "first at row 2 (line 4 of the file)" if suffix == ".csv" else "first at row 2"
+        assert message.endswith(f"{where}: {written if suffix == '.csv' else shown}")
+
+
+@pytest.mark.parametrize("text", ["n/a", "NA", "null", "NaN", "#N/A"])
+def test_a_text_read_as_missing_is_named_as_the_file_writes_it(tmp_path, cli, text):
+    """pandas reads n/a, NA, null ... as a missing number: the message quotes the text, not nan."""
+    path = tmp_path / "mine.csv"
+    lines = frame().to_csv(index=False).splitlines()
+    header = lines[0].split(",")
+    cells = lines[3].split(",")
+    cells[header.index("Mz")] = text
+    lines[3] = ",".join(cells)
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(DataError) as info:
+        read_dataset(path, columns=["Fy", "Mz"])
+    assert str(info.value) == (f"{path}: column 'Mz' must hold finite numbers; 1 values are NaN, inf or empty, "
+                               f"first at row 2 (line 4 of the file): {text!r}")
+    code, out, err = cli("train", "--data", path, "--inputs", "Fy", "--outputs", "Mz", "--hidden", "2",
+                         "--save", tmp_path / "net")
+    assert code == 2 and out == ""
+    assert err == f"ga-nas: error: {info.value}\n"
+    assert not (tmp_path / "net").exists()
 
 
 def test_unused_columns_may_hold_anything(tmp_path):

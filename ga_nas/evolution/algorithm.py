@@ -43,11 +43,13 @@ from ga_nas.encoding import Architecture, Genome, GenomeLayout
 from ga_nas.errors import CheckpointError, ConfigError
 from ga_nas.evolution.history import GenerationRecord, HallOfFame, HallOfFameEntry, mean_pairwise_hamming
 from ga_nas.evolution.members import Batch, Member, Origin
-from ga_nas.evolution.multiobjective import Nsga2, objective_vector
+from ga_nas.evolution.multiobjective import objective_vector
 from ga_nas.evolution.operators import Crossover, Mutation, crossover_from_config, mutation_from_config
 from ga_nas.evolution.seeding import Purpose, breeding_rng, check_seed, evaluation_seed
-from ga_nas.evolution.selection import Selection, selection_from_config
+from ga_nas.evolution.reuse import reuse_from
+from ga_nas.evolution.selection import Selection
 from ga_nas.evolution.state import STATE_SCHEMA, check_compatible, member_entries, read_saved
+from ga_nas.evolution.survival import FitnessSurvival, Survival, survival_from_config
 from ga_nas.evolution.termination import Termination, terminations_from_config
 
 
@@ -58,13 +60,16 @@ class GeneticAlgorithm:
         layout: the genome layout (search space).
         config: the ``ga`` config section.
         seed: the master seed (integer >= 0); every random draw of the run derives from it.
-        selection, crossover, mutation: operators replacing the ones the config names.
+        selection, crossover, mutation: operators replacing the ones the config names (a
+            ``selection`` operator makes the survival :class:`FitnessSurvival` with it).
+        survival: the survival strategy replacing the one the config names
+            (:mod:`ga_nas.evolution.survival`: tournament, roulette, ranking or NSGA-II).
         terminations: extra stopping criteria, checked before the config's (fitness goal,
             stagnation, generation count); the generation count always applies, so a run ends.
         cache: ``True`` (default): a network evaluated before gets that fitness again;
             ``False`` (thesis Sec. 4.3.6: "each network in the population of each generation
             has to be trained"): every member of every generation, elites included, is pending
-            in its batch, and :meth:`tell` takes its new fitness.
+            in its batch, and :meth:`tell` takes its new fitness (:mod:`ga_nas.evolution.reuse`).
     """
 
     def __init__(
@@ -78,16 +83,15 @@ class GeneticAlgorithm:
         mutation: Mutation | None = None,
         terminations: Sequence[Termination] | None = None,
         cache: bool = True,
+        survival: Survival | None = None,
     ) -> None:
-        self.cache = bool(cache)
+        self.reuse = reuse_from(bool(cache))
         self.layout = layout
         self.config = config
         self.seed = check_seed(seed)
-        # NSGA-II (ga.selection.kind nsga2) chooses parents and elites by objective vectors.
-        self.nsga2 = Nsga2(config.objectives) if config.multiobjective and selection is None else None
-        self.selection = (
-            selection if selection is not None or self.nsga2 else selection_from_config(config.selection)
-        )
+        if survival is None:
+            survival = FitnessSurvival(selection) if selection is not None else survival_from_config(config)
+        self.survival = survival
         self.crossover = crossover if crossover is not None else crossover_from_config(config.crossover)
         self.mutation = mutation if mutation is not None else mutation_from_config(config.mutation)
         self.terminations: tuple[Termination, ...] = (
@@ -99,8 +103,8 @@ class GeneticAlgorithm:
         self._history: list[GenerationRecord] = []
         self._hall_of_fame = HallOfFame(config.hall_of_fame)
         self._evaluated: dict[str, float] = {}
-        self._accuracy: dict[str, float] = {}  # key -> validation accuracy (objective of NSGA-II)
-        self._parents: tuple[Member, ...] = ()  # NSGA-II: the survivors that breed the next generation
+        self._accuracy: dict[str, float] = {}  # key -> validation accuracy (an objective)
+        self._pool: tuple[Member, ...] = ()  # what the next generation is bred from (the survival's)
         self._stop_reason: str | None = None
         self._batch: Batch | None = None
 
@@ -152,12 +156,7 @@ class GeneticAlgorithm:
                 raise ValueError(f"tell(): the fitness of {key!r} must be a number, got {value!r}") from None
             if not math.isfinite(number):
                 raise ValueError(f"tell(): the fitness of {key!r} must be finite, got {number!r}")
-            known = self._evaluated.get(key) if self.cache else None
-            if known is not None and number != known:
-                raise ValueError(
-                    f"tell(): {key!r} already has fitness {known!r} in this run, got {number!r} "
-                    "(a network's fitness is fixed by its evaluation seed)"
-                )
+            self.reuse.check_told(key, number, self._evaluated)
             given[key] = number
         missing = [key for key in batch.pending_keys if key not in given]
         if missing:
@@ -176,8 +175,7 @@ class GeneticAlgorithm:
             for m in members  # type: ignore[arg-type]
         )
         self._population = members
-        if self.nsga2 is not None:
-            self._parents = self._survivors((*self._parents, *members))
+        self._pool = self.survival.pool(self._pool, members, self.objectives)
         self._history.append(record)
         self._next_generation += 1
         self._batch = None
@@ -234,9 +232,15 @@ class GeneticAlgorithm:
         return objective_vector(member.architecture, self._accuracy[member.key], self.config.objectives)
 
     @property
+    def cache(self) -> bool:
+        """Whether a network's fitness, once told, stays its fitness (``fitness.cache``)."""
+        return self.reuse.cache
+
+    @property
     def parents(self) -> tuple[Member, ...]:
-        """NSGA-II: the survivors (best first) that breed the next generation; ``()`` otherwise."""
-        return self._parents
+        """The pool the survival keeps across generations (NSGA-II: its survivors, best first);
+        ``()`` for a survival that breeds from the last generation."""
+        return self.survival.saved_pool(self._pool)
 
     def _check_accuracies(self, batch: Batch, accuracies: Mapping[str, float] | None) -> dict[str, float]:
         out: dict[str, float] = {}
@@ -247,20 +251,11 @@ class GeneticAlgorithm:
             if not math.isfinite(number):
                 raise ValueError(f"tell(): the accuracy of {key!r} must be finite, got {number!r}")
             out[key] = number
-        if self.nsga2 is not None:
+        if self.survival.needs_objectives:
             missing = [k for k in batch.keys if k not in out and k not in self._accuracy]
             if missing:
-                raise ValueError(f"tell(): NSGA-II needs the accuracy of {len(missing)} key(s): {missing[:5]}")
+                raise ValueError(f"tell(): {self.survival.label} needs the accuracy of {len(missing)} key(s): {missing[:5]}")
         return out
-
-    def _survivors(self, pool: Sequence[Member]) -> tuple[Member, ...]:
-        """The ``population`` best distinct networks of ``pool`` (first occurrence of a key), best first."""
-        assert self.nsga2 is not None
-        # one entry per network: the first copy (a parent before its elite copy), in the order of
-        # each network's last appearance
-        distinct = list({m.key: m for m in reversed(pool)}.values())[::-1]
-        order = self.nsga2.survivors([self.objectives(m) for m in distinct], self.config.population)
-        return tuple(distinct[i] for i in order)
 
     # -- breeding -------------------------------------------------------------------------
 
@@ -271,17 +266,14 @@ class GeneticAlgorithm:
             genomes = [self.layout.random(new_members_rng) for _ in range(cfg.population)]
             return Batch(generation, tuple(self._member(g, "initial") for g in genomes))
 
-        previous = self._parents if self.nsga2 is not None else self._population
-        elites = self._elites(min(cfg.elitism, len(previous)))
+        pool = self._pool
+        elites = self.survival.elites(pool, min(cfg.elitism, len(pool)))
         n_immigrants = cfg.n_immigrants
         n_offspring = cfg.population - len(elites) - n_immigrants
 
         selection_rng = breeding_rng(self.seed, generation, Purpose.SELECTION)
-        if self.nsga2 is not None:
-            parent_indices = self.nsga2.parents([self.objectives(m) for m in previous], n_offspring, selection_rng)
-        else:
-            parent_indices = self.selection([m.fitness for m in previous], n_offspring, selection_rng)
-        parents = [previous[i].genome for i in parent_indices]
+        parent_indices = self.survival.parents(pool, n_offspring, selection_rng, self.objectives)
+        parents = [pool[i].genome for i in parent_indices]
         crossover_rng = breeding_rng(self.seed, generation, Purpose.CROSSOVER)
         children: list[Genome] = []
         for i in range(0, n_offspring - 1, 2):
@@ -293,7 +285,7 @@ class GeneticAlgorithm:
         immigrants = [self.layout.random(new_members_rng) for _ in range(n_immigrants)]
 
         members = (
-            *(replace(m, origin="elite", fitness=m.fitness if self.cache else None) for m in elites),
+            *(replace(m, origin="elite", fitness=self.reuse.elite(m)) for m in elites),
             *(self._member(g, "offspring") for g in children),
             *(self._member(g, "immigrant") for g in immigrants),
         )
@@ -305,23 +297,7 @@ class GeneticAlgorithm:
                 f"an operator produced a genome of {len(genome)} bits, expected {self.layout.length}"
             )
         architecture = self.layout.decode(genome)
-        return Member(genome, architecture, origin, self._evaluated.get(architecture.key) if self.cache else None)
-
-    def _elites(self, k: int) -> list[Member]:
-        """The ``k`` fittest members: distinct networks first, then repeats; ties to the earlier member.
-
-        Under NSGA-II: the first ``k`` survivors (distinct networks, by rank and crowding).
-        """
-        if self.nsga2 is not None:
-            return list(self._parents[:k])
-        ranked = sorted(range(len(self._population)), key=lambda i: -self._population[i].fitness)  # type: ignore[operator]
-        seen: set[str] = set()
-        distinct, repeats = [], []
-        for i in ranked:
-            member = self._population[i]
-            (repeats if member.key in seen else distinct).append(member)
-            seen.add(member.key)
-        return (distinct + repeats)[:k]
+        return Member(genome, architecture, origin, self.reuse.carried(architecture.key, self._evaluated))
 
     def _summarise(self, generation: int, members: tuple[Member, ...], n_new_keys: int) -> GenerationRecord:
         fitness = np.array([m.fitness for m in members], dtype=float)
@@ -383,7 +359,7 @@ class GeneticAlgorithm:
             "evaluated": dict(self._evaluated),
             "cache": self.cache,
             "accuracy": dict(self._accuracy),
-            "parents": member_entries(self._parents),
+            "parents": member_entries(self.parents),
             "versions": {"deap": deap.__version__, "numpy": np.__version__},
         }
 
@@ -425,13 +401,13 @@ class GeneticAlgorithm:
             raise
         except (KeyError, TypeError, ValueError, AttributeError, ConfigError) as exc:
             raise CheckpointError(f"GA state: missing or malformed entry: {exc}") from None
-        saved.check(nsga2=ga.nsga2 is not None)
+        saved.check(needs_pool=ga.survival.needs_objectives)
         ga._next_generation = saved.next_generation
         ga._population = saved.population
         ga._history = saved.history
         ga._evaluated = saved.evaluated
         ga._accuracy = saved.accuracy
-        ga._parents = saved.parents
+        ga._pool = ga.survival.restored_pool(saved.parents, saved.population)
         ga._hall_of_fame = saved.hall_of_fame
         ga._stop_reason = ga._termination_reason() if saved.history else None
         return ga

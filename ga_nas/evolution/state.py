@@ -73,8 +73,9 @@ class SavedRun:
     hall_of_fame: HallOfFame
     next_generation: int
 
-    def check(self, *, nsga2: bool) -> None:
-        """Refuse parts that disagree: the generation count, uncached members, NSGA-II without parents."""
+    def check(self, *, needs_pool: bool) -> None:
+        """Refuse parts that disagree: the generation count, uncached members, and for a survival
+        that keeps a pool by objectives (NSGA-II), a missing pool or accuracies."""
         population, history, evaluated = self.population, self.history, self.evaluated
         if self.next_generation != len(history) or (self.next_generation > 0) != bool(population):
             raise CheckpointError(
@@ -84,7 +85,7 @@ class SavedRun:
         unknown = [m.key for m in population if m.key not in evaluated]
         if unknown or not all(math.isfinite(f) for f in evaluated.values()):
             raise CheckpointError(f"GA state: population keys without a finite cached fitness: {unknown[:3]}")
-        if nsga2 and history and (
+        if needs_pool and history and (
             not self.parents or any(m.key not in self.accuracy for m in (*population, *self.parents))
         ):
             raise CheckpointError("GA state: an NSGA-II run needs its parents and their accuracies")

@@ -45,8 +45,8 @@ from ga_nas.evolution.history import GenerationRecord, HallOfFame, HallOfFameEnt
 from ga_nas.evolution.members import Batch, Member, Origin
 from ga_nas.evolution.multiobjective import objective_vector
 from ga_nas.evolution.operators import Crossover, Mutation, crossover_from_config, mutation_from_config
-from ga_nas.evolution.seeding import Purpose, breeding_rng, check_seed, evaluation_seed
 from ga_nas.evolution.reuse import reuse_from
+from ga_nas.evolution.seeding import Purpose, breeding_rng, check_seed, evaluation_seed
 from ga_nas.evolution.selection import Selection
 from ga_nas.evolution.state import STATE_SCHEMA, check_compatible, member_entries, read_saved
 from ga_nas.evolution.survival import FitnessSurvival, Survival, survival_from_config

@@ -18,8 +18,9 @@ the file system):
   (:func:`ga_nas.config.load_config`);
 - :func:`inline_spec_files`: only the spec file under ``data.generate``, read and inlined
   (:func:`ga_nas.config.validate`, with the working folder: a config built in Python);
-- :func:`resolve_run_paths`: a validated :class:`~ga_nas.config.run.RunConfig` made absolute
-  when a run starts, so that the run directory's config means the same from any folder.
+- :func:`ga_nas.config.run.resolve_run_paths` (with :func:`absolute_ref`): a validated
+  :class:`~ga_nas.config.run.RunConfig` made absolute when a run starts, so that the run
+  directory's config means the same from any folder.
 """
 
 from __future__ import annotations
@@ -28,12 +29,9 @@ import copy
 import os
 from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from ga_nas.errors import ConfigError, option
-
-if TYPE_CHECKING:
-    from ga_nas.config.run import RunConfig
 
 #: The dotted keys of a run configuration that hold file references.
 RUN_PATH_KEYS: tuple[str, ...] = ("data.path", "data.generate", "data.generate.tyre.tir", "data.generate.vehicle")
@@ -81,7 +79,7 @@ def _from_command_line(key: str, cli_keys: Iterable[str]) -> bool:
     return any(key == k or key.startswith(k + ".") for k in cli_keys)
 
 
-def _absolute(ref: str, base: Path) -> str:
+def absolute_ref(ref: str, base: Path) -> str:
     """``ref`` absolute against ``base``; ``builtin:`` references and absolute paths as they are."""
     return ref if ref.startswith("builtin:") or Path(ref).is_absolute() else str((base / ref).resolve())
 
@@ -140,36 +138,11 @@ def resolve_config_paths(
     return out
 
 
-def resolve_run_paths(config: RunConfig, base: Path) -> RunConfig:
-    """``config`` with its file references absolute, as a run starts: a relative ``data.path``
-    against the working folder (where it would be read from), a relative ``tyre.tir`` or
-    ``vehicle`` of a generated dataset against ``base`` (the config file's folder; the working
-    folder for a config built in Python). ``config`` itself if nothing changes. Nothing is read."""
-    data = config.data
-    update: dict[str, Any] = {}
-    if data.path is not None and not data.path.is_absolute():
-        update["path"] = (Path.cwd() / data.path).resolve()
-    spec = data.generate
-    if spec is not None:
-        tyre = getattr(spec, "tyre", None)
-        tir = getattr(tyre, "tir", None)
-        if isinstance(tir, str) and _absolute(tir, base) != tir:
-            spec = spec.model_copy(update={"tyre": tyre.model_copy(update={"tir": _absolute(tir, base)})})
-        vehicle = getattr(spec, "vehicle", None)
-        if isinstance(vehicle, str) and _absolute(vehicle, base) != vehicle:
-            spec = spec.model_copy(update={"vehicle": _absolute(vehicle, base)})
-        if spec is not data.generate:
-            update["generate"] = spec
-    if not update:
-        return config
-    return config.model_copy(update={"data": data.model_copy(update=update)})
-
-
 __all__ = [
     "RUN_PATH_KEYS",
     "SPEC_PATH_KEYS",
     "inline_spec_files",
     "resolve_config_paths",
+    "absolute_ref",
     "resolve_ref",
-    "resolve_run_paths",
 ]

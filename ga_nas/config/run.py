@@ -215,6 +215,33 @@ class RunConfig(StrictModel):
         return self.training.model_copy(update={"scaling": self.data.scaling})
 
 
+def resolve_run_paths(config: RunConfig, base: Path) -> RunConfig:
+    """``config`` with its file references absolute, as a run starts: a relative ``data.path``
+    against the working folder (where it would be read from), a relative ``tyre.tir`` or
+    ``vehicle`` of a generated dataset against ``base`` (the config file's folder; the working
+    folder for a config built in Python). ``config`` itself if nothing changes. Nothing is read."""
+    from ga_nas.config.paths import absolute_ref
+
+    data = config.data
+    update: dict[str, Any] = {}
+    if data.path is not None and not data.path.is_absolute():
+        update["path"] = (Path.cwd() / data.path).resolve()
+    spec = data.generate
+    if spec is not None:
+        tyre = getattr(spec, "tyre", None)
+        tir = getattr(tyre, "tir", None)
+        if isinstance(tir, str) and absolute_ref(tir, base) != tir:
+            spec = spec.model_copy(update={"tyre": tyre.model_copy(update={"tir": absolute_ref(tir, base)})})
+        vehicle = getattr(spec, "vehicle", None)
+        if isinstance(vehicle, str) and absolute_ref(vehicle, base) != vehicle:
+            spec = spec.model_copy(update={"vehicle": absolute_ref(vehicle, base)})
+        if spec is not data.generate:
+            update["generate"] = spec
+    if not update:
+        return config
+    return config.model_copy(update={"data": data.model_copy(update=update)})
+
+
 #: Keys that ``ga-nas resume`` may change; any other change to a run's config is refused.
 RESUMABLE_CHANGES: tuple[str, ...] = (
     "ga.generations",

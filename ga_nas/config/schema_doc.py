@@ -20,16 +20,17 @@ import inspect
 import json
 import re
 import sys
-import types
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from typing import Any, Literal
 
 import annotated_types
 from pydantic import BaseModel
 from pydantic.fields import FieldInfo
 from pydantic_core import PydanticUndefined
+
+from ga_nas.config.annotations import NONE, is_model, literals, models_in, strip, union_args
 
 REGENERATE = "python -m ga_nas.config.schema_doc > docs/configuration.md"
 
@@ -70,50 +71,13 @@ class SectionDoc:
 
 
 # --------------------------------------------------------------------------------------------
-# types
+# types (the annotations walked by ga_nas.config.annotations)
 # --------------------------------------------------------------------------------------------
-_NONE = type(None)
-
-
-def _strip(annotation: Any) -> tuple[Any, list[Any]]:
-    """``Annotated[X, m...]`` -> ``(X, [m...])`` (nested Annotated flattened)."""
-    metadata: list[Any] = []
-    while typing.get_origin(annotation) is Annotated:
-        args = typing.get_args(annotation)
-        annotation, metadata = args[0], [*metadata, *args[1:]]
-    return annotation, metadata
-
-
-def _union_args(annotation: Any) -> tuple[Any, ...] | None:
-    origin = typing.get_origin(annotation)
-    if origin is Union or origin is types.UnionType:
-        return typing.get_args(annotation)
-    return None
-
-
-def _is_model(annotation: Any) -> bool:
-    return inspect.isclass(annotation) and issubclass(annotation, BaseModel)
-
-
-def _models_in(annotation: Any) -> list[type[BaseModel]]:
-    """The models a value of this annotation may be (a model, a union of models, Optional)."""
-    annotation, _ = _strip(annotation)
-    if _is_model(annotation):
-        return [annotation]
-    args = _union_args(annotation)
-    if args:
-        out: list[type[BaseModel]] = []
-        for arg in args:
-            out += _models_in(arg)
-        return out
-    return []
-
-
 def _type_name(annotation: Any) -> str:
-    annotation, _ = _strip(annotation)
-    if annotation is _NONE:
+    annotation, _ = strip(annotation)
+    if annotation is NONE:
         return "null"
-    args = _union_args(annotation)
+    args = union_args(annotation)
     if args:
         names = [_type_name(a) for a in args]
         models = [a for a in names if a.startswith("section")]
@@ -121,7 +85,7 @@ def _type_name(annotation: Any) -> str:
         if models:
             rest.insert(0, "section" if len(models) == 1 else "section (by kind)")
         return " or ".join(dict.fromkeys(rest))
-    if _is_model(annotation):
+    if is_model(annotation):
         return "section"
     origin = typing.get_origin(annotation)
     if origin is Literal:
@@ -154,23 +118,6 @@ def _type_name(annotation: Any) -> str:
     return str(annotation).replace("typing.", "")
 
 
-def _literals(annotation: Any) -> list[Any]:
-    annotation, _ = _strip(annotation)
-    if typing.get_origin(annotation) is Literal:
-        return list(typing.get_args(annotation))
-    args = _union_args(annotation)
-    if args:
-        out: list[Any] = []
-        for arg in args:
-            out += _literals(arg)
-        return out
-    if typing.get_origin(annotation) in (list, tuple):
-        args = typing.get_args(annotation)
-        if len(args) == 1 or (len(args) == 2 and args[1] is Ellipsis):
-            return _literals(args[0])
-    return []
-
-
 def _bounds(metadata: list[Any]) -> list[str]:
     out = []
     for m in metadata:
@@ -197,12 +144,12 @@ def _number(value: Any) -> str:
 
 
 def _allowed(info: FieldInfo) -> str:
-    annotation, metadata = _strip(info.annotation)
+    annotation, metadata = strip(info.annotation)
     parts = _bounds([*info.metadata, *metadata])
-    literals = _literals(annotation)
-    if literals and not all(isinstance(v, bool) for v in literals):
-        parts.insert(0, " \\| ".join(f"`{v}`" for v in literals))
-    if _union_args(annotation) and _NONE in _union_args(annotation):
+    values = literals(annotation)
+    if values and not all(isinstance(v, bool) for v in values):
+        parts.insert(0, " \\| ".join(f"`{v}`" for v in values))
+    if union_args(annotation) and NONE in union_args(annotation):
         parts.append("null")
     return ", ".join(parts)
 
@@ -250,8 +197,8 @@ def _kind_of(model: type[BaseModel]) -> str | None:
     info = model.model_fields.get("kind")
     if info is None:
         return None
-    literals = _literals(info.annotation)
-    return str(literals[0]) if len(literals) == 1 else None
+    values = literals(info.annotation)
+    return str(values[0]) if len(values) == 1 else None
 
 
 def collect_sections(model: type[BaseModel], path: str = "") -> list[SectionDoc]:
@@ -269,22 +216,22 @@ def collect_sections(model: type[BaseModel], path: str = "") -> list[SectionDoc]
         for name, info in current.model_fields.items():
             key = info.alias or name
             child_path = f"{where}.{key}" if where else key
-            models = _models_in(info.annotation)
+            models = models_in(info.annotation)
             container = ""
             if not models:
-                inner, _ = _strip(info.annotation)
-                for arg in _union_args(inner) or (inner,):
-                    origin = typing.get_origin(_strip(arg)[0])
-                    args = typing.get_args(_strip(arg)[0])
+                inner, _ = strip(info.annotation)
+                for arg in union_args(inner) or (inner,):
+                    origin = typing.get_origin(strip(arg)[0])
+                    args = typing.get_args(strip(arg)[0])
                     if origin in (list, tuple) and args:
-                        models, container = _models_in(args[0]), "[]"
+                        models, container = models_in(args[0]), "[]"
                     elif origin is dict and len(args) == 2:
-                        models, container = _models_in(args[1]), ".<name>"
+                        models, container = models_in(args[1]), ".<name>"
                     if models:
                         break
             meaning = (info.description or "").replace("``", "`")
             if not meaning and name == "kind":
-                meaning = "selects this kind" if len(_literals(info.annotation)) == 1 else "the kind"
+                meaning = "selects this kind" if len(literals(info.annotation)) == 1 else "the kind"
             refs = ""
             if models:
                 target = child_path + container

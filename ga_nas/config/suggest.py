@@ -16,7 +16,7 @@ from typing import Any
 
 from pydantic import BaseModel
 
-from ga_nas.config.schema_doc import _literals, _models_in, _strip, _union_args
+from ga_nas.config.annotations import literals, models_in, strip, union_args
 
 
 def _keys(model: type[BaseModel]) -> list[str]:
@@ -31,7 +31,7 @@ def _pick(models: list[type[BaseModel]], node: Any) -> type[BaseModel] | None:
         info = m.model_fields.get("kind")
         if info is None:
             continue
-        kinds = _literals(info.annotation)
+        kinds = literals(info.annotation)
         if kind is not None and kind in kinds:
             return m
         if kind is None and not info.is_required():
@@ -44,17 +44,17 @@ def _field_models(model: type[BaseModel], key: str) -> tuple[list[type[BaseModel
     for name, info in model.model_fields.items():
         if key not in (name, info.alias):
             continue
-        models = _models_in(info.annotation)
+        models = models_in(info.annotation)
         if models:
             return models, ""
-        inner, _ = _strip(info.annotation)
-        for arg in _union_args(inner) or (inner,):
-            arg, _ = _strip(arg)
+        inner, _ = strip(info.annotation)
+        for arg in union_args(inner) or (inner,):
+            arg, _ = strip(arg)
             origin, args = typing.get_origin(arg), typing.get_args(arg)
-            if origin in (list, tuple) and args and _models_in(args[0]):
-                return _models_in(args[0]), "[]"
-            if origin is dict and len(args) == 2 and _models_in(args[1]):
-                return _models_in(args[1]), "{}"
+            if origin in (list, tuple) and args and models_in(args[0]):
+                return models_in(args[0]), "[]"
+            if origin is dict and len(args) == 2 and models_in(args[1]):
+                return models_in(args[1]), "{}"
         return [], ""
     return [], ""
 

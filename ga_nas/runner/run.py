@@ -24,8 +24,7 @@ from typing import Any
 import yaml
 
 from ga_nas import __version__
-from ga_nas.config.paths import resolve_run_paths
-from ga_nas.config.run import RunConfig
+from ga_nas.config.run import RunConfig, resolve_run_paths
 from ga_nas.errors import CheckpointError, ConfigError, option
 from ga_nas.fitness.evaluate import EvaluationContext
 from ga_nas.machine import describe as describe_machine

@@ -123,7 +123,7 @@ def test_the_model_reads_no_files(tmp_path, monkeypatch):
 
 def test_resolve_run_paths_makes_a_validated_config_absolute(tmp_path, monkeypatch):
     from ga_nas.config import validate
-    from ga_nas.config.paths import resolve_run_paths
+    from ga_nas.config.run import resolve_run_paths
 
     monkeypatch.chdir(tmp_path)
     base = tmp_path / "configs"

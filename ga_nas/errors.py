@@ -85,6 +85,11 @@ class TrainingError(GaNasError):
     """Training cannot start (for example an empty split); divergence is *not* an error."""
 
 
+class GaNasWarning(UserWarning):
+    """Base class of the warnings ga-nas gives its users; the CLI prints each as one line,
+    ``ga-nas: warning: ...``, on stderr. Messages name the file or column, as errors do."""
+
+
 def os_error_message(exc: OSError) -> str:
     """One line for an :class:`OSError`: the path, what went wrong, and what to do."""
     import errno
@@ -109,6 +114,7 @@ __all__ = [
     "ConfigError",
     "DataError",
     "GaNasError",
+    "GaNasWarning",
     "ModelFileError",
     "OutputExistsError",
     "TrainingError",

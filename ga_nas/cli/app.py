@@ -8,16 +8,19 @@ light commands start quickly.
 Errors derived from :class:`ga_nas.errors.GaNasError`, and every ``OSError`` (a read-only or
 full disk, a path that is a file), are printed as one line on stderr and end the process with
 status 2; anything else is a bug and keeps its traceback. Exit statuses: docs/operations.md.
+Warnings derived from :class:`ga_nas.errors.GaNasWarning` are printed as one line each,
+``ga-nas: warning: ...``, on stderr.
 """
 
 from __future__ import annotations
 
 import sys
+import warnings
 from collections.abc import Sequence
 
 import typer
 
-from ga_nas.errors import GaNasError, os_error_message
+from ga_nas.errors import GaNasError, GaNasWarning, os_error_message, render_options
 
 app = typer.Typer(
     name="ga-nas",
@@ -61,6 +64,20 @@ def _raise_interrupted(signum: int, frame: object) -> None:
 
 def main(argv: Sequence[str] | None = None) -> None:
     """Entry point of the ``ga-nas`` console script."""
+    shown_before = warnings.showwarning
+
+    def show(message, category, *args, **kwargs):  # type: ignore[no-untyped-def]
+        if issubclass(category, GaNasWarning):
+            print(f"ga-nas: warning: {render_options(str(message), flag_of)}", file=sys.stderr)
+        else:
+            shown_before(message, category, *args, **kwargs)
+
+    with warnings.catch_warnings():
+        warnings.showwarning = show
+        _main(argv)
+
+
+def _main(argv: Sequence[str] | None) -> None:
     import signal
     import threading
 

@@ -68,7 +68,7 @@ class FrictionEstimator(BaseFrictionEstimator):
         self.source = source
         problems = check_network_signals(arch.inputs, arch.outputs)
         if problems:
-            raise ModelFileError(f"{source}: {problems[0]}")
+            raise ModelFileError(f"{source}: {not_a_friction_model(arch.inputs, arch.outputs, problems)}")
         self.inputs = tuple(arch.inputs)
         self.gives = tuple(arch.outputs)
         self.network = network
@@ -83,8 +83,11 @@ class FrictionEstimator(BaseFrictionEstimator):
     ) -> FrictionEstimator:
         """The estimator of a saved network (a folder with ``model.json`` and its weights).
 
-        Raises :class:`~ga_nas.errors.ModelFileError` naming ``model.json`` and the entry for a
-        missing or broken file, an unknown or unusable input or output, or a unit that differs
+        The folder is read by :func:`ga_nas.models.load_network_with_metadata`, which verifies
+        its SHA-256s. Raises :class:`~ga_nas.errors.ModelFileError` naming ``model.json`` and the
+        entry for a missing, broken or changed file, a network that is not a friction model
+        (other outputs than alpha and mu or mu_u, or inputs that are not tyre signals: the
+        message points to ``ga-nas predict``, which runs any network), or a unit that differs
         from the column registry; warns with :class:`ModelVersionWarning` for a model of a
         later ga-nas release series.
         """
@@ -93,13 +96,16 @@ class FrictionEstimator(BaseFrictionEstimator):
         model_dir = Path(model_dir)
         json_path = model_dir / MODEL_JSON
         network, doc = load_network_with_metadata(model_dir)
+        arch = network.architecture
+        problems = check_network_signals(arch.inputs, arch.outputs)
+        if problems:
+            raise ModelFileError(f"{json_path}: {not_a_friction_model(arch.inputs, arch.outputs, problems)}")
         for group in ("inputs", "outputs"):
             for i, item in enumerate(doc[group]):
                 problem = check_signal_unit(item["name"], item.get("unit", ""), f"{group}[{i}]")
                 if problem:
                     raise ModelFileError(f"{json_path}: {problem}")
         _check_version(doc, json_path)
-        _check_file_hashes(doc, model_dir, json_path)
         return cls(network, reliability=reliability, source=str(json_path), metadata=doc)
 
     @property
@@ -128,30 +134,6 @@ class FrictionEstimator(BaseFrictionEstimator):
         }
 
 
-def _check_file_hashes(doc: Mapping[str, Any], model_dir: Path, json_path: Path) -> None:
-    """The SHA-256 that an export records for each file (``files``) must match the file present."""
-    import hashlib
-
-    files = doc.get("files")
-    if files is None:
-        return  # a network saved by training or a run, not an export: nothing recorded
-    if not isinstance(files, dict):
-        raise ModelFileError(f"{json_path}: files must map file names to SHA-256 digests, not {files!r}")
-    for name, recorded in sorted(files.items()):
-        path = model_dir / name
-        if Path(name).is_absolute() or ".." in Path(name).parts:
-            raise ModelFileError(f"{json_path}: files names {name!r}, which is not a file of the model folder")
-        try:
-            actual = hashlib.sha256(path.read_bytes()).hexdigest()
-        except FileNotFoundError:
-            continue  # a plot or the history removed: the estimator does not read them (the weights it does)
-        if actual != recorded:
-            raise ModelFileError(
-                f"{path}: its SHA-256 is {actual[:16]}..., model.json records {str(recorded)[:16]}...; "
-                "the file was changed after the export (export the network again)"
-            )
-
-
 def _utilisation(given: str | None, metadata: Mapping[str, Any], source: str) -> str:
     """The ``mu_u`` definition of a network: as given, else ``model.json``'s ``utilisation`` (the
     training data's), else ``resultant`` for a saved model from before it was recorded (the only
@@ -164,6 +146,21 @@ def _utilisation(given: str | None, metadata: Mapping[str, Any], source: str) ->
     if value not in UTILISATIONS:
         raise ModelFileError(f"{source}: utilisation {value!r} is not one of {', '.join(UTILISATIONS)}")
     return str(value)
+
+
+def not_a_friction_model(inputs: Sequence[str], outputs: Sequence[str], problems: Sequence[str]) -> str:
+    """Why the friction estimator refuses a network (``problems`` from :func:`check_network_signals`),
+    with the command that runs any network."""
+    gives = f"it gives {', '.join(outputs)} from {', '.join(inputs)}"
+    if any(p.startswith("outputs") for p in problems):
+        what = "not a friction model"
+        need = "a friction model gives alpha and mu or mu_u from tyre signals"
+    else:
+        what = "not a network the friction estimator can use"
+        need = "its inputs must be measured tyre signals"
+    more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
+    return (f"{what}: {gives}; {need} ({problems[0]}{more}); run any network with `ga-nas predict` "
+            "(and score it with `ga-nas evaluate`)")
 
 
 def check_network_signals(inputs: Sequence[str], outputs: Sequence[str]) -> list[str]:
@@ -223,4 +220,4 @@ def _check_version(doc: Mapping[str, Any], json_path: Path) -> None:
         )
 
 
-__all__ = ["FORBIDDEN_INPUTS", "FrictionEstimator", "ModelVersionWarning", "check_network_signals"]
+__all__ = ["FORBIDDEN_INPUTS", "FrictionEstimator", "ModelVersionWarning", "check_network_signals", "not_a_friction_model"]

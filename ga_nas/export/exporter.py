@@ -5,7 +5,8 @@ Into the output folder go:
 - ``model.safetensors`` + ``model.json``: the network as data (the schema of
   :mod:`ga_nas.models.io`, plus what the run knows of the member: genome, fitness, errors, seed,
   key, rank, the generation it was found in, the run's name, config hash and data fingerprint,
-  the trainer settings, the checks below and the SHA-256 of every exported file);
+  the trainer settings, the checks below, the SHA-256 of every exported file and of its own
+  content, :mod:`ga_nas.models.integrity`, checked by every load);
 - ``fitness_history.csv``: the run's ``history.csv`` (one row per finished generation);
 - ``fitness.png``, ``parameters.png``, ``accuracy_vs_size.png``: the report's plots;
 - with ``formats``: ``model.pt`` (TorchScript) and ``model.onnx``, both taking raw inputs and
@@ -14,7 +15,9 @@ Into the output folder go:
   it first (``ga-nas predict`` and the estimator do); ``model.json`` lists them under
   ``exports.<format>.derived_inputs``.
 
-Every exported form is checked before anything is written: the saved pair is loaded back and
+Every exported form is checked before anything is written: a network the run kept must agree
+with the member's journal record and reproduce its errors on the run's data (read or generated
+again; :mod:`ga_nas.export.verify`); the saved pair is loaded back and
 must equal the network bit for bit; TorchScript and ONNX are run on probe inputs spanning the
 training range and must agree with the numpy forward pass (the largest difference is recorded
 in ``model.json``). All files are then written into the folder together (temporary files
@@ -25,7 +28,6 @@ nothing; an existing export in the folder is replaced only with ``force``.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import tempfile
@@ -42,10 +44,12 @@ from ga_nas.encoding import Architecture
 from ga_nas.errors import ConfigError, ModelFileError, OutputExistsError, option
 from ga_nas.export.member import ChosenMember, resolve_member
 from ga_nas.export.retrain import RetrainMismatchError, RetrainReport, retrain_member
+from ga_nas.export.verify import check_reproduces_record
 from ga_nas.models import MODEL_JSON, MODEL_WEIGHTS, Network, load_network_with_metadata, save_network
 from ga_nas.report.files import check_folder, write_files
 from ga_nas.report.plots import PLOT_FILES, run_plots
 from ga_nas.report.snapshot import RunSnapshot, read_run
+from ga_nas.runner.setup import open_run
 from ga_nas.storage.records import EvaluationRecord
 
 FORMATS: tuple[str, ...] = ("safetensors", "torchscript", "onnx")
@@ -129,7 +133,8 @@ def export_member(
     Raises:
         ConfigError: an unknown member or format, onnx not installed, data changed since the run.
         CheckpointError: not a run directory, no network kept (without ``retrain``).
-        ModelFileError: the member's kept network is damaged or belongs to another member.
+        ModelFileError: the member's kept network is damaged (its SHA-256s do not match, or it
+            does not reproduce the journal's errors on the run's data) or belongs to another member.
         RetrainMismatchError: the retrained member differs from its record.
         OutputExistsError: ``out_dir`` holds an export and ``force`` is not set.
     """
@@ -145,15 +150,18 @@ def export_member(
     chosen = resolve_member(snapshot, member, retrain=retrain)
     _refuse_existing(folder, force)
 
-    kept = None
+    kept = setup = None
     source = "retrained"
     if chosen.weights_dir is not None:
-        kept, meta = load_network_with_metadata(chosen.weights_dir)
+        # the journal check below covers what a kept network of an older run has no digest for
+        kept, meta = load_network_with_metadata(chosen.weights_dir, warn_unprotected=False)
         check_kept(meta, kept, chosen, snapshot)
+        setup = open_run(snapshot.path, purpose="the export checks the kept network on the run's data")
+        check_reproduces_record(kept, chosen.record, setup.context.data, chosen.weights_dir)
         source = f"weights/{chosen.weights_dir.name}"
     report = None
     if retrain:
-        report = retrain_member(snapshot, chosen.record, kept=kept)
+        report = retrain_member(snapshot, chosen.record, kept=kept, setup=setup)
         if not report.matches:
             lines = "; ".join(c.describe() for c in report.differences)
             raise RetrainMismatchError(
@@ -302,12 +310,11 @@ def _build(
 
     with tempfile.TemporaryDirectory(prefix="ga-nas-export-") as tmp:
         stage = Path(tmp)
-        save_network(network, stage, extra=extra)
+        # model.json records the SHA-256 of every exported file and of its own content
+        save_network(network, stage, extra=extra, companions=files)
         weights = (stage / MODEL_WEIGHTS).read_bytes()
-        doc = json.loads((stage / MODEL_JSON).read_text(encoding="utf-8"))
-        doc["files"] = {name: _sha256(data) for name, data in sorted({**files, MODEL_WEIGHTS: weights}.items())}
-        text = (json.dumps(doc, indent=2, allow_nan=False) + "\n").encode("utf-8")
-        (stage / MODEL_JSON).write_bytes(text)
+        text = (stage / MODEL_JSON).read_bytes()
+        doc = json.loads(text.decode("utf-8"))
         reloaded, _ = load_network_with_metadata(stage)
     if not reloaded.same_as(network):  # pragma: no cover - a bug in save/load, never the user's input
         raise RuntimeError("export: the saved network does not load back identically")
@@ -384,6 +391,3 @@ def _model_extra(
         "exported": datetime.now(UTC).isoformat(timespec="seconds"),
     }
 
-
-def _sha256(data: bytes) -> str:
-    return hashlib.sha256(data).hexdigest()

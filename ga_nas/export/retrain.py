@@ -163,12 +163,14 @@ def check_identity(snapshot: RunSnapshot, record: EvaluationRecord, config: Any)
         )
 
 
-def retrain_member(snapshot: RunSnapshot, record: EvaluationRecord, *, kept: Network | None = None) -> RetrainReport:
+def retrain_member(
+    snapshot: RunSnapshot, record: EvaluationRecord, *, kept: Network | None = None, setup: Any = None
+) -> RetrainReport:
     """Train ``record``'s member again and compare (see the module docstring).
 
     ``kept``: the run's copy of the network, compared weight by weight when given. The run's
     setup (configuration, data, evaluation context) is the one a resume builds
-    (:func:`ga_nas.runner.setup.open_run`).
+    (:func:`ga_nas.runner.setup.open_run`); ``setup``: one already built by it.
 
     Returns the report whether or not the retraining matches; the caller decides
     (``report.matches``). Raises :class:`RetrainMismatchError` when the record itself is
@@ -179,7 +181,8 @@ def retrain_member(snapshot: RunSnapshot, record: EvaluationRecord, *, kept: Net
     from ga_nas.runner.setup import open_run
 
     check_identity(snapshot, record, load_run_config(snapshot.path))
-    setup = open_run(snapshot.path, purpose="the member can only be retrained on the run's data")
+    if setup is None:
+        setup = open_run(snapshot.path, purpose="the member can only be retrained on the run's data")
     task = EvaluationTask(
         key=record.key, genome=record.genome, architecture=dict(record.architecture), seed=record.seed,
         generation=record.generation,

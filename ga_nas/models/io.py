@@ -21,6 +21,10 @@ forward, ``a = activation(weight @ a + bias)``; the last layer's output is unsca
 without ``range`` or ``outputs_kind`` have ``[-1, 1]`` and the inputs' kind). A column with ``max == min`` (``std == 0``) is constant: as input it
 scales to 0, as output it unscales to its constant (see :mod:`ga_nas.models.scaling`).
 
+``files`` and ``model_json_sha256`` hold the SHA-256 of the other files and of ``model.json``'s
+own canonical form; :func:`save_network` writes them and every load checks them
+(:mod:`ga_nas.models.integrity`, which also says what a folder written before is not covered by).
+
 Loading never unpickles; every problem raises :class:`~ga_nas.errors.ModelFileError` naming
 the file and what is wrong.
 """
@@ -40,6 +44,7 @@ from ga_nas.atomic import atomic_write_bytes
 from ga_nas.datasets.columns import unit_of
 from ga_nas.encoding import ACTIVATIONS, Architecture
 from ga_nas.errors import GaNasError, ModelFileError, OutputExistsError, option
+from ga_nas.models.integrity import FILES_KEY, INTEGRITY_KEY, check_model_folder, sealed
 from ga_nas.models.network import Layer, Network
 from ga_nas.models.scaling import SCALING_KINDS, Scaler
 
@@ -48,7 +53,8 @@ MODEL_JSON = "model.json"
 MODEL_WEIGHTS = "model.safetensors"
 
 _CORE_KEYS = frozenset(
-    {"schema_version", "inputs", "outputs", "scaling", "layers", "versions", "architecture", "weights_file", "n_params"}
+    {"schema_version", "inputs", "outputs", "scaling", "layers", "versions", "architecture", "weights_file", "n_params",
+     FILES_KEY, INTEGRITY_KEY}
 )
 #: Keys that later stages fill (the GA export); free-form JSON values.
 EXTRA_KEYS: tuple[str, ...] = ("genome", "fitness", "errors", "seed", "data_fingerprint")
@@ -94,7 +100,7 @@ def network_to_json(network: Network, extra: Mapping[str, Any] | None = None) ->
 
 def save_network(
     network: Network, directory: str | os.PathLike[str], *, extra: Mapping[str, Any] | None = None,
-    overwrite: bool = False,
+    overwrite: bool = False, companions: Mapping[str, bytes] | None = None,
 ) -> Path:
     """Write ``model.safetensors`` and ``model.json`` into ``directory`` (created if needed).
 
@@ -105,13 +111,14 @@ def save_network(
             ``seed``, ``data_fingerprint``, ...); JSON values, never core keys.
         overwrite: replace an existing model in ``directory``; otherwise that is an
             :class:`~ga_nas.errors.OutputExistsError` and nothing is written.
+        companions: other files of the folder (name -> bytes) whose SHA-256 ``model.json``
+            records beside the weights' (an export's plots and history); the caller writes them.
 
     Each file is written to a temporary file in the same folder and renamed into place, the
     weights first, so a reader never sees a ``model.json`` without its weights.
     """
     directory = Path(directory)
     doc = network_to_json(network, extra)
-    text = json.dumps(doc, indent=2, allow_nan=False) + "\n"
     if directory.exists() and not directory.is_dir():
         raise OutputExistsError(f"{directory}: exists and is not a folder")
     existing = [p.name for p in (directory / MODEL_JSON, directory / MODEL_WEIGHTS) if p.exists()]
@@ -122,11 +129,17 @@ def save_network(
         tensors[f"layers.{i}.weight"] = np.ascontiguousarray(layer.weight, dtype=np.float64)
         tensors[f"layers.{i}.bias"] = np.ascontiguousarray(layer.bias, dtype=np.float64)
     blob = safetensors_bytes(tensors, metadata={"format": "ga_nas", "schema_version": str(SCHEMA_VERSION)})
+    text = model_json_text(sealed(doc, {**(companions or {}), MODEL_WEIGHTS: blob}))
     directory.mkdir(parents=True, exist_ok=True)
     # the weights first: a model.json never names weights that are not there
     atomic_write_bytes(directory / MODEL_WEIGHTS, blob)
-    atomic_write_bytes(directory / MODEL_JSON, text.encode("utf-8"))
+    atomic_write_bytes(directory / MODEL_JSON, text)
     return directory
+
+
+def model_json_text(doc: Mapping[str, Any]) -> bytes:
+    """The bytes of ``model.json`` for ``doc`` (indented JSON, UTF-8, a final newline)."""
+    return (json.dumps(doc, indent=2, allow_nan=False) + "\n").encode("utf-8")
 
 
 def safetensors_bytes(tensors: Mapping[str, np.ndarray], metadata: Mapping[str, str]) -> bytes:
@@ -190,22 +203,34 @@ def load_network(directory: str | os.PathLike[str]) -> Network:
     return load_network_with_metadata(directory)[0]
 
 
-def load_network_with_metadata(directory: str | os.PathLike[str]) -> tuple[Network, dict[str, Any]]:
-    """The network and the whole ``model.json`` document (extras such as ``genome`` included)."""
+def load_network_with_metadata(
+    directory: str | os.PathLike[str], *, warn_unprotected: bool = True
+) -> tuple[Network, dict[str, Any]]:
+    """The network and the whole ``model.json`` document (extras such as ``genome`` included).
+
+    The one loader of model folders: every command and class that reads a saved network calls
+    it (an exporter to another format should too). It verifies the folder's SHA-256s
+    (:func:`ga_nas.models.integrity.check_model_folder`) on the very bytes it parses, then the
+    schema. ``warn_unprotected``: warn (:class:`~ga_nas.models.integrity.ModelIntegrityWarning`)
+    for a folder written before ``model.json`` was covered; a caller that checks the network
+    by other means (the export of a run, against its journal) may turn that off.
+    """
     directory = Path(directory)
     json_path = directory / MODEL_JSON
-    if not directory.is_dir():
-        raise ModelFileError(f"{directory}: no such model folder")
-    if not json_path.is_file():
-        raise ModelFileError(f"{json_path}: missing (a saved network is model.json + {MODEL_WEIGHTS})")
-    try:
-        doc = json.loads(json_path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ModelFileError(f"{json_path}: cannot be read ({exc})") from None
-    except json.JSONDecodeError as exc:
-        raise ModelFileError(f"{json_path}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from None
+    doc = _read_model_json(directory, json_path)
     check = _Checker(json_path)
     check.that(isinstance(doc, dict), "the top level must be a JSON object")
+    weights_name = doc.get("weights_file", MODEL_WEIGHTS)
+    check.that(isinstance(weights_name, str) and "/" not in weights_name and "\\" not in weights_name
+               and weights_name not in ("", ".", ".."),
+               f"weights_file {weights_name!r} must be a file name in the same folder")
+    blob = _read_bytes(directory / weights_name)
+    tensors = _read_tensors(directory / weights_name, blob)
+
+    def read(name: str) -> bytes | None:
+        return blob if name == weights_name else _read_bytes(directory / name)
+
+    check_model_folder(directory, doc, read, required=(weights_name,), warn=warn_unprotected)
     version = doc.get("schema_version")
     check.that("schema_version" in doc, "missing key 'schema_version'")
     check.that(
@@ -221,34 +246,8 @@ def load_network_with_metadata(directory: str | os.PathLike[str]) -> tuple[Netwo
     out_kind = scaling.get("outputs_kind", kind)  # older files: the kind of the inputs
     check.that(out_kind in SCALING_KINDS, f"scaling.outputs_kind {out_kind!r} is not one of {', '.join(SCALING_KINDS)}")
     out_scaler = check.scaler(scaling, out_kind, "outputs", len(outputs))
-    layer_docs = check.key(doc, "layers", list)
-    check.that(len(layer_docs) >= 1, "layers: at least one layer is required")
-
-    weights_name = doc.get("weights_file", MODEL_WEIGHTS)
-    check.that(isinstance(weights_name, str) and "/" not in weights_name and "\\" not in weights_name,
-               f"weights_file {weights_name!r} must be a file name in the same folder")
-    tensors = _read_tensors(directory / weights_name)
-
-    layers = []
-    n_in = len(inputs)
-    for i, layer_doc in enumerate(layer_docs):
-        where = f"layers[{i}]"
-        check.that(isinstance(layer_doc, dict), f"{where} must be an object")
-        act = check.key(layer_doc, "activation", str, where=where)
-        check.that(act in ACTIVATIONS, f"{where}.activation {act!r} is not one of {', '.join(ACTIVATIONS)}")
-        w = check.tensor(tensors, layer_doc, "weight", where, weights_name)
-        b = check.tensor(tensors, layer_doc, "bias", where, weights_name)
-        check.that(w.ndim == 2, f"{where}: tensor {layer_doc['weight']!r} has shape {w.shape}, expected (out, in)")
-        check.that(
-            w.shape[1] == n_in,
-            f"{where}: weight shape {w.shape} takes {w.shape[1]} inputs, but the previous "
-            f"{'layer gives' if i else 'inputs list has'} {n_in}",
-        )
-        check.that(w.shape[0] >= 1, f"{where}: weight shape {w.shape} has no output")
-        check.that(b.shape == (w.shape[0],), f"{where}: bias shape {b.shape} does not match weight shape {w.shape}")
-        check.that(bool(np.all(np.isfinite(w)) and np.all(np.isfinite(b))), f"{where}: weights are not all finite")
-        layers.append(Layer(w, b, act))
-        n_in = w.shape[0]
+    layers = _layers(check, check.key(doc, "layers", list), tensors, len(inputs), weights_name)
+    n_in = layers[-1].weight.shape[0]
     check.that(
         n_in == len(outputs),
         f"the last layer gives {n_in} outputs, but the outputs list has {len(outputs)}",
@@ -272,13 +271,69 @@ def load_network_with_metadata(directory: str | os.PathLike[str]) -> tuple[Netwo
     return Network(arch, in_scaler, out_scaler, tuple(layers)), doc
 
 
-def _read_tensors(path: Path) -> dict[str, np.ndarray]:
+def _layers(check: _Checker, layer_docs: list[Any], tensors: Mapping[str, np.ndarray], n_in: int,
+            weights_name: str) -> list[Layer]:
+    """The weight layers ``layers`` of model.json describes, ``n_in`` inputs to the first."""
+    check.that(len(layer_docs) >= 1, "layers: at least one layer is required")
+    layers = []
+    for i, layer_doc in enumerate(layer_docs):
+        where = f"layers[{i}]"
+        check.that(isinstance(layer_doc, dict), f"{where} must be an object")
+        act = check.key(layer_doc, "activation", str, where=where)
+        check.that(act in ACTIVATIONS, f"{where}.activation {act!r} is not one of {', '.join(ACTIVATIONS)}")
+        w = check.tensor(tensors, layer_doc, "weight", where, weights_name)
+        b = check.tensor(tensors, layer_doc, "bias", where, weights_name)
+        check.that(w.ndim == 2, f"{where}: tensor {layer_doc['weight']!r} has shape {w.shape}, expected (out, in)")
+        check.that(
+            w.shape[1] == n_in,
+            f"{where}: weight shape {w.shape} takes {w.shape[1]} inputs, but the previous "
+            f"{'layer gives' if i else 'inputs list has'} {n_in}",
+        )
+        check.that(w.shape[0] >= 1, f"{where}: weight shape {w.shape} has no output")
+        check.that(b.shape == (w.shape[0],), f"{where}: bias shape {b.shape} does not match weight shape {w.shape}")
+        check.that(bool(np.all(np.isfinite(w)) and np.all(np.isfinite(b))), f"{where}: weights are not all finite")
+        layers.append(Layer(w, b, act))
+        n_in = w.shape[0]
+    return layers
+
+
+def _read_model_json(directory: Path, json_path: Path) -> Any:
+    if not directory.is_dir():
+        raise ModelFileError(f"{directory}: no such model folder")
+    if not json_path.is_file():
+        from ga_nas.storage.run_dir import RunDirectory
+
+        if RunDirectory(directory).exists():
+            raise ModelFileError(
+                f"{directory}: is a run folder, not a model folder; export one of its networks first: "
+                f"ga-nas export {directory} {option('out')} DIR (then give DIR)"
+            )
+        raise ModelFileError(f"{json_path}: missing (a saved network is model.json + {MODEL_WEIGHTS})")
+    try:
+        return json.loads(json_path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ModelFileError(f"{json_path}: cannot be read ({exc})") from None
+    except json.JSONDecodeError as exc:
+        raise ModelFileError(f"{json_path}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from None
+
+
+def _read_bytes(path: Path) -> bytes | None:
+    """The bytes of ``path``, ``None`` if it is not a file."""
+    try:
+        return path.read_bytes()
+    except (FileNotFoundError, IsADirectoryError, NotADirectoryError):
+        return None
+    except OSError as exc:
+        raise ModelFileError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+
+
+def _read_tensors(path: Path, blob: bytes | None) -> dict[str, np.ndarray]:
     from safetensors.numpy import load as safetensors_load
 
-    if not path.is_file():
+    if blob is None:
         raise ModelFileError(f"{path}: missing (the weights of model.json)")
     try:
-        return safetensors_load(path.read_bytes())
+        return safetensors_load(blob)
     except Exception as exc:  # safetensors raises its own error types for corrupt headers
         raise ModelFileError(f"{path}: not a valid safetensors file ({exc})") from None
 

@@ -74,8 +74,12 @@ def write_model_dir(
     **extra: Any,
 ) -> Path:
     """A model folder written by hand with ``safetensors.numpy.save_file`` (the schema of
-    ``ga_nas.models``), min-max scaling; ``extra`` keys go into model.json as they are."""
+    ``ga_nas.models``), min-max scaling; ``extra`` keys go into model.json as they are. Its
+    SHA-256s are recorded as ``ga_nas.models.integrity`` prescribes (unless ``extra`` has
+    ``sealed=False``: a folder as written before they were)."""
     from safetensors.numpy import save_file
+
+    from ga_nas.models.integrity import sealed
 
     folder.mkdir(parents=True, exist_ok=True)
     tensors = {}
@@ -85,6 +89,7 @@ def write_model_dir(
         tensors[f"b{i}"] = np.asarray(b, dtype=np.float64)
         layers.append({"weight": f"w{i}", "bias": f"b{i}", "activation": act})
     save_file(tensors, str(folder / "model.safetensors"))
+    seal = extra.pop("sealed", True)
     doc = {
         "schema_version": 1,
         "inputs": [{"name": n, "unit": u} for n, u in inputs],
@@ -97,15 +102,22 @@ def write_model_dir(
         "layers": layers,
         **extra,
     }
+    if seal:
+        doc = sealed(doc, {"model.safetensors": (folder / "model.safetensors").read_bytes()})
     (folder / "model.json").write_text(json.dumps(doc, indent=1))
     return folder
 
 
 def edit_model_json(folder: Path, edit) -> None:
-    """Apply ``edit(doc)`` to the model.json of ``folder``."""
+    """Apply ``edit(doc)`` to the model.json of ``folder``; a model.json that records its own SHA-256
+    gets the edited content's (so that the check under test, not the digest, is what refuses it)."""
+    from ga_nas.models.integrity import INTEGRITY_KEY, model_json_digest
+
     path = folder / "model.json"
     doc = json.loads(path.read_text())
     edit(doc)
+    if INTEGRITY_KEY in doc:
+        doc[INTEGRITY_KEY] = model_json_digest(doc)
     path.write_text(json.dumps(doc, indent=1))
 
 

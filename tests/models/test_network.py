@@ -144,8 +144,12 @@ def test_saving_does_not_overwrite_without_permission(tmp_path):
 
 
 def _edit_json(path, edit):
+    """Edit model.json and record the edit's SHA-256 (so that the schema, not the digest, is what refuses it)."""
+    from ga_nas.models.integrity import INTEGRITY_KEY, model_json_digest
+
     doc = json.loads((path / "model.json").read_text())
     edit(doc)
+    doc[INTEGRITY_KEY] = model_json_digest(doc)
     (path / "model.json").write_text(json.dumps(doc))
 
 

@@ -70,6 +70,7 @@ def test_a_model_json_without_a_range_is_read_as_minus_one_to_one(tmp_path: Path
     save_network(old, tmp_path / "m")
     path = tmp_path / "m" / "model.json"
     doc = json.loads(path.read_text())
+    del doc["model_json_sha256"]  # nor did ga-nas record the digest of model.json then
     for group in ("inputs", "outputs"):
         del doc["scaling"][group]["range"]
     del doc["scaling"]["outputs_kind"]

@@ -2,8 +2,9 @@
 
 Every command that consumes data (train, run, estimate, ``dataset info``) loads it through
 :func:`read_dataset`, which refuses what would otherwise fail later or silently train on
-garbage: a missing or unparsable file, an empty one, missing columns, text or NaN/inf in a
-used column, and split labels other than train/val/test.
+garbage: a missing or unparsable file, an empty one, repeated column names (read from the
+file's header, which pandas would rename silently), missing columns, text or NaN/inf in a used
+column, and split labels other than train/val/test.
 
 Files are CSV (``.csv``) or Parquet (``.parquet``, ``.pq``), chosen by the suffix. A JSON
 sidecar ``<stem>.json`` next to the file, written by ``ga-nas dataset make``, is read into
@@ -157,6 +158,7 @@ def _read_frame(path: Path) -> pd.DataFrame:
     if path.stat().st_size == 0:
         raise DataError(f"{path}: the file is empty")
     try:
+        _refuse_repeated_names(path, _header_names(path, fmt))
         if fmt == "csv":
             return pd.read_csv(
                 path,
@@ -166,6 +168,8 @@ def _read_frame(path: Path) -> pd.DataFrame:
                 **_EXACT_FLOATS,
             )
         return pd.read_parquet(path)
+    except DataError:
+        raise
     except pd.errors.EmptyDataError:
         raise DataError(f"{path}: the file holds no data") from None
     except (pd.errors.ParserError, UnicodeDecodeError) as exc:
@@ -176,6 +180,29 @@ def _read_frame(path: Path) -> pd.DataFrame:
         if fmt == "parquet":
             raise DataError(f"{path}: not a readable Parquet file: {exc}") from None
         raise
+
+
+def _header_names(path: Path, fmt: str) -> list[str]:
+    """The column names as the file spells them. pandas' CSV reader renames a repeated name
+    (the second ``Fy`` becomes ``Fy.1``), and pyarrow refuses to read one from Parquet, so both
+    are read from the header itself: the CSV's first row, the Parquet schema."""
+    if fmt == "csv":
+        header = pd.read_csv(path, header=None, nrows=1, dtype=str, encoding="utf-8-sig", keep_default_na=False)
+        return [str(v) for v in header.iloc[0].tolist()] if len(header) else []
+    import pyarrow.parquet as pq
+
+    return [str(name) for name in pq.read_schema(path).names]
+
+
+def _refuse_repeated_names(path: Path, names: Sequence[str]) -> None:
+    positions: dict[str, list[int]] = {}
+    for i, name in enumerate(names):
+        if name.strip():  # empty header cells get distinct names ("Unnamed: 3")
+            positions.setdefault(name, []).append(i + 1)
+    repeated = {name: where for name, where in positions.items() if len(where) > 1}
+    if repeated:
+        shown = "; ".join(f"{name!r} (columns {', '.join(map(str, where))})" for name, where in repeated.items())
+        raise DataError(f"{path}: column names must be unique; repeated: {shown}; rename or remove the copies")
 
 
 def _row_ref(path: Path, row: int) -> str:

@@ -6,8 +6,8 @@
   canonical keys, random genomes. The mapping rules are in :mod:`ga_nas.encoding.layout`.
 """
 
-from ga_nas.encoding.architecture import ACTIVATIONS, Architecture
+from ga_nas.encoding.architecture import ACTIVATIONS, Architecture, ArchitectureError
 from ga_nas.encoding.genome import Genome
 from ga_nas.encoding.layout import GenomeField, GenomeLayout, bits_for
 
-__all__ = ["ACTIVATIONS", "Architecture", "Genome", "GenomeField", "GenomeLayout", "bits_for"]
+__all__ = ["ACTIVATIONS", "Architecture", "ArchitectureError", "Genome", "GenomeField", "GenomeLayout", "bits_for"]

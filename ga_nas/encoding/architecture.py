@@ -5,7 +5,7 @@ Pure Python (no torch, no numpy), so that the GA side of the package can use it 
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -13,6 +13,28 @@ from ga_nas.errors import ConfigError
 
 #: Activation functions a layer may use (thesis Eqs. 4.6-4.8).
 ACTIVATIONS: tuple[str, ...] = ("linear", "logistic", "tanh")
+
+
+class ArchitectureError(ConfigError, ValueError):
+    """An :class:`Architecture` argument has a bad value: a :class:`~ga_nas.errors.ConfigError`
+    (the CLI's one line) and, for Python callers, a :class:`ValueError`."""
+
+
+def _names(group: str, value: Any) -> tuple[str, ...]:
+    """``value`` as a tuple of signal names, or a :class:`TypeError` / :class:`ArchitectureError`
+    naming the argument (a bare string would otherwise become its letters)."""
+    if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
+        raise TypeError(
+            f"Architecture: {group} must be a sequence of signal names, such as ({value!r},) or "
+            f"[{value!r}]; got {type(value).__name__} {value!r}"
+        )
+    names = tuple(value)
+    for i, name in enumerate(names):
+        if not isinstance(name, str):
+            raise TypeError(f"Architecture: {group}[{i}] must be a str (a signal name); got {type(name).__name__} {name!r}")
+        if not name.strip():
+            raise ArchitectureError(f"architecture: {group}[{i}] is an empty name ({name!r}); give each signal's column name")
+    return names
 
 
 @dataclass(frozen=True)
@@ -37,29 +59,38 @@ class Architecture:
 
     def __post_init__(self) -> None:
         # Accept lists from callers but store tuples (hashable, immutable).
-        for name in ("inputs", "outputs", "hidden", "activations"):
-            object.__setattr__(self, name, tuple(getattr(self, name)))
+        for name in ("inputs", "outputs"):
+            object.__setattr__(self, name, _names(name, getattr(self, name)))
+        for name in ("hidden", "activations"):
+            value = getattr(self, name)
+            if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
+                raise TypeError(f"Architecture: {name} must be a sequence (one entry per hidden layer); "
+                                f"got {type(value).__name__} {value!r}")
+            object.__setattr__(self, name, tuple(value))
+        if not isinstance(self.output_activation, str):
+            raise TypeError(f"Architecture: output_activation must be a str, one of {', '.join(ACTIVATIONS)}; "
+                            f"got {type(self.output_activation).__name__} {self.output_activation!r}")
         if not self.inputs:
-            raise ConfigError("architecture: at least one input is required")
+            raise ArchitectureError("architecture: at least one input is required")
         if not self.outputs:
-            raise ConfigError("architecture: at least one output is required")
+            raise ArchitectureError("architecture: at least one output is required")
         for group in ("inputs", "outputs"):
             names = getattr(self, group)
             if len(set(names)) != len(names):
-                raise ConfigError(f"architecture: {group} contain a repeated name: {list(names)}")
+                raise ArchitectureError(f"architecture: {group} contain a repeated name: {list(names)}")
         for i, size in enumerate(self.hidden):
             if isinstance(size, bool) or not isinstance(size, int) or size < 1:
-                raise ConfigError(
+                raise ArchitectureError(
                     f"architecture: hidden layer {i + 1} size must be an integer >= 1, got {size!r}"
                 )
         if len(self.activations) != len(self.hidden):
-            raise ConfigError(
+            raise ArchitectureError(
                 f"architecture: {len(self.hidden)} hidden layer(s) need as many activations, "
                 f"got {len(self.activations)}: {list(self.activations)}"
             )
         for act in (*self.activations, self.output_activation):
             if act not in ACTIVATIONS:
-                raise ConfigError(f"architecture: unknown activation {act!r}; allowed: {', '.join(ACTIVATIONS)}")
+                raise ArchitectureError(f"architecture: unknown activation {act!r}; allowed: {', '.join(ACTIVATIONS)}")
         object.__setattr__(self, "_key", self._make_key())
 
     @property
@@ -110,8 +141,8 @@ class Architecture:
     def from_dict(cls, data: Mapping[str, Any]) -> Architecture:
         try:
             return cls(
-                inputs=tuple(data["inputs"]),
-                outputs=tuple(data["outputs"]),
+                inputs=data["inputs"],
+                outputs=data["outputs"],
                 hidden=tuple(int(h) for h in data.get("hidden", ())),
                 activations=tuple(data.get("activations", ())),
                 output_activation=data.get("output_activation", "linear"),

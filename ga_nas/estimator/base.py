@@ -102,6 +102,11 @@ class BaseFrictionEstimator(ABC):
         valid = raw.pop("valid", None)
         return {k: float(v[0]) for k, v in raw.items()}, bool(True if valid is None else valid[0])
 
+    def check_inputs(self, signals: Mapping[str, np.ndarray], data_name: str) -> None:
+        """Called by :meth:`predict` with the signals it estimates from; an estimator that knows
+        its valid range warns here (the network: :mod:`ga_nas.models.ranges`). Nothing by default."""
+        return None
+
     def describe(self) -> dict[str, Any]:
         """JSON-ready summary: kind, source, inputs, outputs."""
         return {"kind": type(self).__name__, "source": self.source, "inputs": list(self.inputs),
@@ -168,9 +173,17 @@ class BaseFrictionEstimator(ABC):
         :attr:`required_columns`; rows in time order within each series. ``filter``: run the
         moving-average filter too (``None``: no filter columns). ``series``: ``"auto"``, a list
         of label columns, or ``()``/``None`` for one series. ``data_name`` names the data in
-        error messages. Raises :class:`DataError` for a missing, non-numeric or non-finite column.
+        error messages. Raises :class:`DataError` for a missing, non-numeric or non-finite column,
+        :class:`TypeError` for a ``frame`` that is not a DataFrame.
         """
+        if not isinstance(frame, pd.DataFrame):
+            raise TypeError(
+                f"{type(self).__name__}.predict: frame must be a pandas DataFrame with the columns "
+                f"{', '.join(self.required_columns)} (one row per sample); got {type(frame).__name__} "
+                "(for one sample use stream().update({...}))"
+            )
         signals = self._signals(frame, data_name)
+        self.check_inputs(signals, data_name)
         codes = series_codes(frame, series, data_name)
         columns = self._estimate_arrays(signals, codes, filter)
         return pd.DataFrame(columns, index=frame.index)

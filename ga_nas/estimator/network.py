@@ -108,6 +108,16 @@ class FrictionEstimator(BaseFrictionEstimator):
         _check_version(doc, json_path)
         return cls(network, reliability=reliability, source=str(json_path), metadata=doc)
 
+    def check_inputs(self, signals: Mapping[str, np.ndarray], data_name: str) -> None:
+        """Warn for input columns far outside the range the network was trained on
+        (:mod:`ga_nas.models.ranges`); the estimates are the same either way."""
+        if not hasattr(self.network, "input_scaler"):
+            return
+        from ga_nas.models.ranges import warn_outside_training_range
+
+        x = np.column_stack([signals[name] for name in self.inputs])
+        warn_outside_training_range(self.network, x, data_name, self.inputs)
+
     @property
     def forward_pass(self) -> LeanMLP:
         """The network as :class:`~ga_nas.estimator.forward.LeanMLP` (what the estimates run on)."""
@@ -158,8 +168,7 @@ def not_a_friction_model(inputs: Sequence[str], outputs: Sequence[str], problems
     else:
         what = "not a network the friction estimator can use"
         need = "its inputs must be measured tyre signals"
-    more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
-    return (f"{what}: {gives}; {need} ({problems[0]}{more}); run any network with `ga-nas predict` "
+    return (f"{what}: {gives}; {need} ({problems[0]}); run any network with `ga-nas predict` "
             "(and score it with `ga-nas evaluate`)")
 
 

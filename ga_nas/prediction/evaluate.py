@@ -176,9 +176,17 @@ def evaluate_model_files(
     dataset = read_dataset(data, columns=list(dict.fromkeys([*base_columns(arch.inputs), *arch.outputs])))
     evaluation = evaluate_outputs(network, dataset.frame, model=str(model), data_name=str(dataset.path))
     if friction:
-        report = {"kind": "friction", **evaluate_files(
-            model, data, baseline=baseline, tyre=tyre, split=split, filter=filter, series=series,
-            n_bins=n_bins, out=out, force=force)}
+        import warnings
+
+        from ga_nas.models.integrity import ModelIntegrityWarning
+        from ga_nas.models.ranges import InputRangeWarning
+
+        with warnings.catch_warnings():  # said once already, by load_model and evaluate_outputs (all rows)
+            warnings.simplefilter("ignore", InputRangeWarning)
+            warnings.simplefilter("ignore", ModelIntegrityWarning)
+            report = {"kind": "friction", **evaluate_files(
+                model, data, baseline=baseline, tyre=tyre, split=split, filter=filter, series=series,
+                n_bins=n_bins, out=out, force=force)}
     else:
         report = {"kind": "network", "model": str(model), "data": str(dataset.path),
                   "data_fingerprint": dataset.fingerprint, "architecture": arch.describe(),

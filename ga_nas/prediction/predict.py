@@ -58,9 +58,17 @@ def load_model(path: str | os.PathLike[str]) -> tuple[Any, dict[str, Any]]:
 
 
 def predict_frame(network: Any, frame: pd.DataFrame, data_name: str = "data") -> pd.DataFrame:
-    """The network's outputs for every row of ``frame``: columns ``<output>_hat``, same index."""
-    from ga_nas.datasets.columns import with_derived
+    """The network's outputs for every row of ``frame``: columns ``<output>_hat``, same index.
 
+    Warns (:class:`ga_nas.models.ranges.InputRangeWarning`, one per column) for inputs far
+    outside the range the network was trained on; the outputs are the same either way.
+    """
+    from ga_nas.datasets.columns import with_derived
+    from ga_nas.models.ranges import warn_outside_training_range
+
+    if not isinstance(frame, pd.DataFrame):
+        raise TypeError(f"predict_frame: frame must be a pandas DataFrame with the network's input columns; "
+                        f"got {type(frame).__name__}")
     arch = network.architecture
     try:
         frame = with_derived(frame, arch.inputs)
@@ -70,6 +78,7 @@ def predict_frame(network: Any, frame: pd.DataFrame, data_name: str = "data") ->
     if missing:
         raise DataError(f"{data_name}: missing input column(s) {', '.join(map(repr, missing))} of the network")
     x = frame[list(arch.inputs)].to_numpy(dtype=np.float64)
+    warn_outside_training_range(network, x, data_name)
     y = network.predict(x)
     return pd.DataFrame({f"{name}{PREDICTION_SUFFIX}": y[:, i] for i, name in enumerate(arch.outputs)},
                         index=frame.index)

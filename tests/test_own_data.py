@@ -62,7 +62,7 @@ def test_own_csv_from_config_init_to_evaluate_in_another_folder(cli, tmp_path, m
     code, out, err = cli("predict", "model", "../data/own.csv", "--out", "pred.csv")
     assert code == 0, err
     pred = pd.read_csv(elsewhere / "pred.csv")
-    assert list(pred.columns) == ["x1", "x2", "x3", "y", "y_hat"]
+    assert list(pred.columns) == ["x1", "x2", "x3", "y", "split", "y_hat"]  # the run's split of each row
     # the linear winner reproduces y to the noise level (std 0.05)
     assert np.sqrt(np.mean((pred["y_hat"] - pred["y"]) ** 2)) < 0.07
 

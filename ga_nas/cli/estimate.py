@@ -168,12 +168,21 @@ def _format_metrics(outputs: dict[str, Any]) -> list[str]:
             for r in rows]
 
 
+def _split_note(report: dict[str, Any]) -> str:
+    source = (report.get("splits") or {}).get("source")
+    if source == "run":
+        return "; rows split as the model's run split this data (its split.csv)"
+    if source is None and "splits" in report:
+        return "; the data has no split column"
+    return ""
+
+
 def _format_report(report: dict[str, Any]) -> str:
     if report.get("kind") == "network":
         outputs = report["outputs"]
         lines = [
             f"{report['model']} ({report['architecture']}: {', '.join(outputs['inputs'])} -> {', '.join(outputs['outputs'])})",
-            f"on {report['data']}: errors in the outputs' units",
+            f"on {report['data']}: errors in the outputs' units{_split_note(report)}",
             *_format_metrics(outputs),
         ]
         if "files" in report:
@@ -186,7 +195,8 @@ def _format_friction_report(report: dict[str, Any]) -> str:
     est = report["estimator"]
     lines = [
         f"{report['model']} ({est['kind']}: {', '.join(est['inputs'])} -> {', '.join(est['gives'])})",
-        f"on {report['data']}, split {report['split']}: {report['rows']:,} rows, {report['reliable']:,} reliable",
+        f"on {report['data']}, split {report['split']}: {report['rows']:,} rows, {report['reliable']:,} reliable"
+        f"{_split_note(report)}",
         f"mean absolute errors by true |mu_u| ({report['note']}):",
         *_format_table(report),
     ]

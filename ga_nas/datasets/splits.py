@@ -9,9 +9,14 @@
   random hold-out of the train rows as val;
 - ``{kind: fixed, label: test}`` (``split: test``) - every row the same label;
 - ``{kind: existing}`` - the frame's own ``split`` column, checked.
+
+:class:`RowSplit` is the split of every row of a data source as a table (``split.csv`` of a run
+that made its split, and of its export), so that the rows can be found again.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -146,10 +151,78 @@ def split_labels(
     raise TypeError(f"not a split spec: {spec!r}")
 
 
+#: The header of a split table (:class:`RowSplit`).
+SPLIT_TABLE_HEADER = "row,split"
+
+
+@dataclass(frozen=True, eq=False)
+class RowSplit:
+    """The split of every row of a data source: which rows a run trained, validated and tested on.
+
+    ``labels[i]`` is ``"train"``, ``"val"`` or ``"test"`` for the ``i``-th row of the data as
+    read (the data file's row order, 0-based), or ``""`` for a row the run left out
+    (``data.where``, ``data.every``). As a file (``split.csv`` of a run directory and of an
+    exported model folder)::
+
+        row,split
+        0,train
+        1,test
+        2,
+        ...
+
+    one line per row of the data, in order; an empty split is a row left out.
+    """
+
+    labels: np.ndarray
+
+    def __post_init__(self) -> None:
+        labels = np.asarray(self.labels, dtype=object)
+        bad = ~np.isin(labels, np.asarray((*SPLIT_LABELS, ""), dtype=object))
+        if labels.ndim != 1 or bad.any():
+            raise ValueError(f"RowSplit: labels must be a 1-D array of {', '.join(SPLIT_LABELS)} or ''")
+        labels.setflags(write=False)
+        object.__setattr__(self, "labels", labels)
+
+    @property
+    def n_rows(self) -> int:
+        return int(self.labels.size)
+
+    def counts(self) -> dict[str, int]:
+        """Rows per split label (left-out rows not counted)."""
+        return split_sizes(self.labels)
+
+    def column(self) -> np.ndarray:
+        """The labels as a ``split`` column: ``None`` for a row left out."""
+        out = self.labels.copy()
+        out[out == ""] = None
+        return out
+
+    def to_csv(self) -> str:
+        rows = "\n".join(f"{i},{label}" for i, label in enumerate(self.labels))
+        return f"{SPLIT_TABLE_HEADER}\n{rows}\n" if rows else f"{SPLIT_TABLE_HEADER}\n"
+
+    @classmethod
+    def from_csv(cls, text: str, *, source: str = "split.csv") -> RowSplit:
+        """Read :meth:`to_csv`'s form; :class:`DataError` naming ``source`` and the line otherwise."""
+        lines = text.splitlines()
+        if not lines or lines[0].strip() != SPLIT_TABLE_HEADER:
+            raise DataError(f"{source}: not a split table (its first line must be {SPLIT_TABLE_HEADER!r})")
+        labels = []
+        for number, line in enumerate(lines[1:], start=2):
+            row, _, label = line.partition(",")
+            if row.strip() != str(number - 2) or label not in (*SPLIT_LABELS, ""):
+                raise DataError(
+                    f"{source}: line {number} is {line!r}; expected row {number - 2} and a split of "
+                    f"{', '.join(SPLIT_LABELS)} or nothing"
+                )
+            labels.append(label)
+        return cls(np.asarray(labels, dtype=object))
+
+
 def split_sizes(labels: np.ndarray | pd.Series) -> dict[str, int]:
     """``{"train": n, "val": n, "test": n}`` (every label present, zeros included)."""
     arr = np.asarray(labels, dtype=object)
     return {label: int((arr == label).sum()) for label in SPLIT_LABELS}
 
 
-__all__ = ["check_split_column", "split_counts", "split_labels", "split_sizes"]
+__all__ = ["SPLIT_TABLE_HEADER", "RowSplit", "check_split_column", "split_counts", "split_labels", "split_sizes"]

@@ -46,18 +46,46 @@ def load_estimator(path: str | os.PathLike[str], *, reliability: ReliabilitySett
     )
 
 
-def select_split(frame: pd.DataFrame, split: str | None, data_name: str = "data") -> pd.DataFrame:
-    """The rows of ``split`` (train, val, test); ``None`` or ``"all"``: every row."""
+def select_split(frame: pd.DataFrame, split: str | None, data_name: str = "data", *, note: str = "") -> pd.DataFrame:
+    """The rows of ``split`` (train, val, test); ``None`` or ``"all"``: every row.
+
+    A split the data lacks is a :class:`DataError` naming the splits it has; ``note`` says why
+    a frame without a ``split`` column has none (:attr:`ga_nas.models.data_split.DataSplit.note`).
+    """
     if split is None or split == SPLIT_ALL:
         return frame
     if split not in SPLITS:
         raise ConfigError(f"{option('split')} {split!r}: allowed are {', '.join(SPLITS)} and {SPLIT_ALL}")
     if "split" not in frame.columns:
-        raise DataError(f"{data_name}: has no 'split' column to take the {split!r} rows from; choose {SPLIT_ALL!r} for {option('split')}")
-    rows = frame[frame["split"] == split]
+        raise DataError(
+            f"{data_name}: has no rows of split {split!r} to evaluate ({note or 'it has no split column'}); "
+            f"to evaluate every row, choose {SPLIT_ALL!r} for {option('split')}"
+        )
+    labels = frame["split"]
+    rows = frame[labels == split]
     if rows.empty:
-        raise DataError(f"{data_name}: no rows labelled {split!r} in its 'split' column")
+        has = {name: int((labels == name).sum()) for name in SPLITS}
+        listed = ", ".join(f"{name} {n}" for name, n in has.items() if n) or "none"
+        choices = [repr(n) for n in (*(n for n in SPLITS if has[n]), SPLIT_ALL)]
+        raise DataError(
+            f"{data_name}: no rows labelled {split!r} in its 'split' column (rows per split: {listed}); "
+            f"choose {', '.join(choices[:-1])} or {choices[-1]} for {option('split')}"
+        )
     return rows
+
+
+def split_of(estimator: BaseFrictionEstimator, dataset: Any) -> Any:
+    """The split of ``dataset``'s rows for ``estimator`` (:func:`ga_nas.models.data_split.with_run_split`:
+    the data's column, or the run's split that the network's model folder records)."""
+    model_dir = getattr(estimator, "model_dir", None)
+    if model_dir is None:  # a look-up table, or a network not read from a folder
+        from ga_nas.models.data_split import FROM_DATA, DataSplit
+
+        has = "split" in dataset.frame.columns
+        return DataSplit(dataset.frame, FROM_DATA if has else None, "" if has else "it has no 'split' column")
+    from ga_nas.models.data_split import with_run_split
+
+    return with_run_split(dataset.frame, dataset.fingerprint, model_dir, estimator.metadata, str(dataset.path))
 
 
 @dataclass(frozen=True)
@@ -134,7 +162,7 @@ def estimate_file(
     fmt = check_output_file(out, force, format_of)
     estimator = load_estimator(model)
     dataset = read_dataset(data, columns=list(estimator.required_columns))
-    frame = dataset.frame
+    frame = split_of(estimator, dataset).frame  # with the run's split column, for the run's own data
     added = [*ESTIMATE_COLUMNS, *(FILTER_COLUMNS if filter is not None else ())]
     clash = [c for c in added if c in frame.columns]
     if clash:
@@ -173,15 +201,7 @@ def evaluate_files(
     """
     from ga_nas.datasets.io import read_dataset
 
-    targets: list[Path] = []
-    if out is not None:
-        folder = Path(out)
-        if folder.exists() and not folder.is_dir():
-            raise ConfigError(f"{option('out')} {folder}: exists and is not a folder")
-        targets = [folder / ACCURACY_CSV, folder / ACCURACY_PNG]
-        existing = [str(p) for p in targets if p.exists()]
-        if existing and not force:
-            raise OutputExistsError(f"{' and '.join(existing)} already exist; use {option('force')} to overwrite")
+    targets = _accuracy_targets(out, force)
     if baseline is not None and baseline != "lookup" and not Path(baseline).exists():
         raise ConfigError(f"{option('baseline')} {baseline!r}: give 'lookup' or the path of a saved estimator")
     if tyre is not None and baseline != "lookup":
@@ -191,8 +211,11 @@ def evaluate_files(
     needed = [*estimator.required_columns, "alpha", "mu"]
     dataset = read_dataset(data, columns=list(dict.fromkeys(needed)))
     name = str(dataset.path)
+    splits = split_of(estimator, dataset)
+    frame = splits.frame
+    select_split(frame, split, name, note=splits.note)  # a split the data lacks: refused before any work
     evaluations = {"estimator": evaluate_estimator(
-        estimator, dataset.frame, split=split, filter=filter, series=series, n_bins=n_bins, data_name=name,
+        estimator, frame, split=split, filter=filter, series=series, n_bins=n_bins, data_name=name,
         label=str(model))}
     if baseline is not None:
         base = _baseline_estimator(baseline, tyre, dataset)
@@ -200,13 +223,14 @@ def evaluate_files(
         if missing:
             raise DataError(f"{name}: missing column(s) {', '.join(map(repr, missing))} that the baseline needs")
         evaluations["baseline"] = evaluate_estimator(
-            base, dataset.frame, split=split, filter=filter, series=series, n_bins=n_bins, data_name=name,
+            base, frame, split=split, filter=filter, series=series, n_bins=n_bins, data_name=name,
             label=baseline)
 
     report: dict[str, Any] = {
         "model": str(model),
         "data": name,
         "data_fingerprint": dataset.fingerprint,
+        "splits": splits.describe(),
         **evaluations["estimator"].to_dict(),
     }
     if "baseline" in evaluations:
@@ -216,7 +240,7 @@ def evaluate_files(
         from ga_nas.estimator.timeseries import plot_timeseries, timeseries_targets
 
         # Figs. 5.19-5.22: one time-series figure per manoeuvre, refused if present before anything is written
-        rows = dataset.frame.loc[evaluations["estimator"].estimates.index]
+        rows = frame.loc[evaluations["estimator"].estimates.index]
         existing = [str(p) for p in timeseries_targets(rows, targets[0].parent).values() if p.exists()]
         if existing and not force:
             raise OutputExistsError(f"{', '.join(existing)} already exist; use {option('force')} to overwrite")
@@ -228,6 +252,20 @@ def evaluate_files(
         targets += plot_timeseries(rows, evaluations["estimator"].estimates, targets[0].parent, title=Path(name).name)
         report["files"] = [str(p) for p in targets]
     return report
+
+
+def _accuracy_targets(out: str | os.PathLike[str] | None, force: bool) -> list[Path]:
+    """``accuracy.csv`` and ``accuracy.png`` in ``out``; refused if present unless ``force``."""
+    if out is None:
+        return []
+    folder = Path(out)
+    if folder.exists() and not folder.is_dir():
+        raise ConfigError(f"{option('out')} {folder}: exists and is not a folder")
+    targets = [folder / ACCURACY_CSV, folder / ACCURACY_PNG]
+    existing = [str(p) for p in targets if p.exists()]
+    if existing and not force:
+        raise OutputExistsError(f"{' and '.join(existing)} already exist; use {option('force')} to overwrite")
+    return targets
 
 
 def build_lookup_file(
@@ -323,4 +361,5 @@ __all__ = [
     "load_estimator",
     "select_split",
     "sidecar_tyre",
+    "split_of",
 ]

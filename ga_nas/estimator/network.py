@@ -73,6 +73,8 @@ class FrictionEstimator(BaseFrictionEstimator):
         self.gives = tuple(arch.outputs)
         self.network = network
         self.metadata: dict[str, Any] = dict(metadata or {})
+        #: The model folder it was loaded from (:meth:`load`), ``None`` for a network given directly.
+        self.model_dir: Path | None = None
         self.utilisation = _utilisation(utilisation, self.metadata, source)
         self._mlp = LeanMLP.from_network(network)
         self._index = {name: i for i, name in enumerate(self.gives)}
@@ -106,7 +108,9 @@ class FrictionEstimator(BaseFrictionEstimator):
                 if problem:
                     raise ModelFileError(f"{json_path}: {problem}")
         _check_version(doc, json_path)
-        return cls(network, reliability=reliability, source=str(json_path), metadata=doc)
+        estimator = cls(network, reliability=reliability, source=str(json_path), metadata=doc)
+        estimator.model_dir = model_dir
+        return estimator
 
     def check_inputs(self, signals: Mapping[str, np.ndarray], data_name: str) -> None:
         """Warn for input columns far outside the range the network was trained on

@@ -8,6 +8,9 @@ Into the output folder go:
   the trainer settings, the checks below, the SHA-256 of every exported file and of its own
   content, :mod:`ga_nas.models.integrity`, checked by every load);
 - ``fitness_history.csv``: the run's ``history.csv`` (one row per finished generation);
+- ``split.csv`` where the run made its split (a random or by-value ``data.split``): the split
+  of every row of the run's data, named by ``model.json``'s ``data_split``, so that ``predict``
+  and ``evaluate`` find the run's test rows in the same data (:mod:`ga_nas.models.data_split`);
 - ``fitness.png``, ``parameters.png``, ``accuracy_vs_size.png``: the report's plots;
 - with ``formats``: ``model.pt`` (TorchScript) and ``model.onnx``, both taking raw inputs and
   giving outputs in original units, in float64. A derived input (``Fy_Fz = Fy / Fz`` and the
@@ -46,6 +49,7 @@ from ga_nas.export.member import ChosenMember, resolve_member
 from ga_nas.export.retrain import RetrainMismatchError, RetrainReport, retrain_member
 from ga_nas.export.verify import check_reproduces_record
 from ga_nas.models import MODEL_JSON, MODEL_WEIGHTS, Network, load_network_with_metadata, save_network
+from ga_nas.models.data_split import SPLIT_CSV, data_split_entry
 from ga_nas.report.files import check_folder, write_files
 from ga_nas.report.plots import PLOT_FILES, run_plots
 from ga_nas.report.snapshot import RunSnapshot, read_run
@@ -57,7 +61,9 @@ HISTORY_CSV = "fitness_history.csv"
 TORCHSCRIPT_FILE = "model.pt"
 ONNX_FILE = "model.onnx"
 #: Every file an export may write; an existing one is replaced only with ``force``.
-EXPORT_FILES: tuple[str, ...] = (MODEL_JSON, MODEL_WEIGHTS, HISTORY_CSV, *PLOT_FILES, TORCHSCRIPT_FILE, ONNX_FILE)
+EXPORT_FILES: tuple[str, ...] = (
+    MODEL_JSON, MODEL_WEIGHTS, HISTORY_CSV, *PLOT_FILES, TORCHSCRIPT_FILE, ONNX_FILE, SPLIT_CSV,
+)
 #: The largest difference allowed between an exported form and the numpy forward pass, relative
 #: to the output's range (both run in float64; the differences come from summation order).
 FORMAT_TOLERANCE = 1e-9
@@ -150,15 +156,16 @@ def export_member(
     chosen = resolve_member(snapshot, member, retrain=retrain)
     _refuse_existing(folder, force)
 
-    kept = setup = None
+    kept = None
     source = "retrained"
     if chosen.weights_dir is not None:
         # the journal check below covers what a kept network of an older run has no digest for
         kept, meta = load_network_with_metadata(chosen.weights_dir, warn_unprotected=False)
         check_kept(meta, kept, chosen, snapshot)
-        setup = open_run(snapshot.path, purpose="the export checks the kept network on the run's data")
-        check_reproduces_record(kept, chosen.record, setup.context.data, chosen.weights_dir)
-        source = f"weights/{chosen.weights_dir.name}"
+    setup = open_run(snapshot.path, purpose="the export checks the network on the run's data")
+    if kept is not None:
+        check_reproduces_record(kept, chosen.record, setup.context.data, chosen.weights_dir)  # type: ignore[arg-type]
+        source = f"weights/{chosen.weights_dir.name}"  # type: ignore[union-attr]
     report = None
     if retrain:
         report = retrain_member(snapshot, chosen.record, kept=kept, setup=setup)
@@ -172,7 +179,8 @@ def export_member(
             )
     network = kept if kept is not None else report.network  # type: ignore[union-attr]
 
-    files, checks, doc = _build(snapshot, chosen, network, chosen_formats, source=source, report=report)
+    files, checks, doc = _build(snapshot, chosen, network, chosen_formats, source=source, report=report,
+                                row_split=setup.data.row_split)
     _refuse_existing(folder, force)  # again: the folder may have changed while we trained
     written = write_files(folder, files, remove=EXPORT_FILES if force else ())
     return ExportResult(
@@ -250,7 +258,7 @@ def probe_inputs(network: Network, n: int = N_PROBE, seed: int = 0) -> np.ndarra
 
 def _build(
     snapshot: RunSnapshot, chosen: ChosenMember, network: Network, formats: tuple[str, ...], *,
-    source: str, report: RetrainReport | None,
+    source: str, report: RetrainReport | None, row_split: Any = None,
 ) -> tuple[dict[str, bytes], dict[str, float], dict[str, Any]]:
     arch = network.architecture
     x = probe_inputs(network)
@@ -307,6 +315,9 @@ def _build(
     files[HISTORY_CSV] = _history_csv(snapshot)
     files.update(run_plots(snapshot))
     extra = _model_extra(snapshot, chosen, source=source, report=report, exports=exports)
+    if row_split is not None:
+        files[SPLIT_CSV] = row_split.to_csv().encode("utf-8")
+        extra["data_split"] = data_split_entry(row_split, snapshot.info.data_fingerprint)
 
     with tempfile.TemporaryDirectory(prefix="ga-nas-export-") as tmp:
         stage = Path(tmp)

@@ -14,10 +14,11 @@ from an :class:`OutputEvaluation`; further figures are added there.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import os
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -122,6 +123,22 @@ def evaluation_files(folder: Path) -> list[Path]:
     return [folder / METRICS_CSV]
 
 
+@contextlib.contextmanager
+def _said_once() -> Iterator[None]:
+    """The friction report reads the model and the data again: the warnings that load_model and
+    evaluate_outputs (all rows) gave are not repeated."""
+    import warnings
+
+    from ga_nas.models.data_split import SplitMismatchWarning
+    from ga_nas.models.integrity import ModelIntegrityWarning
+    from ga_nas.models.ranges import InputRangeWarning
+
+    with warnings.catch_warnings():
+        for said in (InputRangeWarning, ModelIntegrityWarning, SplitMismatchWarning):
+            warnings.simplefilter("ignore", said)
+        yield
+
+
 def evaluate_model_files(
     model: str | os.PathLike[str],
     data: str | os.PathLike[str],
@@ -137,7 +154,11 @@ def evaluate_model_files(
 ) -> dict[str, Any]:
     """The report of ``ga-nas evaluate`` (JSON-ready).
 
-    ``model``: a network folder, or a look-up table (``.npz``, friction only). Every network
+    ``model``: a network folder, or a look-up table (``.npz``, friction only). The rows' split is
+    the data's ``split`` column, or, for the data of the model's own run (recognised by its
+    fingerprint), the split that run made (:func:`ga_nas.models.data_split.with_run_split`;
+    ``"splits"`` in the report says which); a ``split`` the data then lacks is refused (other
+    than ``all``), naming the splits it has. Every network
     gets ``"outputs"`` (:meth:`OutputEvaluation.to_dict`); a friction model (and a look-up
     table) also the bins by utilised friction of the rows of ``split`` with the ``filter``,
     ``series``, ``n_bins`` and ``baseline`` of :func:`ga_nas.estimator.evaluation.evaluate_files`,
@@ -171,26 +192,23 @@ def evaluate_model_files(
             f"{', '.join(network.architecture.outputs)}"
         )
     from ga_nas.datasets.columns import base_columns
+    from ga_nas.estimator.evaluation import select_split
+    from ga_nas.models.data_split import with_run_split
 
     arch = network.architecture
     dataset = read_dataset(data, columns=list(dict.fromkeys([*base_columns(arch.inputs), *arch.outputs])))
-    evaluation = evaluate_outputs(network, dataset.frame, model=str(model), data_name=str(dataset.path))
+    splits = with_run_split(dataset.frame, dataset.fingerprint, model_path, doc, str(dataset.path))
+    select_split(splits.frame, split, str(dataset.path), note=splits.note)  # a split the data lacks: refused
+    evaluation = evaluate_outputs(network, splits.frame, model=str(model), data_name=str(dataset.path))
     if friction:
-        import warnings
-
-        from ga_nas.models.integrity import ModelIntegrityWarning
-        from ga_nas.models.ranges import InputRangeWarning
-
-        with warnings.catch_warnings():  # said once already, by load_model and evaluate_outputs (all rows)
-            warnings.simplefilter("ignore", InputRangeWarning)
-            warnings.simplefilter("ignore", ModelIntegrityWarning)
+        with _said_once():
             report = {"kind": "friction", **evaluate_files(
                 model, data, baseline=baseline, tyre=tyre, split=split, filter=filter, series=series,
                 n_bins=n_bins, out=out, force=force)}
     else:
         report = {"kind": "network", "model": str(model), "data": str(dataset.path),
-                  "data_fingerprint": dataset.fingerprint, "architecture": arch.describe(),
-                  "n_params": int(arch.n_params)}
+                  "data_fingerprint": dataset.fingerprint, "splits": splits.describe(),
+                  "architecture": arch.describe(), "n_params": int(arch.n_params)}
     report["outputs"] = evaluation.to_dict()
     if folder is not None:
         written = write_evaluation_files(evaluation, folder)

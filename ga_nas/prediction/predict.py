@@ -26,12 +26,14 @@ PREDICTION_SUFFIX = "_hat"
 
 @dataclass(frozen=True)
 class PredictResult:
-    """What :func:`predict_file` wrote."""
+    """What :func:`predict_file` wrote; ``split_source``: where the output's ``split`` column
+    came from (``"data"``, ``"run"``: the model's run split of this data, or ``None``: no such column)."""
 
     path: Path
     rows: int
     inputs: tuple[str, ...]
     outputs: tuple[str, ...]
+    split_source: str | None = None
 
 
 def load_model(path: str | os.PathLike[str]) -> tuple[Any, dict[str, Any]]:
@@ -100,21 +102,25 @@ def predict_file(
 ) -> PredictResult:
     """Predict every row of ``data`` with the network at ``model``; write the data's columns and
     the predictions to ``out`` (``.csv`` or ``.parquet``, atomically; an existing file only with
-    ``force``)."""
+    ``force``). For the data of the model's own run, recognised by its fingerprint, without a
+    ``split`` column, the run's split of every row is added as one
+    (:func:`ga_nas.models.data_split.with_run_split`)."""
     from ga_nas.datasets.columns import base_columns
     from ga_nas.datasets.io import frame_writer, read_dataset, write_atomic
+    from ga_nas.models.data_split import with_run_split
 
     out = Path(out)
     fmt = _check_output(out, force)
-    network, _doc = load_model(model)
+    network, doc = load_model(model)
     arch = network.architecture
     dataset = read_dataset(data, columns=base_columns(arch.inputs))
-    predictions = predict_frame(network, dataset.frame, str(dataset.path))
-    clash = [c for c in predictions.columns if c in dataset.frame.columns]
+    split = with_run_split(dataset.frame, dataset.fingerprint, Path(model), doc, str(dataset.path))
+    predictions = predict_frame(network, split.frame, str(dataset.path))
+    clash = [c for c in predictions.columns if c in split.frame.columns]
     if clash:
         raise DataError(f"{dataset.path}: already has column(s) {', '.join(map(repr, clash))} that the "
                         "predictions would overwrite")
-    result = pd.concat([dataset.frame, predictions], axis=1)
+    result = pd.concat([split.frame, predictions], axis=1)
 
     write_atomic({out: frame_writer(result, fmt)})
-    return PredictResult(out, len(result), tuple(arch.inputs), tuple(arch.outputs))
+    return PredictResult(out, len(result), tuple(arch.inputs), tuple(arch.outputs), split.source)

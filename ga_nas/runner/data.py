@@ -20,7 +20,10 @@ class RunData:
 
     ``training`` is a :class:`ga_nas.training.TrainingData` with all candidate inputs;
     ``fingerprint`` identifies the source data (file or generated frame) for resume checks;
-    ``utilisation`` is the ``mu_u`` definition its sidecar records (``None``: not recorded).
+    ``utilisation`` is the ``mu_u`` definition its sidecar records (``None``: not recorded);
+    ``row_split``: the split of every row of the source data
+    (:class:`ga_nas.datasets.splits.RowSplit`) where the run made it (a random or by-value
+    ``data.split``), ``None`` where the data's own column gave it.
     """
 
     training: Any
@@ -28,6 +31,7 @@ class RunData:
     source: str
     n_rows: dict[str, int]
     utilisation: str | None = None
+    row_split: Any = None
 
 
 def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = None) -> RunData:
@@ -35,7 +39,7 @@ def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = No
     from ga_nas.datasets.columns import base_columns, with_derived
     from ga_nas.datasets.io import fingerprint as frame_fingerprint
     from ga_nas.datasets.io import read_dataset
-    from ga_nas.datasets.splits import check_split_column, split_labels
+    from ga_nas.datasets.splits import RowSplit, check_split_column, split_labels
     from ga_nas.training import TrainingData
 
     needed = base_columns([*config.inputs, *config.outputs, *config.where])
@@ -73,13 +77,22 @@ def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = No
             raise DataError(f"data.generate: column(s) {bad} of the generated data hold NaN or inf")
         fingerprint, source = frame_fingerprint(frame), f"data.generate ({config.generate.name})"
 
-    frame = with_derived(_where(frame, config.where, source), config.inputs)
+    n_source = len(frame)
+    source_rows = np.arange(n_source)  # the row of the source data of each row kept
+    frame, kept = _where(frame, config.where, source)
+    frame = with_derived(frame, config.inputs)
+    source_rows = source_rows[kept]
     if config.every > 1:
         frame = frame.iloc[:: config.every].reset_index(drop=True)
+        source_rows = source_rows[:: config.every]
+    row_split = None
     if isinstance(split, ColumnSplit):
         labels = check_split_column(frame[split.column])
-    else:  # fractions (seeded by the run's seed) or by value
+    else:  # fractions (seeded by the run's seed) or by value: recorded, row by row of the source
         labels = split_labels(frame, split, seed=seed)
+        every_row = np.full(n_source, "", dtype=object)
+        every_row[source_rows] = labels
+        row_split = RowSplit(every_row)
     labelled = frame[[*config.inputs, *config.outputs]].copy()
     labelled["split"] = np.asarray(labels, dtype=object)
     training = TrainingData.from_frame(labelled, config.inputs, config.outputs, fingerprint=fingerprint)
@@ -89,13 +102,24 @@ def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = No
             "(label some rows 'val', or use data.split: {fractions: [0.7, 0.15, 0.15]})"
         )
     counts = {"train": training.train.n, "val": training.val.n, "test": training.test.n}
-    return RunData(training=training, fingerprint=fingerprint, source=source, n_rows=counts, utilisation=utilisation)
+    return RunData(training=training, fingerprint=fingerprint, source=source, n_rows=counts, utilisation=utilisation,
+                   row_split=row_split)
 
 
-def _where(frame: pd.DataFrame, where: dict[str, Any], source: str) -> pd.DataFrame:
-    if not where:
-        return frame
+def record_split(rd: Any, data: RunData) -> None:
+    """Write the split the run made (``data.row_split``) to the run directory's split table, if
+    it is not there yet (a run started before the table existed gets it at its next resume)."""
+    from ga_nas.atomic import atomic_write_text
+
+    if data.row_split is not None and not rd.split_path.exists():
+        atomic_write_text(rd.split_path, data.row_split.to_csv())
+
+
+def _where(frame: pd.DataFrame, where: dict[str, Any], source: str) -> tuple[pd.DataFrame, np.ndarray]:
+    """The rows ``where`` selects, and the mask of them."""
     mask = np.ones(len(frame), dtype=bool)
+    if not where:
+        return frame, mask
     for column, wanted in where.items():
         if column not in frame.columns:
             raise ConfigError(f"data.where.{column}: the data ({source}) has no such column")
@@ -103,4 +127,4 @@ def _where(frame: pd.DataFrame, where: dict[str, Any], source: str) -> pd.DataFr
         mask &= frame[column].isin(values).to_numpy()
     if not mask.any():
         raise DataError(f"{source}: no row matches data.where {where}")
-    return frame.loc[mask].reset_index(drop=True)
+    return frame.loc[mask].reset_index(drop=True), mask

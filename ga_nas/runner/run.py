@@ -28,7 +28,7 @@ from ga_nas.config.paths import resolve_run_paths
 from ga_nas.config.run import RunConfig
 from ga_nas.errors import CheckpointError, ConfigError, option
 from ga_nas.fitness.evaluate import EvaluationContext
-from ga_nas.runner.data import load_run_data
+from ga_nas.runner.data import load_run_data, record_split
 from ga_nas.runner.guards import cost_warnings
 from ga_nas.runner.identity import config_document, config_hash, load_run_config, with_changes
 from ga_nas.runner.pool import DaskPool, InlinePool, LokyPool
@@ -114,6 +114,7 @@ def _start_run(
     if stop.requested:
         raise KeyboardInterrupt  # asked to stop before anything was written
     rd.create(yaml.safe_dump(doc, sort_keys=False), info)
+    record_split(rd, data)
     session = Session(setup, rd, progress=progress, stop=stop)
     session.fresh()
     return _drive(session, rd)
@@ -177,6 +178,7 @@ def _resume_run(
     # held from here to the end of the run (released by _drive)
     lock.acquire(break_lock=break_lock, on_break=(progress or Silent()).message)
     try:
+        record_split(rd, setup.data)
         session = Session(setup, rd, progress=progress, stop=stop)
         _restore(session, rd)
     except BaseException:

@@ -10,6 +10,8 @@
       history.csv          one row per finished generation
       generations.json     the population of every finished generation
       pareto.csv           the accuracy-size front of every network evaluated so far
+      split.csv            the split of every row of the data, where the run made it (a random or
+                           by-value data.split; ``ga_nas.datasets.splits.RowSplit``)
       checkpoints/         gen-NNNNNN.json, the newest few
       weights/<slug>/      the networks of the best members (model.json + model.safetensors each;
                            ``<slug>``: :func:`weights_slug` of the member's key)
@@ -76,6 +78,10 @@ class RunDirectory:
     @property
     def pareto_path(self) -> Path:
         return self.path / "pareto.csv"
+
+    @property
+    def split_path(self) -> Path:
+        return self.path / "split.csv"
 
     @property
     def report_dir(self) -> Path:

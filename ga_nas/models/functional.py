@@ -8,7 +8,7 @@ batched matrix product, so ``R`` networks cost one Python-level pass.
 Two CPU kernels break that: batched matrix-*vector* products (``bmm`` with one result column
 takes a kernel whose rounding depends on the batch size) and ``torch.sigmoid`` (vectorised and
 scalar paths differ in the last bit). :func:`bmm` pads a single column to two, and the
-logistic function is computed through ``tanh`` (:mod:`ga_nas.models.activations`).
+logistic function is computed through ``tanh`` (:mod:`ga_nas.activations`).
 """
 
 from __future__ import annotations

@@ -11,14 +11,18 @@ neuron index running fastest (contiguous, so the outer products vectorise well).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
-import torch
 
 from ga_nas.encoding import Architecture
 
-ArrayT = TypeVar("ArrayT", np.ndarray, torch.Tensor)
+if TYPE_CHECKING:  # the layout cuts numpy arrays and torch tensors alike; it needs no torch itself
+    import torch
+
+    ArrayT = TypeVar("ArrayT", np.ndarray, torch.Tensor)
+else:
+    ArrayT = TypeVar("ArrayT")
 
 
 @dataclass(frozen=True)

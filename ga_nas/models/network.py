@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -11,9 +10,6 @@ from ga_nas.activations import activation
 from ga_nas.encoding import Architecture
 from ga_nas.models.layout import ParameterLayout
 from ga_nas.models.scaling import Scaler
-
-if TYPE_CHECKING:  # pragma: no cover
-    from ga_nas.models.torch_module import MLP, ScaledMLP
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,18 +130,6 @@ class Network:
                 f"{list(self.architecture.inputs)}, got shape {x.shape}"
             )
         return self.output_scaler.inverse(self.predict_scaled(self.input_scaler.transform(x)))
-
-    def to_torch(self, *, dtype=None) -> ScaledMLP:
-        """A torch module that maps original-unit inputs to original-unit outputs."""
-        from ga_nas.models.torch_module import ScaledMLP
-
-        return ScaledMLP.from_network(self, dtype=dtype)
-
-    def to_torch_scaled(self, *, dtype=None) -> MLP:
-        """A torch module on scaled inputs and outputs (the trained map itself)."""
-        from ga_nas.models.torch_module import MLP
-
-        return MLP.from_network(self, dtype=dtype)
 
     def same_as(self, other: Network) -> bool:
         """Bitwise equality of architecture, scaling and weights."""

@@ -26,12 +26,14 @@ PREDICTION_SUFFIX = "_hat"
 
 @dataclass(frozen=True)
 class PredictResult:
-    """What :func:`predict_file` wrote."""
+    """What :func:`predict_file` wrote; ``split_source``: where the output's ``split`` column
+    came from (``"data"``, ``"run"``: the model's run split of this data, or ``None``: no such column)."""
 
     path: Path
     rows: int
     inputs: tuple[str, ...]
     outputs: tuple[str, ...]
+    split_source: str | None = None
 
 
 def load_model(path: str | os.PathLike[str]) -> tuple[Any, dict[str, Any]]:
@@ -58,9 +60,17 @@ def load_model(path: str | os.PathLike[str]) -> tuple[Any, dict[str, Any]]:
 
 
 def predict_frame(network: Any, frame: pd.DataFrame, data_name: str = "data") -> pd.DataFrame:
-    """The network's outputs for every row of ``frame``: columns ``<output>_hat``, same index."""
-    from ga_nas.datasets.columns import with_derived
+    """The network's outputs for every row of ``frame``: columns ``<output>_hat``, same index.
 
+    Warns (:class:`ga_nas.models.ranges.InputRangeWarning`, one per column) for inputs far
+    outside the range the network was trained on; the outputs are the same either way.
+    """
+    from ga_nas.datasets.columns import with_derived
+    from ga_nas.models.ranges import warn_outside_training_range
+
+    if not isinstance(frame, pd.DataFrame):
+        raise TypeError(f"predict_frame: frame must be a pandas DataFrame with the network's input columns; "
+                        f"got {type(frame).__name__}")
     arch = network.architecture
     try:
         frame = with_derived(frame, arch.inputs)
@@ -70,6 +80,7 @@ def predict_frame(network: Any, frame: pd.DataFrame, data_name: str = "data") ->
     if missing:
         raise DataError(f"{data_name}: missing input column(s) {', '.join(map(repr, missing))} of the network")
     x = frame[list(arch.inputs)].to_numpy(dtype=np.float64)
+    warn_outside_training_range(network, x, data_name)
     y = network.predict(x)
     return pd.DataFrame({f"{name}{PREDICTION_SUFFIX}": y[:, i] for i, name in enumerate(arch.outputs)},
                         index=frame.index)
@@ -91,21 +102,25 @@ def predict_file(
 ) -> PredictResult:
     """Predict every row of ``data`` with the network at ``model``; write the data's columns and
     the predictions to ``out`` (``.csv`` or ``.parquet``, atomically; an existing file only with
-    ``force``)."""
+    ``force``). For the data of the model's own run, recognised by its fingerprint, without a
+    ``split`` column, the run's split of every row is added as one
+    (:func:`ga_nas.models.data_split.with_run_split`)."""
     from ga_nas.datasets.columns import base_columns
     from ga_nas.datasets.io import frame_writer, read_dataset, write_atomic
+    from ga_nas.models.data_split import with_run_split
 
     out = Path(out)
     fmt = _check_output(out, force)
-    network, _doc = load_model(model)
+    network, doc = load_model(model)
     arch = network.architecture
     dataset = read_dataset(data, columns=base_columns(arch.inputs))
-    predictions = predict_frame(network, dataset.frame, str(dataset.path))
-    clash = [c for c in predictions.columns if c in dataset.frame.columns]
+    split = with_run_split(dataset.frame, dataset.fingerprint, Path(model), doc, str(dataset.path))
+    predictions = predict_frame(network, split.frame, str(dataset.path))
+    clash = [c for c in predictions.columns if c in split.frame.columns]
     if clash:
         raise DataError(f"{dataset.path}: already has column(s) {', '.join(map(repr, clash))} that the "
                         "predictions would overwrite")
-    result = pd.concat([dataset.frame, predictions], axis=1)
+    result = pd.concat([split.frame, predictions], axis=1)
 
     write_atomic({out: frame_writer(result, fmt)})
-    return PredictResult(out, len(result), tuple(arch.inputs), tuple(arch.outputs))
+    return PredictResult(out, len(result), tuple(arch.inputs), tuple(arch.outputs), split.source)

@@ -22,11 +22,12 @@ Anything else is a :class:`~ga_nas.errors.ConfigError`: the data changed since t
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 
 from ga_nas.datasets.digest import DigestComparison, compare_digests
-from ga_nas.errors import ConfigError, GaNasError
+from ga_nas.errors import ConfigError, GaNasError, GaNasWarning
 from ga_nas.runner.data import RunData
 from ga_nas.storage import RunDirectory
 from ga_nas.storage.run_info import RunInfo
@@ -96,7 +97,9 @@ def kept_network_check(data: RunData, rd: RunDirectory) -> KeptNetworkCheck:
     folders = sorted(p for p in rd.weights_dir.iterdir() if p.is_dir()) if rd.weights_dir.is_dir() else []
     for folder in folders:
         try:
-            network, meta = load_network_with_metadata(folder)
+            with warnings.catch_warnings():  # an old folder's missing digests: its export says so
+                warnings.simplefilter("ignore", GaNasWarning)
+                network, meta = load_network_with_metadata(folder)
         except GaNasError:
             continue  # a damaged kept network checks nothing (its export refuses it)
         recorded = meta.get("errors")

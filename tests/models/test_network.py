@@ -12,6 +12,7 @@ from ga_nas.models import (
     MLP,
     Network,
     ParameterLayout,
+    ScaledMLP,
     Scaler,
     batched_forward,
     load_network,
@@ -62,8 +63,8 @@ def test_torch_modules_agree_with_numpy():
     net = _network()
     x = np.random.default_rng(6).normal(size=(30, 3)) * 1000.0
     with torch.no_grad():
-        y_torch = net.to_torch()(torch.from_numpy(x)).numpy()
-        ys_torch = net.to_torch_scaled()(torch.from_numpy(net.input_scaler.transform(x))).numpy()
+        y_torch = ScaledMLP.from_network(net)(torch.from_numpy(x)).numpy()
+        ys_torch = MLP.from_network(net)(torch.from_numpy(net.input_scaler.transform(x))).numpy()
     assert np.allclose(y_torch, net.predict(x), rtol=1e-12, atol=1e-12)
     assert np.allclose(ys_torch, net.predict_scaled(net.input_scaler.transform(x)), rtol=1e-12, atol=1e-13)
     layout = ParameterLayout.of(ARCH)
@@ -144,8 +145,12 @@ def test_saving_does_not_overwrite_without_permission(tmp_path):
 
 
 def _edit_json(path, edit):
+    """Edit model.json and record the edit's SHA-256 (so that the schema, not the digest, is what refuses it)."""
+    from ga_nas.models.integrity import INTEGRITY_KEY, model_json_digest
+
     doc = json.loads((path / "model.json").read_text())
     edit(doc)
+    doc[INTEGRITY_KEY] = model_json_digest(doc)
     (path / "model.json").write_text(json.dumps(doc))
 
 

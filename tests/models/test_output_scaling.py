@@ -11,7 +11,7 @@ import pytest
 
 from ga_nas.encoding import Architecture
 from ga_nas.errors import ModelFileError
-from ga_nas.models import Network, ParameterLayout, Scaler, load_network, save_network
+from ga_nas.models import Network, ParameterLayout, ScaledMLP, Scaler, load_network, save_network
 from ga_nas.models.scaling import OUTPUT_RANGES, output_scaler
 
 RNG = np.random.default_rng(4)
@@ -70,6 +70,7 @@ def test_a_model_json_without_a_range_is_read_as_minus_one_to_one(tmp_path: Path
     save_network(old, tmp_path / "m")
     path = tmp_path / "m" / "model.json"
     doc = json.loads(path.read_text())
+    del doc["model_json_sha256"]  # nor did ga-nas record the digest of model.json then
     for group in ("inputs", "outputs"):
         del doc["scaling"][group]["range"]
     del doc["scaling"]["outputs_kind"]
@@ -96,7 +97,7 @@ def test_torch_torchscript_and_onnx_invert_the_range():
     net = _logistic_network()
     y = net.predict(X)
     with torch.no_grad():
-        np.testing.assert_allclose(net.to_torch(dtype=torch.float64)(torch.from_numpy(X)).numpy(), y, rtol=1e-12)
+        np.testing.assert_allclose(ScaledMLP.from_network(net, dtype=torch.float64)(torch.from_numpy(X)).numpy(), y, rtol=1e-12)
     np.testing.assert_allclose(run_torchscript(torchscript_bytes(net, {}), X), y, rtol=1e-12)
     np.testing.assert_allclose(run_onnx(onnx_bytes(net, {}), X), y, rtol=1e-12)
 

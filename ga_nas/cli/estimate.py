@@ -29,15 +29,9 @@ _SERIES_HELP = (
 
 
 def _filter_option(filter_text: str | None, no_filter: bool) -> Any:
-    from ga_nas.cli.parse import filter_settings
-    from ga_nas.errors import ConfigError
-    from ga_nas.estimator.settings import FilterSettings
+    from ga_nas.cli.parse import filter_option
 
-    if no_filter and filter_text is not None:
-        raise ConfigError("--filter and --no-filter exclude each other")
-    if no_filter:
-        return None
-    return filter_settings(filter_text) if filter_text is not None else FilterSettings()
+    return filter_option(filter_text, no_filter)
 
 
 @app.command("estimate")

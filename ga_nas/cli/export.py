@@ -13,28 +13,64 @@ from ga_nas.cli.app import app
 
 @app.command("export")
 def export_command(
-    run_dir: Annotated[Path, typer.Argument(help="run directory")],
+    source: Annotated[Path, typer.Argument(help="run directory, or an exported model folder (for --format c)")],
     out: Annotated[Path, typer.Option("--out", help="folder to write the export into")],
     member: Annotated[
         str, typer.Option("--member", help="best, a rank (1 = best; ranks whose weights are kept), a canonical key, "
                                     "pareto:K (K-th of the front from the smallest) or pareto:max_params=N")
     ] = "best",
     formats: Annotated[
-        str, typer.Option("--format", help="comma-separated: safetensors (always), torchscript, onnx")
+        str, typer.Option("--format", help="comma-separated: safetensors (always), torchscript, onnx, "
+                                           "c (the whole estimator as C99: NAME.h + NAME.c)")
     ] = "safetensors",
+    precision: Annotated[
+        str | None, typer.Option("--precision", help="C: double (default), float, q15 or q31 (fixed point)")
+    ] = None,
+    c_name: Annotated[
+        str | None, typer.Option("--c-name", help="C: the files' name and the prefix of every identifier "
+                                                  "(default friction_estimator)")
+    ] = None,
+    filter_text: Annotated[
+        str | None, typer.Option("--filter", metavar="N,THRESHOLD", help="C: the moving-average filter baked in "
+                                                                        "(default 20,0.3)")
+    ] = None,
+    no_filter: Annotated[bool, typer.Option("--no-filter", help="C: no filter (mu_filtered = mu_hat)")] = False,
+    check: Annotated[
+        Path | None, typer.Option("--check", metavar="DATA", help="C: compile with cc, run on DATA (.csv, .parquet) "
+                                                                  "and print the largest differences from the "
+                                                                  "Python estimator")
+    ] = None,
     retrain: Annotated[
         bool, typer.Option("--retrain", help="train the member again from its seed and check it reproduces the run")
     ] = False,
     force: Annotated[bool, typer.Option("--force", help="replace an export already in --out")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
-    """Export one network of a run: model.json + model.safetensors (+ TorchScript, ONNX), history, plots."""
-    from ga_nas.export import export_member
+    """Export one network of a run: model.json + model.safetensors (+ TorchScript, ONNX, C), history, plots; or the C of a model folder."""
+    from ga_nas.export import run_export
+    from ga_nas.export.command import DEFAULT_FILTER
 
-    result = export_member(run_dir, out, member=member, formats=formats, retrain=retrain, force=force)
+    filter_value = DEFAULT_FILTER if filter_text is None and not no_filter else _filter_option(filter_text, no_filter)
+    outcome = run_export(source, out, member=member, formats=formats, retrain=retrain, force=force,
+                         precision=precision, c_name=c_name, filter=filter_value, check=check)
     if as_json:
-        typer.echo(json.dumps(_export_json(result), allow_nan=False))
+        typer.echo(json.dumps(_outcome_json(outcome), allow_nan=False))
         return
+    if outcome.member is not None:
+        _print_member(outcome.member)
+    if outcome.c is not None:
+        from ga_nas.cli.c_export import print_c_export
+
+        print_c_export(outcome.c)
+
+
+def _filter_option(filter_text: str | None, no_filter: bool) -> Any:
+    from ga_nas.cli.parse import filter_option
+
+    return filter_option(filter_text, no_filter)
+
+
+def _print_member(result: Any) -> None:
     record = result.record
     typer.echo(
         f"exported rank {result.rank} of run {result.model.get('run_name')}: {result.architecture.describe()}, "
@@ -57,6 +93,15 @@ def export_command(
     if result.retrain is not None:
         _print_retrain(result.retrain)
     typer.echo(f"wrote      {', '.join(p.name for p in result.files)} into {result.folder}")
+
+
+def _outcome_json(outcome: Any) -> dict[str, Any]:
+    from ga_nas.cli.c_export import c_export_json
+
+    doc = _export_json(outcome.member) if outcome.member is not None else {}
+    if outcome.c is not None:
+        doc["c"] = c_export_json(outcome.c)
+    return doc
 
 
 def _print_retrain(report: Any) -> None:

@@ -48,6 +48,18 @@ def activation_names(text: str) -> tuple[str, ...]:
     return tuple(part.strip() for part in text.split(",")) if text.strip() else ()
 
 
+def filter_option(filter_text: str | None, no_filter: bool) -> FilterSettings | None:
+    """``--filter`` / ``--no-filter`` -> the filter's settings (``None``: no filter; neither
+    given: the default filter)."""
+    from ga_nas.estimator.settings import FilterSettings
+
+    if no_filter and filter_text is not None:
+        raise ConfigError("--filter and --no-filter exclude each other")
+    if no_filter:
+        return None
+    return filter_settings(filter_text) if filter_text is not None else FilterSettings()
+
+
 def filter_settings(text: str) -> FilterSettings:
     """``--filter``: ``"N,THRESHOLD"`` (e.g. ``"20,0.3"``) or ``"N"`` -> the filter's settings."""
     from pydantic import ValidationError

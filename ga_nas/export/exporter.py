@@ -33,7 +33,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -59,6 +59,15 @@ EXPORT_FILES: tuple[str, ...] = (MODEL_JSON, MODEL_WEIGHTS, HISTORY_CSV, *PLOT_F
 FORMAT_TOLERANCE = 1e-9
 #: Rows of the probe inputs on which the exported forms are compared.
 N_PROBE = 512
+
+
+class ExtraFiles(Protocol):
+    """More files made from the staged model folder (``model.json`` + weights as they will be
+    written), written into the export folder together with the others (the C export)."""
+
+    names: tuple[str, ...]
+
+    def __call__(self, stage: Path) -> Mapping[str, bytes]: ...
 
 
 @dataclass(frozen=True)
@@ -114,6 +123,7 @@ def export_member(
     formats: str | Sequence[str] | None = ("safetensors",),
     retrain: bool = False,
     force: bool = False,
+    extra: ExtraFiles | None = None,
 ) -> ExportResult:
     """Export one member of the run in ``run_dir`` into ``out_dir`` (see the module docstring).
 
@@ -125,6 +135,8 @@ def export_member(
         retrain: train the member again from its recorded seed and check that it reproduces the
             record (and the kept weights); allows members whose weights were not kept.
         force: replace an export already in ``out_dir``.
+        extra: more files to make from the staged model folder and write with the others
+            (an existing one is replaced only with ``force``, as the others).
 
     Raises:
         ConfigError: an unknown member or format, onnx not installed, data changed since the run.
@@ -143,7 +155,8 @@ def export_member(
     snapshot = read_run(run_dir)
     _refuse_inside_run(snapshot, folder)
     chosen = resolve_member(snapshot, member, retrain=retrain)
-    _refuse_existing(folder, force)
+    extra_names = extra.names if extra is not None else ()
+    _refuse_existing(folder, force, extra_names)
 
     kept = None
     source = "retrained"
@@ -164,8 +177,9 @@ def export_member(
             )
     network = kept if kept is not None else report.network  # type: ignore[union-attr]
 
-    files, checks, doc = _build(snapshot, chosen, network, chosen_formats, source=source, report=report)
-    _refuse_existing(folder, force)  # again: the folder may have changed while we trained
+    files, checks, doc = _build(snapshot, chosen, network, chosen_formats, source=source, report=report,
+                                extra_files=extra)
+    _refuse_existing(folder, force, extra_names)  # again: the folder may have changed while we trained
     written = write_files(folder, files, remove=EXPORT_FILES if force else ())
     return ExportResult(
         folder=folder, files=tuple(written), key=chosen.key, rank=chosen.rank, architecture=network.architecture,
@@ -196,10 +210,10 @@ def _refuse_inside_run(snapshot: RunSnapshot, folder: Path) -> None:
             raise ConfigError(f"{option('out')} {folder}: inside the run's {protected}/ folder, which the run owns; choose another folder")
 
 
-def _refuse_existing(folder: Path, force: bool) -> None:
+def _refuse_existing(folder: Path, force: bool, extra_names: Sequence[str] = ()) -> None:
     if force or not folder.is_dir():
         return
-    present = [name for name in EXPORT_FILES if (folder / name).exists()]
+    present = [name for name in (*EXPORT_FILES, *extra_names) if (folder / name).exists()]
     if present:
         raise OutputExistsError(f"{folder}: already holds {', '.join(present)} (use {option('force')} to replace the export)")
 
@@ -242,7 +256,7 @@ def probe_inputs(network: Network, n: int = N_PROBE, seed: int = 0) -> np.ndarra
 
 def _build(
     snapshot: RunSnapshot, chosen: ChosenMember, network: Network, formats: tuple[str, ...], *,
-    source: str, report: RetrainReport | None,
+    source: str, report: RetrainReport | None, extra_files: ExtraFiles | None = None,
 ) -> tuple[dict[str, bytes], dict[str, float], dict[str, Any]]:
     arch = network.architecture
     x = probe_inputs(network)
@@ -309,9 +323,10 @@ def _build(
         text = (json.dumps(doc, indent=2, allow_nan=False) + "\n").encode("utf-8")
         (stage / MODEL_JSON).write_bytes(text)
         reloaded, _ = load_network_with_metadata(stage)
+        more = dict(extra_files(stage)) if extra_files is not None else {}
     if not reloaded.same_as(network):  # pragma: no cover - a bug in save/load, never the user's input
         raise RuntimeError("export: the saved network does not load back identically")
-    files = {MODEL_JSON: text, MODEL_WEIGHTS: weights, **files}
+    files = {MODEL_JSON: text, MODEL_WEIGHTS: weights, **files, **more}
     return files, checks, doc
 
 

@@ -151,14 +151,15 @@ def _python_stream(estimator: Any, filter: Any, frame: pd.DataFrame, starts: np.
 
     columns = list(dict.fromkeys([*estimator.required_columns, *(["Fx"] if "Fx" in frame.columns else [])]))
     records = frame[columns].to_dict("records")
-    out = {name: np.empty(len(frame)) for name in (*ESTIMATES, *FLAGS)}
     stream = estimator.stream(filter=filter)
-    for i, sample in enumerate(records):
-        if starts[i]:
+    estimates = []
+    for start, sample in zip(starts, records, strict=True):
+        if start:
             stream.reset()
-        e = stream.update(sample)
-        for name in out:
-            out[name][i] = getattr(e, name)
+        estimates.append(stream.update(sample))
+    table = np.array(estimates, dtype=np.float64).reshape(len(records), -1)
+    fields = type(estimates[0])._fields if estimates else ()
+    out = {name: table[:, fields.index(name)] if estimates else np.zeros(0) for name in (*ESTIMATES, *FLAGS)}
     derived = {n: derive(n, frame) for n in estimator.inputs if n in DERIVED}
     return {**out, "_derived": derived}
 

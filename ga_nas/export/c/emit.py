@@ -93,8 +93,8 @@ def estimate_function(plan: EstimatorPlan, precision: Precision, name: str) -> l
             code.append(f"    {name}_net{k}(x{k}, y{k});")
             code += [f"    v_{out} = y{k}[{j}];" for j, out in enumerate(value.outputs)]
     friction_decl, friction_code = friction_lines(plan.friction, precision, name)
-    decl += friction_decl
-    code += [f"    if (status == {macro(name, 'OK')}) {{", *("    " + line for line in friction_code)]
+    code += [f"    if (status == {macro(name, 'OK')}) {{", *("    " + line for line in friction_decl), "",
+             *("    " + line for line in friction_code)]
     code += [f"        {line}" for line in net_outputs(plan)]
     code += [f"        {line}" for line in filter_call(plan, precision, name)]
     code += ["    }", "    return status;"]
@@ -126,12 +126,12 @@ def friction_lines(friction: FrictionPlan, precision: Precision, name: str) -> t
     quantity = {"alpha": alpha, "mu": "mu", "abs_mu_u": "abs_mu_u", "force_ratio": "force_ratio", "load": load}
     finite = [f"(isfinite({quantity[q]}) != 0)" for q in friction.finite]
     tests = [f"({quantity[t.quantity]} {t.op} {lit(t.threshold)})" for t in friction.tests]
-    code.append(f"    reliable = ({' && '.join(finite + tests)}) ? 1 : 0;")
+    code += _flag("reliable", " && ".join(finite + tests))
     if friction.replace == "invalid_mu":
         on_mu = ["(isfinite(mu) != 0)"] + [f"(mu {t.op} {lit(t.threshold)})" for t in friction.tests if t.quantity == "mu"]
-        code.append(f"    replace = ({' && '.join(on_mu)}) ? 0 : 1;")
+        code += _flag("replace", " && ".join(on_mu), negate=True)
     else:
-        code.append("    replace = (reliable != 0) ? 0 : 1;")
+        code += _flag("replace", "reliable != 0", negate=True)
     code.append("    mu_hat = (replace != 0) ? s->last_mu : mu;")
     derived = "(sign * force_ratio) / mu_hat"
     if friction.mu_u is not None:
@@ -148,6 +148,12 @@ def friction_lines(friction: FrictionPlan, precision: Precision, name: str) -> t
         "    }",
     ]
     return decl, code
+
+
+def _flag(variable: str, condition: str, *, negate: bool = False) -> list[str]:
+    """``variable`` = 1 where ``condition`` holds (0 with ``negate``), else the other."""
+    yes, no = ("0", "1") if negate else ("1", "0")
+    return [f"    if ({condition}) {{", f"        {variable} = {yes};", "    } else {", f"        {variable} = {no};", "    }"]
 
 
 def net_outputs(plan: EstimatorPlan) -> list[str]:
@@ -180,19 +186,22 @@ def filter_function(plan: EstimatorPlan, precision: Precision, name: str) -> lis
         f"        {real} num = {lit(0.0)};",
         f"        {real} den = {lit(0.0)};",
         f"        {name}_count i;",
-        f"        {name}_count j;",
         "",
         "        s->weight[s->next] = weight;",
         "        s->weighted_mu[s->next] = weight * mu_hat;",
-        f"        s->next = ((s->next + 1U) < {length}) ? (s->next + 1U) : 0U;",
+        "        s->next = s->next + 1U;",
+        f"        if (s->next == {length}) {{",
+        "            s->next = 0U;",
+        "        }",
         f"        if (s->n_buffered < {length}) {{",
         "            s->n_buffered = s->n_buffered + 1U;",
         "        }",
-        f"        j = (s->n_buffered < {length}) ? 0U : s->next;",
-        "        for (i = 0U; i < s->n_buffered; i++) {",
-        "            num = num + s->weighted_mu[j];",
-        "            den = den + s->weight[j];",
-        f"            j = ((j + 1U) < {length}) ? (j + 1U) : 0U;",
+        "        /* from the oldest entry to the newest */",
+        f"        if (s->n_buffered < {length}) {{",
+        *_sum("0U", "s->n_buffered", 12),
+        "        } else {",
+        *_sum("s->next", length, 12),
+        *_sum("0U", "s->next", 12),
         "        }",
         "        s->filtered = num / den;",
         "        *accepted = 1;",
@@ -202,6 +211,12 @@ def filter_function(plan: EstimatorPlan, precision: Precision, name: str) -> lis
         "    return s->filtered;",
         "}",
     ]
+
+
+def _sum(first: str, stop: str, indent: int) -> list[str]:
+    pad = " " * indent
+    return [f"{pad}for (i = {first}; i < {stop}; i++) {{", f"{pad}    num = num + s->weighted_mu[i];",
+            f"{pad}    den = den + s->weight[i];", f"{pad}}}"]
 
 
 def public_functions(plan: EstimatorPlan, precision: Precision, name: str) -> list[str]:

@@ -47,6 +47,8 @@ def float_network(net: NetworkPlan, index: int, prefix: str, precision: Precisio
         data += array(real, f"{name}_w{li}", layer.weight, lit) + array(real, f"{name}_b{li}", layer.bias, lit)
     data += array(real, f"{name}_out_gain", net.out_gain, lit) + array(real, f"{name}_out_bias", net.out_bias, lit)
     body = [f"static void {name}(const {real} x[{sizes[0]}], {real} y[{sizes[-1]}])", "{"]
+    body += [f"    {line}" for line in data]
+    data = []
     body += [f"    {real} a{li}[{n}];" for li, n in enumerate(sizes[:-1])]
     body.append(f"    {prefix}_count i;")
     if any(n > 1 for n in sizes[:-1]):
@@ -108,6 +110,8 @@ def fixed_network(net: NetworkPlan, index: int, prefix: str, precision: Precisio
         data += array(acc, f"{name}_b{li}", layer.bias_q, lambda v: int_literal(int(v), fmt.acc_bits))
     data += array(real, f"{name}_out_gain", net.out_gain, lit) + array(real, f"{name}_out_bias", net.out_bias, lit)
     body = [f"static void {name}(const {real} x[{sizes[0]}], {real} y[{sizes[-1]}])", "{"]
+    body += [f"    {line}" for line in data]
+    data = []
     body += [f"    {word} a{li}[{n}];" for li, n in enumerate(sizes[:-1])]
     body += [f"    {prefix}_count i;", f"    {prefix}_count k;", f"    {acc} z;", ""]
     body += [
@@ -174,16 +178,17 @@ def fixed_helpers(prefix: str, fmt: FixedFormat, used: set[str]) -> list[str]:
     clamp = [f"static {acc} {prefix}_clamp({acc} z, {acc} limit)", "{", f"    {acc} out = z;", "",
               "    if (z > limit) {", "        out = limit;", "    } else if (z < -limit) {", "        out = -limit;",
               "    } else {", "        /* inside */", "    }", "    return out;", "}", ""]
-    tanh = array(word, f"{prefix}_tanh_table", tanh_table(fmt), lambda v: str(int(v))) + [""]
-    tanh += [f"/* tanh(x) at 2^-{fmt.frac} for x at 2^-{fmt.tanh_arg_frac}, |x| <= {8 * 2 ** fmt.tanh_arg_frac} */",
-              f"static {acc} {prefix}_tanh_q({acc} x)", "{", f"    {uacc} u;", f"    {uacc} i;", f"    {acc} y;", "",
+    table = ["    " + line for line in array(word, "table", tanh_table(fmt), lambda v: str(int(v)))]
+    tanh = [f"/* tanh(x) at 2^-{fmt.frac} for x at 2^-{fmt.tanh_arg_frac}, |x| <= {8 * 2 ** fmt.tanh_arg_frac} */",
+            f"static {acc} {prefix}_tanh_q({acc} x)", "{", *table, f"    {uacc} u;", f"    {uacc} i;", f"    {acc} y;", "",
               "    if (x < 0) {", f"        u = ({uacc})(-x);", "    } else {", f"        u = ({uacc})x;", "    }",
               f"    i = u >> {shift}U;", f"    if (i >= {unsigned(n)}) {{",
-              f"        y = ({acc}){prefix}_tanh_table[{n}];", "    } else {",
+              f"        y = ({acc})table[{n}];", "    } else {",
               f"        {uacc} frac = u & {unsigned(2 ** shift - 1)};",
-              f"        {uacc} t0 = ({uacc}){prefix}_tanh_table[i];",
-              f"        {uacc} d = ({uacc}){prefix}_tanh_table[i + {unsigned(1)}] - t0;",
-              f"        y = ({acc})(t0 + (((d * frac) + {unsigned(2 ** (shift - 1))}) >> {shift}U));", "    }",
+              f"        {uacc} t0 = ({uacc})table[i];",
+              f"        {uacc} d = ({uacc})table[i + {unsigned(1)}] - t0;",
+              f"        {uacc} r = t0 + (((d * frac) + {unsigned(2 ** (shift - 1))}) >> {shift}U);", "",
+              f"        y = ({acc})r;", "    }",
               "    if (x < 0) {", "        y = -y;", "    }", "    return y;", "}", ""]
     lines = [f"/* round(s * scale) saturated to +-{fmt.word_max} */",
               f"static {word} {prefix}_to_word({real} s, {real} scale)", "{", f"    {real} t = s * scale;",

@@ -51,10 +51,10 @@ def declarations(plan: EstimatorPlan, precision: Precision, name: str) -> list[s
     ]
     if plan.filter is not None:
         lines.append(f"#define {up}_FILTER_LENGTH {plan.filter.length}U")
+    lines += [f"#define {up}_OK 0", f"#define {up}_ERR_NOT_FINITE 1"]
+    if plan.ratios:
+        lines.append(f"#define {up}_ERR_LOAD 2")
     lines += [
-        f"#define {up}_OK 0",
-        f"#define {up}_ERR_NOT_FINITE 1",
-        f"#define {up}_ERR_LOAD 2",
         "",
         f"typedef {precision.real} {name}_real;",
         f"typedef unsigned long {name}_count;",
@@ -130,8 +130,8 @@ def documentation(
     lines += ["", *friction_doc(plan), "", "Settings baked in:"]
     lines += [f"    {key} = {value}" for key, value in plan.settings]
     lines += ["", *precision_doc(precision, fixed, plan), "", "Status of " + name + "_step:",
-              f"    {up}_OK 0, {up}_ERR_NOT_FINITE 1 (an input is NaN or infinite),",
-              f"    {up}_ERR_LOAD 2 (a derived input's divisor is not above 0)."]
+              f"    {up}_OK 0, {up}_ERR_NOT_FINITE 1 (an input is NaN or infinite)"
+              + (f", {up}_ERR_LOAD 2 (a derived input's divisor is not above 0)." if plan.ratios else ".")]
     return lines
 
 

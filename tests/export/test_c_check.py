@@ -49,18 +49,17 @@ def test_double_equals_the_stream_on_100000_manoeuvre_samples(tmp_path):
     assert report.passed
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("precision", ["q15", "q31"])
-def test_fixed_point_on_the_thesis_test_set_is_within_0_002_of_double(tmp_path, precision, monkeypatch):
+@pytest.fixture(scope="module")
+def thesis_model(tmp_path_factory):
     """The network of thesis run 2's shape (steer_wheel, wishbone, kingpin_Fy, link_force -> 8 tanh -> 3
-    linear), trained on the 10 Hz training rows of configs/datasets/manoeuvres_thesis.yaml; filter
-    N = 100, threshold 0.3 as docs/thesis_comparison.md; the 8,804 test samples at 100 Hz."""
+    linear), trained on the 10 Hz training rows of configs/datasets/manoeuvres_thesis.yaml, and the data."""
     from testpaths import REPO_ROOT
 
     from ga_nas.datasets.make import load_dataset_spec, make_dataset
     from ga_nas.encoding import Architecture
     from ga_nas.training import TrainingData, make_trainer
 
+    folder = tmp_path_factory.mktemp("thesis")
     spec_path = REPO_ROOT / "configs" / "datasets" / "manoeuvres_thesis.yaml"
     frame, _ = make_dataset(load_dataset_spec(spec_path), spec_path=spec_path)
     inputs = ("steer_wheel", "wishbone", "kingpin_Fy", "link_force")
@@ -68,16 +67,22 @@ def test_fixed_point_on_the_thesis_test_set_is_within_0_002_of_double(tmp_path, 
     data = TrainingData.from_frame(rows[rows["split"] == "train"], list(inputs), ["alpha", "mu_u", "mu"])
     arch = Architecture(inputs, ("alpha", "mu_u", "mu"), (8,), ("tanh",), "linear")
     net = make_trainer({"kind": "lm", "epochs": 200, "restarts": 1}).train(arch, data, seed=1).network
-    folder = model_folder(tmp_path / "model", net)
-    path = tmp_path / "thesis.parquet"
+    path = folder / "thesis.parquet"
     frame.to_parquet(path)
-    export = build_c(folder, COptions(precision=precision, filter=FilterSettings(length=100, threshold=0.3)),
-                     check=path)
+    return model_folder(folder / "model", net), path, frame
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("precision", ["q15", "q31"])
+def test_fixed_point_on_the_thesis_test_set_is_within_0_002_of_double(thesis_model, precision):
+    """Filter N = 100, threshold 0.3 as docs/thesis_comparison.md; the 8,804 test samples at 100 Hz."""
+    folder, path, frame = thesis_model
+    settings = FilterSettings(length=100, threshold=0.3)
+    export = build_c(folder, COptions(precision=precision, filter=settings), check=path)
     test = export.check.filtered_error["test"]
     assert test["rows"] == 8804
     assert abs(test["c"] - test["python"]) <= 0.002, test
     assert export.check.passed
-    generated_double = build_c(folder, COptions(filter=FilterSettings(length=100, threshold=0.3)))
-    report = check_generated(generated_double.generated, generated_double.plan, generated_double.estimator, path,
-                             filter=FilterSettings(length=100, threshold=0.3), frame=frame)
+    double = build_c(folder, COptions(filter=settings))
+    report = check_generated(double.generated, double.plan, double.estimator, path, filter=settings, frame=frame)
     assert report.filtered_error["test"]["c"] == pytest.approx(test["python"], abs=1e-12)

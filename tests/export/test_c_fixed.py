@@ -70,6 +70,39 @@ def test_the_tanh_table_is_within_its_stated_bound(tmp_path, signals, precision)
     assert f"|tanh_q(x) - tanh(x)| <= {bound:.3g}" in generated.header
 
 
+TANH_REAL_DRIVER = """#include <stdio.h>
+#include "est.c"
+int main(void)
+{
+    double worst = 0.0;
+    long i;
+    for (i = -4000000L; i <= 4000000L; i++) {
+        est_real x = (est_real)((double)i * 5.0e-6 * 1.0000001);
+        double err = fabs((double)est_tanh(x) - tanh((double)x));
+        if (err > worst) { worst = err; }
+    }
+    printf("%.17g\\n", worst);
+    return 0;
+}
+"""
+
+
+@pytest.mark.parametrize("precision", ["double", "float"])
+def test_the_floating_point_tanh_is_within_its_stated_bound_and_libm_tanh_is_not_called(tmp_path, signals,
+                                                                                         precision):
+    from ga_nas.export.c.emit_network import DOUBLE_TANH_BOUND, FLOAT_TANH_BOUND
+
+    bound = FLOAT_TANH_BOUND if precision == "float" else DOUBLE_TANH_BOUND
+    generated, _, _ = _generated(tmp_path, signals, precision, acts=("logistic",), out="tanh")
+    assert not re.search(r"= tanhf?\(", generated.source) and f"|error| <= {bound:g}" in generated.header
+    for name, data in generated.files.items():
+        (tmp_path / name).write_bytes(data)
+    (tmp_path / "tanh.c").write_text(TANH_REAL_DRIVER)
+    compile_c([tmp_path / "tanh.c"], tmp_path / "tanh")
+    worst = float(subprocess.run([str(tmp_path / "tanh")], capture_output=True, text=True, check=True).stdout)
+    assert bound / 10 < worst <= bound
+
+
 NET_DRIVER = """#include <stdio.h>
 #include "est.c"
 int main(int argc, char **argv)
@@ -126,7 +159,7 @@ def test_no_sum_wraps_at_the_corners_of_the_saturation_range_and_beyond_it_input
 
 
 FORBIDDEN = ("malloc", "calloc", "realloc", "free")
-MATH = {"tanh", "tanhf", "sqrt", "sqrtf", "fabs", "fabsf"}
+MATH = {"exp", "sqrt", "sqrtf", "fabs", "fabsf"}
 
 
 @pytest.mark.parametrize("precision", list(PRECISIONS))

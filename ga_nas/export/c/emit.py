@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ga_nas.export.c.emit_network import fixed_helpers, fixed_network, float_network
+from ga_nas.export.c.emit_network import fixed_helpers, fixed_network, float_network, tanh_function
 from ga_nas.export.c.fixed import FixedNetwork
 from ga_nas.export.c.header import header_text
 from ga_nas.export.c.plan import EstimatorPlan, FrictionPlan, NetworkPlan, Ratio
@@ -53,6 +53,8 @@ def generate(plan: EstimatorPlan, precision: Precision, name: str, *, version: s
     if precision.fixed is not None:
         used = {op.kind for network in fixed for layer in network.layers for op in layer.ops}
         functions = fixed_helpers(name, precision.fixed, used) + functions
+    elif any(op == "tanh" for net in plan.networks for layer in net.layers for op, _ in layer.steps):
+        functions = tanh_function(name, precision) + functions
     if plan.filter is not None:
         functions += [*filter_function(plan, precision, name), ""]
     functions += [*estimate_function(plan, precision, name), ""]

@@ -67,7 +67,7 @@ def float_network(net: NetworkPlan, index: int, prefix: str, precision: Precisio
             body += [f"        for (k = 1U; k < {n_in}U; k++) {{", f"            z = z + ({w}[i][k] * a{li}[k]);",
                      "        }"]
         body.append(f"        z = z + {b}[i];")
-        body += [f"        {line}" for line in float_steps(layer.steps, precision)]
+        body += [f"        {line}" for line in float_steps(layer.steps, precision, prefix)]
         if li < len(net.layers) - 1:
             body.append(f"        a{li + 1}[i] = z;")
         else:
@@ -77,8 +77,9 @@ def float_network(net: NetworkPlan, index: int, prefix: str, precision: Precisio
     return data, body
 
 
-def float_steps(steps: Sequence[tuple[str, float | None]], precision: Precision) -> list[str]:
-    """The activation table's elementwise steps on ``z``."""
+def float_steps(steps: Sequence[tuple[str, float | None]], precision: Precision, prefix: str) -> list[str]:
+    """The activation table's elementwise steps on ``z`` (``tanh``: :func:`tanh_function`)."""
+    tanh = f"{prefix}_tanh"
     lines = []
     for op, constant in steps:
         if op == "mul":
@@ -86,10 +87,73 @@ def float_steps(steps: Sequence[tuple[str, float | None]], precision: Precision)
         elif op == "add":
             lines.append(f"z = z + {precision.literal(constant)};")  # type: ignore[arg-type]
         elif op == "tanh":
-            lines.append(f"z = {precision.math('tanh')}(z);")
+            lines.append(f"z = {tanh}(z);")
         else:  # pragma: no cover - the activation table's steps are mul, add, tanh
             raise ValueError(f"no C form of the step {op!r}")
     return lines
+
+
+#: tanh(x) ~ x P(x^2) / Q(x^2) for |x| <= TANH_CLAMP (the coefficients of Eigen's float tanh, MPL-2.0)
+TANH_P: tuple[float, ...] = (4.89352455891786e-03, 6.37261928875436e-04, 1.48572235717979e-05, 5.12229709037114e-08,
+                             -8.60467152213735e-11, 2.00018790482477e-13, -2.76076847742355e-16)
+TANH_Q: tuple[float, ...] = (4.89352518554385e-03, 2.26843463243900e-03, 1.18534705686654e-04, 1.19825839466702e-06)
+TANH_CLAMP = 7.99881172180175781
+#: max |tanh_function(x) - tanh(x)| over every finite float x: 4.10e-7 at x = 5.8279, measured exhaustively
+#: (x86-64, SSE single precision, no contraction; odd symmetry covers x < 0)
+FLOAT_TANH_BOUND = 4.2e-7
+
+
+#: double: x + x^3 P(x^2) / Q(x^2) for |x| <= 0.625, else 1 - 2 / (exp(2|x|) + 1) (the forms and
+#: coefficients of Cephes' tanh, relative error 2.5e-16 there); a third of glibc's tanh's time
+DOUBLE_TANH_P: tuple[float, ...] = (-1.61468768441708447952e3, -9.92877231001918586564e1, -9.64399179425052238628e-1)
+DOUBLE_TANH_Q: tuple[float, ...] = (4.84406305325125486048e3, 2.23548839060100448583e3, 1.12811678491632931402e2, 1.0)
+#: max |double tanh - <math.h> tanh| on 4 million points of [-20, 20] (numpy's own tanh differs by as much)
+DOUBLE_TANH_BOUND = 4.5e-16
+
+
+def tanh_function(prefix: str, precision: Precision) -> list[str]:
+    """``static <real> <p>_tanh(<real> x)``: no <math.h> tanh (glibc's goes through expm1, three
+    times the time in double, ten times the instructions in float). Float: a rational
+    approximation, |error| <= FLOAT_TANH_BOUND; double: Cephes' forms (one exp), |error| <=
+    DOUBLE_TANH_BOUND."""
+    if not precision.single:
+        return _double_tanh(prefix, precision)
+    lit = precision.literal
+    real = f"{prefix}_real"
+    return [
+        f"/* tanh(x) = x P(x^2) / Q(x^2), x clamped to +-{TANH_CLAMP!r}; |error| <= {FLOAT_TANH_BOUND:g} */",
+        f"static {real} {prefix}_tanh({real} x)", "{",
+        f"    {real} c = x;", f"    {real} x2;", f"    {real} p;", f"    {real} q;", "",
+        f"    if (c > {lit(TANH_CLAMP)}) {{", f"        c = {lit(TANH_CLAMP)};",
+        f"    }} else if (c < {lit(-TANH_CLAMP)}) {{", f"        c = {lit(-TANH_CLAMP)};",
+        "    } else {", "        /* inside */", "    }",
+        "    x2 = c * c;", f"    p = {_horner(TANH_P, lit, 'x2')};", f"    q = {_horner(TANH_Q, lit, 'x2')};",
+        "    return (c * p) / q;", "}", "",
+    ]
+
+
+def _horner(coefficients: tuple[float, ...], lit, variable: str) -> str:  # type: ignore[no-untyped-def]
+    text = lit(coefficients[-1])
+    for c in reversed(coefficients[:-1]):
+        text = f"(({text} * {variable}) + {lit(c)})"
+    return text
+
+
+def _double_tanh(prefix: str, precision: Precision) -> list[str]:
+    real, lit, m = f"{prefix}_real", precision.literal, precision.math
+    return [
+        "/* tanh(x): x + x^3 P(x^2) / Q(x^2) for |x| <= 0.625, 1 - 2 / (exp(2|x|) + 1) beyond; */",
+        f"/* |error| <= {DOUBLE_TANH_BOUND:g} */",
+        f"static {real} {prefix}_tanh({real} x)", "{",
+        f"    {real} a = {m('fabs')}(x);", f"    {real} z;", "",
+        f"    if (a > {lit(0.625)}) {{",
+        f"        z = {lit(1.0)} - ({lit(2.0)} / ({m('exp')}({lit(2.0)} * a) + {lit(1.0)}));",
+        f"        if (x < {lit(0.0)}) {{", "            z = -z;", "        }",
+        "    } else {",
+        f"        {real} s = x * x;",
+        f"        z = x + ((x * s) * ({_horner(DOUBLE_TANH_P, lit, 's')} / {_horner(DOUBLE_TANH_Q, lit, 's')}));",
+        "    }", "    return z;", "}", "",
+    ]
 
 
 # --------------------------------------------------------------------------- fixed point
@@ -142,7 +206,7 @@ def fixed_ops(ops, prefix: str, fmt: FixedFormat) -> list[str]:  # type: ignore[
     lines = []
     for op in ops:
         if op.kind == "div":
-            lines.append(f"z = {prefix}_div(z, {int_literal(2 ** op.value, fmt.acc_bits)});")
+            lines.append(f"z = {prefix}_shift(z, {op.value}U);")
         elif op.kind == "mul":
             lines.append(f"z = z * {int_literal(op.value, fmt.acc_bits)};")
         elif op.kind == "add":
@@ -163,18 +227,19 @@ def int_literal(value: int, bits: int) -> str:
 
 def fixed_helpers(prefix: str, fmt: FixedFormat, used: set[str]) -> list[str]:
     """The shared fixed-point functions: input rounding, and those of the ``used`` operations
-    (rounding division, clamp, the tanh table)."""
+    (rounding shift, clamp, the tanh table)."""
     word, acc, uacc, real = fmt.word_type, fmt.acc_type, fmt.uacc_type, f"{prefix}_real"
     shift = fmt.tanh_arg_frac - fmt.tanh_step_bits
     n = fmt.tanh_intervals
-    unsigned = lambda v: f"UINT64_C({v})" if fmt.acc_bits > 32 else f"{v}U"  # noqa: E731
+    unsigned = lambda v: f"{v}U"  # noqa: E731  (C99 gives it the first unsigned type that holds it)
     wmax = f"{fmt.word_max}.0f"
-    div = ["/* z / d rounded half away from zero (d > 0); never overflows */",
-              f"static {acc} {prefix}_div({acc} z, {acc} d)", "{",
-              f"    {acc} q = z / d;", f"    {acc} r = z - (q * d);", "",
-              "    if ((r * 2) >= d) {", "        q = q + 1;",
-              "    } else if ((r * -2) >= d) {", "        q = q - 1;", "    } else {", "        /* nearer to q */",
-              "    }", "    return q;", "}", ""]
+    top = unsigned(2 ** (fmt.acc_bits - 1))
+    div = [f"/* z / 2^s rounded to nearest (halves up), by shifts of z + 2^{fmt.acc_bits - 1} as unsigned: no overflow, */",
+           "/* no shift of a signed value (1 <= s < the accumulator's width) */",
+           f"static {acc} {prefix}_shift({acc} z, {uacc} s)", "{",
+           f"    {uacc} u = ({uacc})z + {top};", f"    {uacc} high = u >> s;", f"    {uacc} offset = {top} >> s;",
+           f"    {uacc} half = (u >> (s - 1U)) & 1U;", "",
+           f"    return (({acc})high - ({acc})offset) + ({acc})half;", "}", ""]
     clamp = [f"static {acc} {prefix}_clamp({acc} z, {acc} limit)", "{", f"    {acc} out = z;", "",
               "    if (z > limit) {", "        out = limit;", "    } else if (z < -limit) {", "        out = -limit;",
               "    } else {", "        /* inside */", "    }", "    return out;", "}", ""]
@@ -202,4 +267,5 @@ def fixed_helpers(prefix: str, fmt: FixedFormat, used: set[str]) -> list[str]:
     return lines
 
 
-__all__ = ["array", "fixed_helpers", "fixed_network", "float_network", "float_steps", "int_literal"]
+__all__ = ["DOUBLE_TANH_BOUND", "FLOAT_TANH_BOUND", "array", "fixed_helpers", "fixed_network", "float_network", "float_steps", "tanh_function",
+           "int_literal"]

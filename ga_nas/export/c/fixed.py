@@ -14,7 +14,7 @@ every input, so no sum can overflow:
   the accumulator, tracking binary point and bound: a power-of-two ``mul`` moves the point, an
   ``add`` adds the rounded constant, ``tanh`` is a table with linear interpolation over
   ``[0, 8)`` (odd symmetry; ``tanh(8)`` beyond), :data:`TANH_STEPS` intervals per unit;
-- a hidden layer's result is rounded (half away from zero) and saturated into the word for the
+- a hidden layer's result is rounded (to nearest, halves up) and saturated into the word for the
   next layer; the output layer's sum is converted to the interface's ``float``.
 
 :func:`quantise_network` returns the integer tensors, the operations to emit, and a bound on
@@ -115,7 +115,7 @@ def tanh_error_bound(fmt: FixedFormat) -> float:
 
 @dataclass(frozen=True)
 class Op:
-    """One operation on the accumulator ``z``: ``div`` (rounded division by ``2^value``),
+    """One operation on the accumulator ``z``: ``div`` (division by ``2^value``, rounded to nearest),
     ``mul`` (by the integer ``value``), ``add`` (the integer ``value``), ``clamp`` (to
     ``[-value, value]``), ``tanh`` (the table; argument at ``tanh_arg_frac``, result at ``frac``)."""
 
@@ -165,7 +165,7 @@ class _Tracker:
         if shift <= 0:
             return
         self.ops.append(Op("div", shift))
-        self.bound = -(-self.bound // 2**shift)  # ceil: rounding half away from zero stays within
+        self.bound = -(-self.bound // 2**shift)  # ceil: a rounded result stays within
         self.frac = frac
         self.error += 2.0 ** -(frac + 1)
 

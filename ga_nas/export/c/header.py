@@ -155,17 +155,24 @@ def friction_doc(plan: EstimatorPlan) -> list[str]:
 
 
 def precision_doc(precision: Precision, fixed: tuple[FixedNetwork, ...], plan: EstimatorPlan) -> list[str]:
+    if precision.fixed is None and not precision.single:
+        from ga_nas.export.c.emit_network import DOUBLE_TANH_BOUND
+
+        return ["Precision: every step in IEEE double (C double), the operations of the Python estimator",
+                f"in its order; tanh in Cephes' forms (one exp), |error| <= {DOUBLE_TANH_BOUND:g}; compile",
+                "without floating-point contraction (-ffp-contract=off)."]
     if precision.fixed is None:
-        what = "IEEE double" if precision.real == "double" else "IEEE single"
-        return [f"Precision: every step in {what} (C {precision.real}), the operations of the Python",
-                "estimator in its order; compile without floating-point contraction (-ffp-contract=off)",
-                "to reproduce it to the last bits."]
+        from ga_nas.export.c.emit_network import FLOAT_TANH_BOUND
+
+        return ["Precision: every step in IEEE single (C float), the operations of the Python estimator",
+                f"in its order; tanh as a rational function, |error| <= {FLOAT_TANH_BOUND:g} for every float",
+                "(logistic = (1 + tanh(x/2)) / 2)."]
     fmt = precision.fixed
     lines = [
         f"Precision {fmt.name}: the network in {fmt.word_type} weights and activations with {fmt.acc_type} sums;",
         "the derived inputs, the scaling, mu, the tests and the filter in float.",
         f"Scaled inputs saturate at {INPUT_HEADROOM!r} x the scaling's range; no sum can overflow (proved",
-        "from integer bounds at generation); results are rounded half away from zero and saturate.",
+        "from integer bounds at generation); results are rounded to nearest and saturate.",
         f"tanh: a table of {fmt.tanh_intervals + 1} entries with linear interpolation over [0, 8);",
         f"|tanh_q(x) - tanh(x)| <= {fixed[0].tanh_bound:.3g} for every x (logistic = (1 + tanh(x/2)) / 2: half that).",
     ]

@@ -104,6 +104,9 @@ def run_export(
             precision=precision or "double", name=c_name or DEFAULT_NAME,
             filter=FilterSettings() if filter is DEFAULT_FILTER else filter,
         )
+    if Path(source).is_file():
+        raise ConfigError(f"{source}: a file, not a run directory or a model folder (a look-up table is not a "
+                          "network: only networks are exported)")
     if is_model_folder(source):
         extra = [f for f in network_formats if f != "safetensors"]
         if extra or options is None:

@@ -108,3 +108,45 @@ def test_the_check_reports_a_difference_it_is_shown(tmp_path, signals):
                           frame=signals)
     assert bad.flag_mismatches["reliable"] > 0 and not bad.passed
     assert np.isfinite(bad.max_abs["mu_hat"])
+
+
+def test_a_plan_of_two_networks_in_series_compiles_and_gives_their_composition(tmp_path):
+    """The chained estimator of issue 19 is a plan with two networks: the first estimates Fy and Fz
+    from suspension-like signals, the second reads Fy_Fz of those estimates (a ratio of network
+    outputs) and Fz. The generated C equals the composition of the numpy forwards."""
+    from dataclasses import replace
+
+    from ga_nas.estimator import LeanMLP
+    from ga_nas.export.c.compile import DRIVER_FIELDS, compile_c, driver_source
+    from ga_nas.export.c.plan import Ratio, Signal, network_plan
+
+    rng = np.random.default_rng(1)
+    frame = tyre_signals(n_series=1, n=400, seed=9).assign(
+        link_force=lambda f: f["Fy"] * 0.3 + rng.normal(0, 50, len(f)), wishbone=lambda f: f["Fz"] * 1e-5)
+    first = random_network(frame, ("link_force", "wishbone"), ("Fy", "Fz"), (5,), ("tanh",), seed=1)
+    second = random_network(frame, ("Fy_Fz", "Fz"), ("alpha", "mu_u"), (4,), ("logistic",), seed=2)
+    loaded = load_model(model_folder(tmp_path / "second", second))
+    single = describe_estimator(loaded.estimator, FilterSettings())
+    plan = replace(
+        single,
+        signals=(Signal("link_force", "N", ""), Signal("wishbone", "rad", "")),
+        values=(network_plan(LeanMLP.from_network(first), first, name="suspension"), Ratio("Fy_Fz", "Fy", "Fz"),
+                network_plan(LeanMLP.from_network(second), second, name="tyre")),
+    )
+    generated = generate(plan, PRECISIONS["double"], "chain", version="test")
+    for name, data in generated.files.items():
+        (tmp_path / name).write_bytes(data)
+    (tmp_path / "driver.c").write_text(driver_source("chain"))
+    compile_c([tmp_path / "chain.c", tmp_path / "driver.c"], tmp_path / "driver")
+    x = frame[["link_force", "wishbone"]].to_numpy()
+    np.column_stack([np.r_[1.0, np.zeros(len(x) - 1)], x]).astype("<f8").tofile(tmp_path / "in.bin")
+    import subprocess
+
+    subprocess.run([str(tmp_path / "driver"), str(tmp_path / "in.bin"), str(tmp_path / "out.bin")], check=True)
+    out = np.fromfile(tmp_path / "out.bin", dtype="<f8").reshape(len(x), -1)
+    forces = LeanMLP.from_network(first).forward(x)
+    tyre = LeanMLP.from_network(second).forward(np.column_stack([forces[:, 0] / forces[:, 1], forces[:, 1]]))
+    ok = forces[:, 1] > 0  # where the estimated load is not above 0 the step refuses the sample
+    assert ok.mean() > 0.5 and np.all(out[~ok, 0] == 2) and np.all(out[ok, 0] == 0)
+    net = out[:, len(DRIVER_FIELDS):]
+    np.testing.assert_allclose(net[ok], np.column_stack([forces, tyre])[ok], rtol=0, atol=1e-12)

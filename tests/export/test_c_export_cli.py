@@ -145,6 +145,14 @@ def test_bad_requests_get_one_line_and_write_nothing(cli, tmp_path, model, args,
     assert not (tmp_path / "c").exists() and out == ""
 
 
+def test_a_look_up_table_file_is_refused(cli, tmp_path):
+    table = tmp_path / "table.npz"
+    table.write_bytes(b"PK")
+    code, _, err = cli("export", table, "--out", tmp_path / "c", "--format", "c")
+    assert code == 2 and "table.npz: a file, not a run directory or a model folder" in _one_error_line(err)
+    assert not (tmp_path / "c").exists()
+
+
 def test_check_data_without_a_signal_is_refused_and_nothing_written(cli, tmp_path, model, signals):
     path = tmp_path / "no_mz.csv"
     signals.drop(columns=["Mz"]).to_csv(path, index=False)

@@ -33,6 +33,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
 
 import argparse  # noqa: E402
+import contextlib  # noqa: E402
 import ctypes  # noqa: E402
 import json  # noqa: E402
 import statistics  # noqa: E402
@@ -86,7 +87,8 @@ def emlearn_source(mlp, folder: Path) -> tuple[Path | None, str]:
     model.n_layers_ = len(weights) + 1
     model.n_outputs_ = mlp.n_outputs
     model.out_activation_ = "identity"
-    cmodel = emlearn.convert(model, method="loadable", return_type="regressor")
+    with contextlib.chdir(folder):  # emlearn compiles a check of its own in ./tmp
+        cmodel = emlearn.convert(model, method="loadable", return_type="regressor")
     path = folder / "eml_model.h"
     cmodel.save(file=str(path), name="emlnet")
     return path, emlearn.includedir

@@ -51,9 +51,9 @@ FLAGS = ["-std=c99", "-O2", "-ffp-contract=off"]
 
 
 def default_model(folder: Path, n: int, seed: int = 0) -> tuple[Path, pd.DataFrame]:
-    from ga_nas.datasets.tyres import MagicFormula
     from ga_nas.encoding import Architecture
     from ga_nas.models import Network, ParameterLayout, Scaler, save_network
+    from ga_nas.tyres import MagicFormula
 
     rng = np.random.default_rng(seed)
     tyre = MagicFormula.from_tir("builtin:tvd3")
@@ -210,7 +210,7 @@ def main() -> None:
         signals = [s.name for s in exports["double"].plan.signals]
         rows64 = np.ascontiguousarray(frame[signals].to_numpy(dtype=np.float64))
         rows32 = np.ascontiguousarray(rows64.astype(np.float32))
-        from ga_nas.datasets.columns import DERIVED, with_derived
+        from ga_nas.columns import DERIVED, with_derived
 
         derived = with_derived(frame, [n for n in estimator.inputs if n in DERIVED])
         inputs32 = np.ascontiguousarray(derived[list(estimator.inputs)].to_numpy(dtype=np.float32))

@@ -40,7 +40,7 @@ BATCH_TARGET = 1_000_000.0
 
 
 def signals(n: int, seed: int = 0) -> pd.DataFrame:
-    from ga_nas.datasets.tyres import MagicFormula
+    from ga_nas.tyres import MagicFormula
 
     rng = np.random.default_rng(seed)
     tyre = MagicFormula.from_tir("builtin:tvd3")

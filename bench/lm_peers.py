@@ -1,6 +1,6 @@
 """Levenberg-Marquardt of ga-nas against its peers on the reference problem.
 
-Reference problem: the brush tyre model (``ga_nas.datasets.tyres.BrushTyre``, Pasterkamp
+Reference problem: the brush tyre model (``ga_nas.tyres.BrushTyre``, Pasterkamp
 Sec. 3.2, pure side slip), inputs Fy, Mz, Fz, outputs alpha and mu, 2000 training rows
 (+ 500 validation rows), a 3-30-2 tanh/linear network (182 parameters), float64, min-max
 scaled signals, the same initial weights (Nguyen-Widrow, seed 0) for every contender.
@@ -56,10 +56,10 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 from ga_nas.config.training import AdamConfig, LMConfig  # noqa: E402
-from ga_nas.datasets.tyres import BrushTyre  # noqa: E402
 from ga_nas.encoding import Architecture  # noqa: E402
 from ga_nas.models import ParameterLayout  # noqa: E402
 from ga_nas.training import AdamTrainer, LMTrainer, TrainingData, initial_parameters_batch  # noqa: E402
+from ga_nas.tyres import BrushTyre  # noqa: E402
 
 ARCH = Architecture(("Fy", "Mz", "Fz"), ("alpha", "mu"), (30,), ("tanh",), "linear")
 

@@ -25,8 +25,8 @@ sys.path.insert(0, str(ROOT))
 
 from ga_nas.config import load_config  # noqa: E402
 from ga_nas.config.vehicle import ManoeuvreDatasetSpec, UniformFriction  # noqa: E402
-from ga_nas.datasets.tyres import BrushTyre  # noqa: E402
-from ga_nas.datasets.vehicle import (  # noqa: E402
+from ga_nas.tyres import BrushTyre  # noqa: E402
+from ga_nas.vehicle import (  # noqa: E402
     ManoeuvreInput,
     TwoTrackModel,
     compile_friction,

@@ -1,6 +1,6 @@
 # The data of the suspension network (Pasterkamp Sec. 5.4.2, Figs. 5.15-5.16): "a series of slalom
 # manoeuvres on two road surfaces with different friction coefficient", simulated, with the six
-# suspension sensor signals of the right front wheel (ga_nas.datasets.vehicle.suspension) and the
+# suspension sensor signals of the right front wheel (ga_nas.vehicle.suspension) and the
 # actual tyre forces Fx, Fy, Fz and moment Mz. "The training set and the test set were
 # constructed by dividing the data set into two parts": here one slalom per surface is the test
 # part, a seeded fifth of the others (2 s blocks) is validation.

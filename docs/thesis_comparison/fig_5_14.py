@@ -15,8 +15,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ga_nas.datasets.vehicle import load_tyre, load_vehicle
-from ga_nas.datasets.vehicle.suspension import SuspensionGeometry, suspension_forces
+from ga_nas.vehicle import load_tyre, load_vehicle
+from ga_nas.vehicle.suspension import SuspensionGeometry, suspension_forces
 
 car = load_vehicle("builtin:midsize_fwd")
 geometry = SuspensionGeometry.of_vehicle(car)

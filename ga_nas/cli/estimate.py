@@ -84,7 +84,7 @@ def evaluate(
     Every network: the RMSE and MAE (in the output's units) and R2 of each output on each split the data labels, and on all rows; with --out also metrics.csv. A friction model (outputs alpha and mu or mu_u), or a look-up table, also gets, per bin of the true |mu_u| (the last bin includes |mu_u| >= 1): the count and the mean and standard deviation of the absolute errors of alpha (rad), mu_u and mu, unfiltered; with the filter also of the filtered mu, under "filtered" in each JSON bin (the filter acts on mu only).
     """
     from ga_nas.cli.parse import series_spec
-    from ga_nas.prediction import evaluate_model_files
+    from ga_nas.estimator.model_evaluation import evaluate_model_files
 
     report = evaluate_model_files(
         model, data, baseline=baseline, tyre=tyre, split=split, filter=_filter_option(filter_text, no_filter),

@@ -24,7 +24,7 @@ class MagicFormulaTyreSpec(StrictModel):
     LMUY (for designs with longitudinal slip, where both peaks should follow the road).
     ``residuals``: ``mfeval`` (default; the residual side force and moment scale with friction,
     as MFeval) or ``thesis`` (Pasterkamp Sec. 3.3.3: independent of friction within the
-    potential mu Fz; see :mod:`ga_nas.datasets.tyres.magic_formula`). ``utilisation``: the
+    potential mu Fz; see :mod:`ga_nas.tyres.magic_formula`). ``utilisation``: the
     definition of the ``mu_u`` label, ``lateral`` (default, Eq. 3.22: ``Fy / (mu Fz)``) or
     ``resultant`` (``hypot(Fx, Fy) / (mu Fz)``).
     """
@@ -59,7 +59,7 @@ class BrushTyreSpec(StrictModel):
     - ``c_p`` [N/m^2] (tread stiffness per unit length) and ``Q`` [m/N^0.5] (``a = Q sqrt(Fz)``), or
     - ``cornering_stiffness`` [N/rad] (magnitude) and ``half_length`` [m] at ``Fz_nominal`` [N].
 
-    The remaining parameters are those of :class:`ga_nas.datasets.tyres.BrushTyre`.
+    The remaining parameters are those of :class:`ga_nas.tyres.BrushTyre`.
     """
 
     kind: Literal["brush"]

@@ -2,7 +2,7 @@
 
 A spec (``configs/datasets/manoeuvres.yaml``) is read with
 ``load_config(path, ManoeuvreDatasetSpec)`` and turned into data by
-:func:`ga_nas.datasets.vehicle.make_manoeuvre_dataset`. Every manoeuvre is driven open loop
+:func:`ga_nas.vehicle.make_manoeuvre_dataset`. Every manoeuvre is driven open loop
 (a prescribed road-wheel steering angle) at a constant speed; the road is a friction map.
 
 Axes: the vehicle starts at X = Y = 0 heading along +X; Y is to the left (ISO 8855), so a
@@ -22,7 +22,7 @@ from ga_nas.config.dataset import Bias, GaussianNoise, Name, OutputSpec
 WHEELS: tuple[str, ...] = ("FL", "FR", "RL", "RR")
 
 #: The suspension sensors of the front wheels (thesis Sec. 5.4.1), columns of a spec with
-#: ``suspension: true`` (see :mod:`ga_nas.datasets.vehicle.suspension`).
+#: ``suspension: true`` (see :mod:`ga_nas.vehicle.suspension`).
 SUSPENSION_COLUMNS: tuple[str, ...] = (
     "steer_wheel", "wishbone", "wishbone_other", "kingpin_Fx", "kingpin_Fy", "link_force",
 )
@@ -289,7 +289,7 @@ class ManoeuvreTyre(StrictModel):
     """Overrides of the vehicle file's tyre options for one dataset (``null``: as the file says).
 
     ``residuals``: ``mfeval`` or ``thesis`` (Pasterkamp Sec. 3.3.3: the residual side force and
-    moment do not depend on friction), see :class:`ga_nas.datasets.tyres.MagicFormula`;
+    moment do not depend on friction), see :class:`ga_nas.tyres.MagicFormula`;
     ``utilisation``: the ``mu_u`` label, ``lateral`` (Eq. 3.22, ``Fy / (mu Fz)``) or ``resultant``.
     """
 

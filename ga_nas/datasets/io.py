@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 
 from ga_nas.atomic import write_all
-from ga_nas.datasets.columns import COLUMNS, LABEL_COLUMNS, SPLITS, unit_of
+from ga_nas.columns import COLUMNS, LABEL_COLUMNS, SPLITS, unit_of
 from ga_nas.datasets.sidecar import SIDECAR_SCHEMA, DatasetSidecar, read_sidecar, sidecar_path
 from ga_nas.datasets.splits import check_split_column, split_sizes
 from ga_nas.errors import DataError

@@ -6,7 +6,7 @@ was made, from what, how). ``write_dataset`` writes both files atomically and re
 overwrite without ``force``. ``make_dataset_file`` is the whole ``ga-nas dataset make``.
 
 Order of work (each step draws from its own named stream below the spec's ``seed``, see
-:mod:`ga_nas.datasets.streams`):
+:mod:`ga_nas.streams`):
 
 1. part ``p``: operating points from ``derive(seed, SAMPLING, p)``, then the tyre model;
 2. splits on the *clean* data (a by-value split on ``Fz`` must see the design loads, not noisy
@@ -15,7 +15,7 @@ Order of work (each step draws from its own named stream below the spec's ``seed
 3. noise and bias on the named columns from ``derive(seed, NOISE, column)``.
 
 Columns: ``alpha kappa gamma Fz Fx Fy Mz mu mu_u trail friction`` (float64, units in
-:mod:`ga_nas.datasets.columns`), then ``split``. Rows: the parts in spec order.
+:mod:`ga_nas.columns`), then ``split``. Rows: the parts in spec order.
 """
 
 from __future__ import annotations
@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ga_nas.columns import TYRE_COLUMNS
 from ga_nas.config.dataset import (
     BrushTyreSpec,
     DatasetSpec,
@@ -39,14 +40,13 @@ from ga_nas.config.dataset import (
 )
 from ga_nas.config.loading import apply_overrides, read_yaml, validate
 from ga_nas.config.vehicle import ManoeuvreDatasetSpec
-from ga_nas.datasets.columns import TYRE_COLUMNS
 from ga_nas.datasets.io import column_summary, fingerprint, json_text, write_atomic
 from ga_nas.datasets.noise import apply_measurement_errors, resolve_measurement_errors
 from ga_nas.datasets.sampling import operating_points
 from ga_nas.datasets.sidecar import DatasetSidecar, TyreDatasetSidecar, provenance, sidecar_path
 from ga_nas.datasets.splits import split_labels, split_sizes
-from ga_nas.datasets.streams import NOISE, SAMPLING, SPLIT, derive
 from ga_nas.errors import ConfigError, DataError, GaNasError, OutputExistsError, option
+from ga_nas.streams import NOISE, SAMPLING, SPLIT, derive
 
 BUILTIN_PREFIX = "builtin:"
 
@@ -104,7 +104,7 @@ def build_tyre(spec: TyreSpec, *, base_dir: Path | None = None) -> Tyre:
     """The tyre model of a spec's ``tyre`` section (a relative .tir path resolves against
     ``base_dir``). Raises the model's :class:`~ga_nas.errors.TyreFileError` for a bad file."""
     if isinstance(spec, MagicFormulaTyreSpec):
-        from ga_nas.datasets.tyres import MagicFormula
+        from ga_nas.tyres import MagicFormula
 
         tir = resolve_tir(spec.tir, base_dir)
         model = MagicFormula.from_tir(
@@ -130,7 +130,7 @@ def build_tyre(spec: TyreSpec, *, base_dir: Path | None = None) -> Tyre:
             tyre.check_inputs({"pressure": np.array([spec.pressure])})
         return tyre
     if isinstance(spec, BrushTyreSpec):
-        from ga_nas.datasets.tyres import BrushTyre
+        from ga_nas.tyres import BrushTyre
 
         if spec.c_p is not None:
             model = BrushTyre(c_p=spec.c_p, Q=spec.Q, **spec.model_parameters())
@@ -207,7 +207,7 @@ def make_dataset(
     spec: DatasetSpec | ManoeuvreDatasetSpec, *, spec_path: str | Path | None = None
 ) -> tuple[pd.DataFrame, DatasetSidecar]:
     """Generate the dataset of ``spec`` (a manoeuvre spec goes to
-    :func:`ga_nas.datasets.vehicle.make_manoeuvre_dataset`).
+    :func:`ga_nas.vehicle.make_manoeuvre_dataset`).
 
     ``spec_path``: the spec file, if any; relative .tir paths resolve against its folder and
     messages name it. Returns ``(frame, sidecar)``: the rows (see the module docstring) and a
@@ -218,7 +218,7 @@ def make_dataset(
     Nothing is written.
     """
     if isinstance(spec, ManoeuvreDatasetSpec):
-        from ga_nas.datasets.vehicle import make_manoeuvre_dataset
+        from ga_nas.datasets.vehicle_data import make_manoeuvre_dataset
 
         return make_manoeuvre_dataset(spec, spec_path=spec_path)
     source = str(spec_path) if spec_path is not None else f"dataset {spec.name!r}"

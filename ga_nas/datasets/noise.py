@@ -19,10 +19,10 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from ga_nas.columns import LABEL_COLUMNS, unit_of
 from ga_nas.config.dataset import Bias, GaussianNoise
-from ga_nas.datasets.columns import LABEL_COLUMNS, unit_of
-from ga_nas.datasets.streams import generator
 from ga_nas.errors import ConfigError
+from ga_nas.streams import generator
 
 
 @dataclass(frozen=True)

@@ -28,7 +28,7 @@ from ga_nas.config.dataset import (
     SweepPart,
     Values,
 )
-from ga_nas.datasets.streams import generator
+from ga_nas.streams import generator
 
 
 @dataclass(frozen=True, eq=False)

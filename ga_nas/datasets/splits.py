@@ -28,8 +28,8 @@ from ga_nas.config.splits import (
     FixedSplit,
     RandomSplit,
 )
-from ga_nas.datasets.streams import generator
 from ga_nas.errors import ConfigError, DataError
+from ga_nas.streams import generator
 
 SplitSpecType = RandomSplit | ByValueSplit | FixedSplit | ExistingSplit
 

@@ -88,7 +88,7 @@ def starter_text(
 
     The header shows how to run the config (``ga-nas run``), then each line of ``usage`` (the
     command line passes the commands that come after the run: export, predict, evaluate)."""
-    from ga_nas.datasets.columns import base_columns
+    from ga_nas.columns import base_columns
     from ga_nas.datasets.io import read_dataset
 
     if not inputs:

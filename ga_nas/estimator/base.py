@@ -35,8 +35,8 @@ from typing import Any, NamedTuple
 import numpy as np
 import pandas as pd
 
-from ga_nas.datasets.columns import COLUMNS, DERIVED, base_columns
-from ga_nas.datasets.columns import derive as derive_signal
+from ga_nas.columns import COLUMNS, DERIVED, base_columns
+from ga_nas.columns import derive as derive_signal
 from ga_nas.errors import DataError
 from ga_nas.estimator.derive import candidates, derive_one, finish, last_where
 from ga_nas.estimator.filtering import MovingAverageFilter, filter_batch
@@ -79,7 +79,7 @@ class BaseFrictionEstimator(ABC):
     gives: tuple[str, ...]
     source: str
     reliability: ReliabilitySettings
-    #: How ``mu`` and ``mu_u`` relate (:data:`ga_nas.datasets.tyres.base.UTILISATIONS`): ``lateral``
+    #: How ``mu`` and ``mu_u`` relate (:data:`ga_nas.tyres.base.UTILISATIONS`): ``lateral``
     #: (Eq. 3.22, ``mu_u = Fy / (mu Fz)``, ``Fx`` is not used) or ``resultant`` (``hypot(Fx, Fy)``).
     #: It must be the definition the estimator was made with; subclasses set it.
     utilisation: str = "lateral"
@@ -169,7 +169,7 @@ class BaseFrictionEstimator(ABC):
     ) -> pd.DataFrame:
         """Estimates for every row of ``frame`` (columns of the module docstring; same index).
 
-        ``frame``: signals named as in :mod:`ga_nas.datasets.columns` (SI units), at least
+        ``frame``: signals named as in :mod:`ga_nas.columns` (SI units), at least
         :attr:`required_columns`; rows in time order within each series. ``filter``: run the
         moving-average filter too (``None``: no filter columns). ``series``: ``"auto"``, a list
         of label columns, or ``()``/``None`` for one series. ``data_name`` names the data in

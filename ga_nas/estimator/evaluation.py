@@ -16,16 +16,15 @@ from typing import Any
 
 import pandas as pd
 
-from ga_nas.datasets.columns import SPLITS
 from ga_nas.errors import ConfigError, DataError, ModelFileError, OutputExistsError, option
 from ga_nas.estimator.accuracy import AccuracyTable, accuracy_by_utilisation, plot_accuracy, write_csv
 from ga_nas.estimator.base import ESTIMATE_COLUMNS, FILTER_COLUMNS, BaseFrictionEstimator, SeriesSpec
 from ga_nas.estimator.settings import FilterSettings, LookupSettings, ReliabilitySettings
+from ga_nas.prediction.selection import SPLIT_ALL, check_output_file, select_split
 
 #: Files that ``evaluate`` writes into its output folder.
 ACCURACY_CSV = "accuracy.csv"
 ACCURACY_PNG = "accuracy.png"
-SPLIT_ALL = "all"
 
 
 def load_estimator(path: str | os.PathLike[str], *, reliability: ReliabilitySettings | None = None) -> BaseFrictionEstimator:
@@ -45,33 +44,6 @@ def load_estimator(path: str | os.PathLike[str], *, reliability: ReliabilitySett
         f"{path}: neither a model folder (model.json + model.safetensors) nor a look-up table (.npz)"
     )
 
-
-def select_split(frame: pd.DataFrame, split: str | None, data_name: str = "data", *, note: str = "") -> pd.DataFrame:
-    """The rows of ``split`` (train, val, test); ``None`` or ``"all"``: every row.
-
-    A split the data lacks is a :class:`DataError` naming the splits it has; ``note`` says why
-    a frame without a ``split`` column has none (:attr:`ga_nas.models.data_split.DataSplit.note`).
-    """
-    if split is None or split == SPLIT_ALL:
-        return frame
-    if split not in SPLITS:
-        raise ConfigError(f"{option('split')} {split!r}: allowed are {', '.join(SPLITS)} and {SPLIT_ALL}")
-    if "split" not in frame.columns:
-        raise DataError(
-            f"{data_name}: has no rows of split {split!r} to evaluate ({note or 'it has no split column'}); "
-            f"to evaluate every row, choose {SPLIT_ALL!r} for {option('split')}"
-        )
-    labels = frame["split"]
-    rows = frame[labels == split]
-    if rows.empty:
-        has = {name: int((labels == name).sum()) for name in SPLITS}
-        listed = ", ".join(f"{name} {n}" for name, n in has.items() if n) or "none"
-        choices = [repr(n) for n in (*(n for n in SPLITS if has[n]), SPLIT_ALL)]
-        raise DataError(
-            f"{data_name}: no rows labelled {split!r} in its 'split' column (rows per split: {listed}); "
-            f"choose {', '.join(choices[:-1])} or {choices[-1]} for {option('split')}"
-        )
-    return rows
 
 
 def split_of(estimator: BaseFrictionEstimator, dataset: Any) -> Any:
@@ -322,7 +294,7 @@ def sidecar_tyre(dataset: Any) -> Any:
             ) from None
     described = sidecar.tyre if sidecar is not None else None
     if isinstance(described, Mapping) and described.get("kind") == "magic_formula" and described.get("tir"):
-        from ga_nas.datasets.tyres import MagicFormula
+        from ga_nas.tyres import MagicFormula
 
         return MagicFormula.from_tir(
             described["tir"],
@@ -337,16 +309,7 @@ def sidecar_tyre(dataset: Any) -> Any:
     )
 
 
-def check_output_file(out: Path, force: bool, format_of: Any) -> str:
-    """The format of a new data file ``out``; refused if it is a folder, exists without ``force``, or has no folder."""
-    fmt = format_of(out)  # DataError for an unknown suffix
-    if out.is_dir():
-        raise ConfigError(f"{option('out')} {out}: is a folder; give a .csv or .parquet file")
-    if out.exists() and not force:
-        raise OutputExistsError(f"{out}: exists; use {option('force')} to overwrite")
-    if not out.parent.is_dir():
-        raise ConfigError(f"{option('out')} {out}: the folder {out.parent} does not exist")
-    return fmt
+
 
 
 __all__ = [
@@ -359,7 +322,6 @@ __all__ = [
     "evaluate_estimator",
     "evaluate_files",
     "load_estimator",
-    "select_split",
     "sidecar_tyre",
     "split_of",
 ]

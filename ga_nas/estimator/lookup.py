@@ -14,7 +14,7 @@ camber ``gamma`` to the nominal conditions at the same road friction, and the re
 With ``r(Fz) = mu(Fz) / mu(Fz0)`` (the load dependence of the friction coefficient, the same
 on every road), the stiffnesses ``C_Falpha(Fz)``, ``C_Malpha(Fz)`` and the camber shifts
 ``rF = C_Fgamma / C_Falpha``, ``rM = C_Mgamma / C_Malpha`` (ISO-W derivatives,
-:func:`ga_nas.datasets.tyres.camber_equivalent_slip`)::
+:func:`ga_nas.tyres.camber_equivalent_slip`)::
 
     s    = Fz0 / (r Fz)                                    (= mu0 Fz0 / (mu Fz))
     k    = s C_Falpha(Fz) / C_Falpha0                      (alpha_eq = k (alpha + rF gamma), Eq. 4.3)
@@ -121,8 +121,8 @@ class LookupTableEstimator(BaseFrictionEstimator):
         *,
         reliability: ReliabilitySettings | None = None,
     ) -> LookupTableEstimator:
-        """Fill the table from a tyre model: a :class:`~ga_nas.datasets.tyres.TyreModel`, or a
-        .tir spec for :meth:`MagicFormula.from_tir <ga_nas.datasets.tyres.MagicFormula.from_tir>`
+        """Fill the table from a tyre model: a :class:`~ga_nas.tyres.TyreModel`, or a
+        .tir spec for :meth:`MagicFormula.from_tir <ga_nas.tyres.MagicFormula.from_tir>`
         (``"builtin:tvd3"`` or a path)."""
         settings = settings or LookupSettings()
         model = _tyre_model(tyre)
@@ -225,7 +225,7 @@ class LookupTableEstimator(BaseFrictionEstimator):
         Fy0 = s * Fy
         Mz0 = s * (self.C_Malpha0 / c_ma) * (c_fa / self.C_Falpha0) * Mz
         if self.settings.camber:
-            from ga_nas.datasets.tyres import camber_equivalent_slip
+            from ga_nas.tyres import camber_equivalent_slip
 
             gamma = signals[3]
             stiff = {"C_Falpha": c_fa, "C_Malpha": c_ma,
@@ -401,7 +401,7 @@ def _grow(values: np.ndarray, filled: np.ndarray, min_neighbours: int) -> tuple[
 
 def _tyre_model(tyre: Any) -> Any:
     if isinstance(tyre, str | os.PathLike):
-        from ga_nas.datasets.tyres import MagicFormula
+        from ga_nas.tyres import MagicFormula
 
         return MagicFormula.from_tir(tyre)
     if not (callable(getattr(tyre, "evaluate", None)) and callable(getattr(tyre, "stiffnesses", None))):

@@ -6,7 +6,7 @@ What a model may hold to be used here:
 - **outputs**: ``alpha`` and ``mu``, ``alpha`` and ``mu_u``, or all three, in any order
   (units ``rad`` and ``-``); ``mu`` or ``mu_u``, whichever the network lacks, is derived from
   the measured force (:mod:`ga_nas.estimator.derive`);
-- **inputs**: signals of :mod:`ga_nas.datasets.columns` other than the labels (``split``,
+- **inputs**: signals of :mod:`ga_nas.columns` other than the labels (``split``,
   ``manoeuvre``, ``wheel``) and the quantities being estimated (``alpha``, ``mu``, ``mu_u``,
   ``friction``), each with the unit the column registry gives it;
 - **versions**: ``schema_version`` 1 (checked by :func:`ga_nas.models.load_network`). A model
@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from ga_nas.datasets.columns import COLUMNS, LABEL_COLUMNS
+from ga_nas.columns import COLUMNS, LABEL_COLUMNS
 from ga_nas.errors import ModelFileError
 from ga_nas.estimator.base import BaseFrictionEstimator, check_signal_unit
 from ga_nas.estimator.derive import ESTIMATED
@@ -152,7 +152,7 @@ def _utilisation(given: str | None, metadata: Mapping[str, Any], source: str) ->
     """The ``mu_u`` definition of a network: as given, else ``model.json``'s ``utilisation`` (the
     training data's), else ``resultant`` for a saved model from before it was recorded (the only
     definition then), else ``lateral`` (Eq. 3.22)."""
-    from ga_nas.datasets.tyres.base import UTILISATIONS
+    from ga_nas.tyres.base import UTILISATIONS
 
     value = given if given is not None else metadata.get("utilisation")
     if value is None:

@@ -42,7 +42,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from ga_nas.datasets.columns import unit_of
+from ga_nas.columns import unit_of
 from ga_nas.encoding import Architecture
 from ga_nas.errors import ConfigError, ModelFileError, OutputExistsError, option
 from ga_nas.export.member import ChosenMember, resolve_member
@@ -286,7 +286,7 @@ def _build(
     header = {"key": chosen.key, "run": snapshot.name, "inputs": list(arch.inputs), "outputs": list(arch.outputs)}
     units = {"input_units": [unit_of(n) for n in arch.inputs], "output_units": [unit_of(n) for n in arch.outputs]}
 
-    from ga_nas.datasets.columns import DERIVED
+    from ga_nas.columns import DERIVED
 
     derived = {name: " / ".join(DERIVED[name]) for name in arch.inputs if name in DERIVED}
     caller_computes = (

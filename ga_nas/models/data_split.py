@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ga_nas.datasets.columns import SPLITS
+from ga_nas.columns import SPLITS
 from ga_nas.datasets.splits import RowSplit
 from ga_nas.errors import DataError, GaNasWarning, ModelFileError
 from ga_nas.models.integrity import FILES_KEY, sha256_hex

@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from ga_nas.atomic import atomic_write_bytes
-from ga_nas.datasets.columns import unit_of
+from ga_nas.columns import unit_of
 from ga_nas.encoding import ACTIVATIONS, Architecture
 from ga_nas.errors import GaNasError, ModelFileError, OutputExistsError, option
 from ga_nas.models.integrity import FILES_KEY, INTEGRITY_KEY, check_model_folder, sealed

@@ -3,7 +3,7 @@
 The network is read from its folder (``model.json`` + ``model.safetensors``, as ``ga-nas
 export`` and ``ga-nas train`` write it; nothing is unpickled). Its input columns must be
 in the data, numeric and finite; derived inputs (``Fy_Fz = Fy / Fz`` and the like,
-:data:`ga_nas.datasets.columns.DERIVED`) are computed from their base columns. The output file
+:data:`ga_nas.columns.DERIVED`) are computed from their base columns. The output file
 holds the data's columns followed by one column ``<output>_hat`` per network output, in the
 output's original units.
 """
@@ -39,11 +39,11 @@ class PredictResult:
 def load_model(path: str | os.PathLike[str]) -> tuple[Any, dict[str, Any]]:
     """The network at ``path`` (a model folder) and its ``model.json`` document.
 
-    A signal that ga-nas knows (:data:`ga_nas.datasets.columns.COLUMNS`) must carry its unit
+    A signal that ga-nas knows (:data:`ga_nas.columns.COLUMNS`) must carry its unit
     (``Mz`` in ``N m``, not ``kN m``): :class:`~ga_nas.errors.ModelFileError` otherwise; other
     names may have any unit.
     """
-    from ga_nas.datasets.columns import COLUMNS
+    from ga_nas.columns import COLUMNS
     from ga_nas.errors import ModelFileError
     from ga_nas.models import MODEL_JSON, load_network_with_metadata
 
@@ -65,7 +65,7 @@ def predict_frame(network: Any, frame: pd.DataFrame, data_name: str = "data") ->
     Warns (:class:`ga_nas.models.ranges.InputRangeWarning`, one per column) for inputs far
     outside the range the network was trained on; the outputs are the same either way.
     """
-    from ga_nas.datasets.columns import with_derived
+    from ga_nas.columns import with_derived
     from ga_nas.models.ranges import warn_outside_training_range
 
     if not isinstance(frame, pd.DataFrame):
@@ -88,7 +88,7 @@ def predict_frame(network: Any, frame: pd.DataFrame, data_name: str = "data") ->
 
 def _check_output(out: Path, force: bool) -> str:
     from ga_nas.datasets.io import format_of
-    from ga_nas.estimator.evaluation import check_output_file
+    from ga_nas.prediction.selection import check_output_file
 
     return check_output_file(out, force, format_of)
 
@@ -105,7 +105,7 @@ def predict_file(
     ``force``). For the data of the model's own run, recognised by its fingerprint, without a
     ``split`` column, the run's split of every row is added as one
     (:func:`ga_nas.models.data_split.with_run_split`)."""
-    from ga_nas.datasets.columns import base_columns
+    from ga_nas.columns import base_columns
     from ga_nas.datasets.io import frame_writer, read_dataset, write_atomic
     from ga_nas.models.data_split import with_run_split
 

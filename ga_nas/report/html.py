@@ -12,7 +12,7 @@ from typing import Any
 
 import yaml
 
-from ga_nas.datasets.columns import unit_of
+from ga_nas.columns import unit_of
 from ga_nas.errors import option, python_option, render_options
 from ga_nas.report.commands import export_command
 from ga_nas.report.plots import ACCURACY_PNG, FITNESS_PNG, PARAMETERS_PNG, PARETO_PNG

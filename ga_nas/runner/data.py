@@ -49,7 +49,7 @@ class RunData:
 
 def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = None) -> RunData:
     """Read or generate the data of ``config``, keep the rows ``where`` selects, label the splits."""
-    from ga_nas.datasets.columns import base_columns, with_derived
+    from ga_nas.columns import base_columns, with_derived
     from ga_nas.datasets.digest import data_digest
     from ga_nas.datasets.io import fingerprint as frame_fingerprint
     from ga_nas.datasets.io import read_dataset

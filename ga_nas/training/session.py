@@ -149,7 +149,7 @@ def train_file(
         if save_dir.exists() and not save_dir.is_dir():
             raise OutputExistsError(f"{save_dir}: exists and is not a folder")
     trainer = make_trainer(config)  # a bad device is refused here, before reading data
-    from ga_nas.datasets.columns import base_columns, with_derived
+    from ga_nas.columns import base_columns, with_derived
 
     columns = base_columns([*architecture.inputs, *architecture.outputs])
     dataset = read_dataset(data_path, columns=columns)

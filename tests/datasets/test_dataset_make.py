@@ -14,13 +14,13 @@ import pytest
 import yaml
 from testpaths import TVD3_TIR
 
+from ga_nas.columns import TYRE_COLUMNS
 from ga_nas.config import validate
 from ga_nas.config.dataset import DatasetSpec
-from ga_nas.datasets.columns import TYRE_COLUMNS
 from ga_nas.datasets.io import fingerprint, read_dataset, write_atomic
 from ga_nas.datasets.make import make_dataset, make_dataset_file, write_dataset
-from ga_nas.datasets.tyres import BrushTyre, MagicFormula
 from ga_nas.errors import ConfigError, DataError, OutputExistsError, TyreFileError
+from ga_nas.tyres import BrushTyre, MagicFormula
 
 SPEC = {
     "name": "small",

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ga_nas.datasets.columns import COLUMNS, DERIVED, base_columns, derive, with_derived
+from ga_nas.columns import COLUMNS, DERIVED, base_columns, derive, with_derived
 from ga_nas.errors import DataError
 
 

@@ -12,7 +12,7 @@ SPEC_DIR = REPO_ROOT / "configs" / "datasets"
 EXAMPLES = sorted(SPEC_DIR.glob("*.yaml"))
 # The full manoeuvre sets simulate minutes of driving (manoeuvres_thesis about 50 s, suspension_slaloms
 # about 20 s here); manoeuvres_small, the small thesis run of tests/test_thesis_runs.py and the
-# suspension tests of tests/datasets/vehicle stand in for them by default (python -m pytest -m slow).
+# suspension tests of tests/vehicle stand in for them by default (python -m pytest -m slow).
 SLOW_EXAMPLES = {"manoeuvres", "manoeuvres_thesis", "suspension_slaloms"}
 EXAMPLE_PARAMS = [pytest.param(p, marks=pytest.mark.slow) if p.stem in SLOW_EXAMPLES else p for p in EXAMPLES]
 

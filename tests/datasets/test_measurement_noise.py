@@ -8,8 +8,8 @@ import pytest
 
 from ga_nas.config.dataset import Bias, GaussianNoise
 from ga_nas.datasets.noise import apply_measurement_errors, resolve_measurement_errors
-from ga_nas.datasets.streams import derive
 from ga_nas.errors import ConfigError
+from ga_nas.streams import derive
 
 N = 20_000
 

@@ -20,7 +20,7 @@ from ga_nas.datasets.sampling import (
     sweep_angles,
     sweep_points,
 )
-from ga_nas.datasets.streams import derive, name_key
+from ga_nas.streams import derive, name_key
 
 
 def rng(seed: int = 0) -> np.random.Generator:

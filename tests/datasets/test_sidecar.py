@@ -164,8 +164,8 @@ def test_from_json_of_one_kind_refuses_the_other():
 
 
 def test_the_baseline_tyre_of_old_sidecars():
-    from ga_nas.datasets.tyres import MagicFormula
     from ga_nas.estimator.evaluation import sidecar_tyre
+    from ga_nas.tyres import MagicFormula
 
     tyre = sidecar_tyre(read_dataset(OLD / "tyre_v1.csv"))  # from the spec's tyre section
     assert isinstance(tyre, MagicFormula) and not tyre.scale_lmux

@@ -11,8 +11,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ga_nas.datasets.tyres import MagicFormula
 from ga_nas.estimator.base import BaseFrictionEstimator
+from ga_nas.tyres import MagicFormula
 
 _TVD3 = None
 

@@ -93,7 +93,7 @@ def test_csv_and_png(tmp_path):
 
 def test_split_selection():
     from ga_nas.errors import ConfigError
-    from ga_nas.estimator.evaluation import select_split
+    from ga_nas.prediction.selection import select_split
 
     frame = pd.DataFrame({"x": [1, 2, 3], "split": ["train", "test", "test"]})
     assert select_split(frame, "test")["x"].tolist() == [2, 3]

@@ -186,9 +186,9 @@ def test_the_baseline_tyre_of_a_manoeuvre_datasets_sidecar():
     # manoeuvre datasets record the vehicle's tyre as a description rather than a tyre spec
     from types import SimpleNamespace
 
-    from ga_nas.datasets.tyres import MagicFormula
     from ga_nas.errors import ConfigError
     from ga_nas.estimator.evaluation import sidecar_tyre
+    from ga_nas.tyres import MagicFormula
 
     meta = {"spec": {"kind": "manoeuvres"}, "tyre": {"kind": "magic_formula", "tir": "builtin:tvd3", "scale_lmux": True}}
     tyre = sidecar_tyre(SimpleNamespace(meta=meta, path="man.parquet"))

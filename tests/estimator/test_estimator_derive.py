@@ -47,7 +47,7 @@ def test_true_mu_gives_back_the_true_mu_u(data):
 def test_combined_slip_uses_the_definition_of_mu_u():
     """lateral (Eq. 3.22, the default): mu = |Fy| / (|mu_u| Fz), Fx is not used; resultant:
     mu = sqrt(Fx^2 + Fy^2) / (|mu_u| Fz)."""
-    from ga_nas.datasets.tyres import MagicFormula
+    from ga_nas.tyres import MagicFormula
 
     kappa = np.linspace(-0.1, 0.1, 7)
     for utilisation in ("lateral", "resultant"):

@@ -10,9 +10,9 @@ import pandas as pd
 import pytest
 from estimator_helpers import sweeps
 
-from ga_nas.datasets.tyres import BrushTyre
 from ga_nas.errors import ConfigError, ModelFileError, OutputExistsError
 from ga_nas.estimator import FilterSettings, LookupSettings, LookupTableEstimator
+from ga_nas.tyres import BrushTyre
 
 SMALL = dict(n_random=60_000, grid_alpha=81, grid_friction=31, n_fy=81, n_mz=81)
 

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ga_nas.datasets.columns import DERIVED, with_derived
+from ga_nas.columns import DERIVED, with_derived
 from ga_nas.encoding import Architecture
 from ga_nas.models import Network, ParameterLayout, Scaler, save_network
 from ga_nas.models.scaling import output_scaler
@@ -49,7 +49,7 @@ def manoeuvre_frame() -> pd.DataFrame:
 def tyre_signals(n_series: int = 4, n: int = 300, seed: int = 0) -> pd.DataFrame:
     """TVD3 Magic Formula signals along random slip-angle paths, one friction level per series
     (``manoeuvre`` names it; a tenth of the rows of each are ``test``)."""
-    from ga_nas.datasets.tyres import MagicFormula
+    from ga_nas.tyres import MagicFormula
 
     tyre = MagicFormula.from_tir("builtin:tvd3")
     rng = np.random.default_rng(seed)

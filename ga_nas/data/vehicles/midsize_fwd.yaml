@@ -1,4 +1,4 @@
-# A mid-size front-wheel-drive saloon for the two-track vehicle model (ga_nas.datasets.vehicle).
+# A mid-size front-wheel-drive saloon for the two-track vehicle model (ga_nas.vehicle).
 #
 # Modelled on the class of the thesis's test vehicle (a Volvo 460: about 1250 kg with driver and
 # instruments, wheelbase about 2.50 m, track about 1.45 m, McPherson front axle, rigid rear axle).
@@ -63,7 +63,7 @@ steering:
                           #   (camber change -sin(caster) sin(steer) at both front wheels, ISO-W)
 
 suspension:               # front MacPherson struts: the measurement model of the suspension sensors
-                          # (ga_nas.datasets.vehicle.suspension, thesis Sec. 5.4.1, Figs. 5.9-5.14).
+                          # (ga_nas.vehicle.suspension, thesis Sec. 5.4.1, Figs. 5.9-5.14).
                           # Design position (static load, straight ahead), left wheel, vehicle axes,
                           # origin at the contact-patch centre; the right wheel is the mirror image.
                           # The thesis gives no dimensions of the Volvo 460's suspension: these are

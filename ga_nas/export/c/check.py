@@ -147,7 +147,7 @@ def _signal(frame: pd.DataFrame, name: str) -> np.ndarray:
 
 
 def _python_stream(estimator: Any, filter: Any, frame: pd.DataFrame, starts: np.ndarray, data: str) -> dict[str, Any]:
-    from ga_nas.datasets.columns import DERIVED, derive
+    from ga_nas.columns import DERIVED, derive
 
     columns = list(dict.fromkeys([*estimator.required_columns, *(["Fx"] if "Fx" in frame.columns else [])]))
     records = frame[columns].to_dict("records")

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from ga_nas.activations import ACTIVATION_TABLE
-from ga_nas.datasets.columns import COLUMNS, DERIVED, unit_of
+from ga_nas.columns import COLUMNS, DERIVED, unit_of
 from ga_nas.estimator.settings import FilterSettings
 
 #: The quantities a reliability test may read (the emitter knows how to compute each).

@@ -45,7 +45,7 @@ from ga_nas.evolution.history import GenerationRecord, HallOfFame, HallOfFameEnt
 from ga_nas.evolution.members import Batch, Member, Origin
 from ga_nas.evolution.multiobjective import objective_vector
 from ga_nas.evolution.operators import Crossover, Mutation, crossover_from_config, mutation_from_config
-from ga_nas.evolution.reuse import reuse_from
+from ga_nas.evolution.reuse import FitnessReuse, reuse_from
 from ga_nas.evolution.seeding import Purpose, breeding_rng, check_seed, evaluation_seed
 from ga_nas.evolution.selection import Selection
 from ga_nas.evolution.state import STATE_SCHEMA, check_compatible, member_entries, read_saved
@@ -64,6 +64,8 @@ class GeneticAlgorithm:
             ``selection`` operator makes the survival :class:`FitnessSurvival` with it).
         survival: the survival strategy replacing the one the config names
             (:mod:`ga_nas.evolution.survival`: tournament, roulette, ranking or NSGA-II).
+        reuse: whether a told fitness stays the network's (:mod:`ga_nas.evolution.reuse`);
+            replaces ``cache``.
         terminations: extra stopping criteria, checked before the config's (fitness goal,
             stagnation, generation count); the generation count always applies, so a run ends.
         cache: ``True`` (default): a network evaluated before gets that fitness again;
@@ -84,8 +86,9 @@ class GeneticAlgorithm:
         terminations: Sequence[Termination] | None = None,
         cache: bool = True,
         survival: Survival | None = None,
+        reuse: FitnessReuse | None = None,
     ) -> None:
-        self.reuse = reuse_from(bool(cache))
+        self.reuse = reuse if reuse is not None else reuse_from(bool(cache))
         self.layout = layout
         self.config = config
         self.seed = check_seed(seed)

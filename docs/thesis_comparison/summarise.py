@@ -22,7 +22,7 @@ from ga_nas.datasets.io import read_dataset
 from ga_nas.estimator.accuracy import accuracy_by_utilisation, true_utilisation
 from ga_nas.estimator.evaluation import load_estimator
 from ga_nas.estimator.settings import FilterSettings
-from ga_nas.report.snapshot import read_run
+from ga_nas.storage.reader import read_run
 
 
 def run_summary(path: str) -> dict:

@@ -74,13 +74,13 @@ def _print_member(result: Any) -> None:
     record = result.record
     typer.echo(
         f"exported rank {result.rank} of run {result.model.get('run_name')}: {result.architecture.describe()}, "
-        f"{result.architecture.n_params} parameters, fitness {record.get('fitness'):.6f}, "
-        f"found in generation {record.get('generation')}"
+        f"{result.architecture.n_params} parameters, fitness {record.fitness:.6f}, "
+        f"found in generation {record.generation}"
     )
     typer.echo(f"key        {result.key}")
     typer.echo(f"weights    {result.source}")
     for split in ("train", "val", "test"):
-        errors = (record.get("errors") or {}).get(split) or {}
+        errors = (record.errors or {}).get(split) or {}
         cells = "  ".join(f"{name} {value:.4g}" for name, value in errors.items())
         typer.echo(f"RMSE {split:<5} {cells or '-'}")
     for fmt, diff in result.checks.items():
@@ -129,8 +129,8 @@ def _export_json(result: Any) -> dict[str, Any]:
         "key": result.key,
         "rank": result.rank,
         "architecture": result.architecture.to_dict(),
-        "fitness": result.record.get("fitness"),
-        "errors": result.record.get("errors"),
+        "fitness": result.record.fitness,
+        "errors": result.record.to_json()["errors"],
         "weights_source": result.source,
         "checks": result.checks,
         "retrain": None if result.retrain is None else result.retrain.to_dict(),

@@ -40,11 +40,11 @@ def _print_summary(summary: Any) -> None:
     from ga_nas.errors import render_options
     from ga_nas.report.commands import export_command, report_command, resume_command
 
-    best = summary.best or {}
+    best = summary.best
     typer.echo(f"run {summary.status} ({summary.stop_reason or 'stopped'}) after {summary.generations} generation(s), "
                f"{summary.evaluations} evaluation(s): {summary.run_dir}")
-    if best:
-        typer.echo(f"best: {best.get('key')}  fitness {best.get('fitness'):.6f}  ({best.get('n_params')} parameters)")
+    if best is not None:
+        typer.echo(f"best: {best.key}  fitness {best.fitness:.6f}  ({best.n_params} parameters)")
     if summary.status == "stopped":
         typer.echo(f"report so far: {report_command(summary.run_dir)}")
         typer.echo(f"continue with: {resume_command(summary.run_dir)}")

@@ -52,8 +52,8 @@ from ga_nas.models import MODEL_JSON, MODEL_WEIGHTS, Network, load_network_with_
 from ga_nas.models.data_split import SPLIT_CSV, data_split_entry
 from ga_nas.report.files import check_folder, write_files
 from ga_nas.report.plots import PLOT_FILES, run_plots
-from ga_nas.report.snapshot import RunSnapshot, read_run
 from ga_nas.runner.setup import open_run
+from ga_nas.storage.reader import RunSnapshot, read_run
 from ga_nas.storage.records import EvaluationRecord
 
 FORMATS: tuple[str, ...] = ("safetensors", "torchscript", "onnx")

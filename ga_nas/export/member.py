@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ga_nas.errors import CheckpointError, ConfigError, option
 from ga_nas.export.pareto_member import is_pareto_spec, pareto_key
-from ga_nas.report.snapshot import RunSnapshot
+from ga_nas.storage.reader import RunSnapshot
 from ga_nas.storage.records import EvalStatus, EvaluationRecord
 
 

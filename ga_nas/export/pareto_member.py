@@ -15,8 +15,8 @@ from __future__ import annotations
 import re
 
 from ga_nas.errors import CheckpointError, ConfigError, option
-from ga_nas.report.snapshot import RunSnapshot
 from ga_nas.storage.pareto import ParetoMember, pareto_front, read_pareto
+from ga_nas.storage.reader import RunSnapshot
 
 _RANK = re.compile(r"^pareto:\s*(-?\d+)$")
 _BUDGET = re.compile(r"^pareto:\s*max_params\s*=\s*(-?\d+)$")

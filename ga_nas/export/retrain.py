@@ -30,7 +30,7 @@ import numpy as np
 
 from ga_nas.errors import CheckpointError, GaNasError
 from ga_nas.models import Network
-from ga_nas.report.snapshot import RunSnapshot
+from ga_nas.storage.reader import RunSnapshot
 from ga_nas.storage.records import EvaluationRecord
 
 #: The record fields a retraining must reproduce (besides the errors and the weights).
@@ -166,15 +166,12 @@ def one_torch_thread() -> Iterator[None]:
 
 def check_identity(snapshot: RunSnapshot, record: EvaluationRecord, config: Any) -> None:
     """The record's key, architecture, genome and seed agree with each other and with the run."""
-    from ga_nas.encoding import Architecture, GenomeLayout
+    from ga_nas.encoding import GenomeLayout
     from ga_nas.evolution import evaluation_seed
 
     key = record.key
     problems = []
-    try:
-        arch = Architecture.from_dict(dict(record.architecture))
-    except (GaNasError, TypeError, ValueError, AttributeError) as exc:
-        raise RetrainMismatchError(f"{snapshot.path}: the record of {key} has an invalid architecture ({exc})") from None
+    arch = record.architecture  # validated when the record was read
     if arch.key != key:
         problems.append(f"its architecture has the key {arch.key!r}")
     layout = GenomeLayout.from_config(config.encoding, config.data.inputs, config.data.outputs)
@@ -216,7 +213,7 @@ def retrain_member(
         setup = open_run(snapshot.path, purpose="the member can only be retrained on the run's data")
     tolerance, why = _tolerance(snapshot, setup.data)
     task = EvaluationTask(
-        key=record.key, genome=record.genome, architecture=dict(record.architecture), seed=record.seed,
+        key=record.key, genome=record.genome, architecture=record.architecture.to_dict(), seed=record.seed,
         generation=record.generation,
     )
     started = time.perf_counter()
@@ -226,7 +223,7 @@ def retrain_member(
     new = result.record
     recorded, retrained = record.to_json(), new.to_json()
     comparisons = [Comparison(name, recorded.get(name), retrained.get(name)) for name in COMPARED_FIELDS]
-    outputs = list(record.architecture.get("outputs", []))
+    outputs = list(record.architecture.outputs)
     for output in outputs:
         comparisons.append(Comparison(f"nrmse.{output}", _get(recorded, "nrmse", output), _get(retrained, "nrmse", output)))
     for split in ("train", "val", "test"):

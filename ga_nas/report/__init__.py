@@ -10,7 +10,7 @@ members and the run's state; it reads a finished run or one in progress. No torc
 from ga_nas.report.build import REPORT_FILES, REPORT_PAGE, ReportResult, build_report, run_notices
 from ga_nas.report.evolution import Distribution, ParameterEvolution, parameter_evolution, search_space_of
 from ga_nas.report.plots import PLOT_FILES, run_plots
-from ga_nas.report.snapshot import RunSnapshot, read_run
+from ga_nas.storage.reader import RunSnapshot, read_run
 
 __all__ = [
     "PLOT_FILES",

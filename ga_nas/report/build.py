@@ -13,7 +13,7 @@ from ga_nas.errors import OutputExistsError, option, python_option
 from ga_nas.report.files import check_folder, write_files
 from ga_nas.report.html import GENERATOR, render_page
 from ga_nas.report.plots import PLOT_FILES, run_plots
-from ga_nas.report.snapshot import RunSnapshot, read_run
+from ga_nas.storage.reader import RunSnapshot, read_run
 from ga_nas.storage.records import RunStatus
 
 REPORT_PAGE = "index.html"

@@ -14,7 +14,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from ga_nas.encoding import ACTIVATIONS
+from ga_nas.encoding import ACTIVATIONS, Architecture
+from ga_nas.storage.populations import Population, PopulationMember
 from ga_nas.storage.records import rank_key
 
 
@@ -71,30 +72,30 @@ class ParameterEvolution:
         return tuple(self.activations)
 
 
-def best_member(members: Sequence[Mapping[str, Any]]) -> Mapping[str, Any]:
+def best_member(members: Sequence[PopulationMember]) -> PopulationMember:
     """The fittest member (ties: the smallest key): the runner's ranking (``storage.records.rank_key``)."""
     return min(members, key=rank_key)
 
 
-def _fitness(member: Mapping[str, Any]) -> float:
-    value = member.get("fitness")
+def _fitness(member: PopulationMember) -> float:
+    value = member.fitness
     return float(value) if isinstance(value, (int, float)) and math.isfinite(value) else 0.0
 
 
 def parameter_evolution(
-    populations: Sequence[Mapping[str, Any]],
+    populations: Sequence[Population],
     *,
     candidate_inputs: Sequence[str],
     n_hidden_layers: int = 2,
     hidden_activations: Sequence[str] = ACTIVATIONS,
     output_activations: Sequence[str] = ACTIVATIONS,
 ) -> ParameterEvolution:
-    """Summarise ``populations`` (``generations.json``: ``[{"generation", "members"}]``).
+    """Summarise ``populations`` (``generations.json``, :class:`~ga_nas.storage.populations.Population`).
 
     Generations without members are left out. ``n_hidden_layers``: the hidden layers the search
     space may have (a member's missing layer counts as size 0).
     """
-    pops = [p for p in populations if p.get("members")]
+    pops = [p for p in populations if p.members]
     layers = [f"hidden {i + 1}" for i in range(n_hidden_layers)] + ["output"]
     names = {layer: tuple(dict.fromkeys(hidden_activations)) for layer in layers[:-1]}
     names["output"] = tuple(dict.fromkeys(output_activations))
@@ -110,20 +111,20 @@ def parameter_evolution(
     acts_best: dict[str, list[str | None]] = {layer: [] for layer in layers}
 
     for pop in pops:
-        members = list(pop["members"])
-        archs = [m.get("architecture") or {} for m in members]
+        members = list(pop.members)
+        archs = [m.architecture for m in members]
         best = best_member(members)
-        best_arch = best.get("architecture") or {}
-        generations.append(int(pop["generation"]))
+        best_arch = best.architecture
+        generations.append(pop.generation)
         sizes.append(len(members))
-        best_keys.append(str(best.get("key")))
+        best_keys.append(best.key)
         best_fitness.append(_fitness(best))
 
-        n_in.append([len(a.get("inputs", [])) for a in archs])
-        n_in_best.append(len(best_arch.get("inputs", [])))
+        n_in.append([len(a.inputs) for a in archs])
+        n_in_best.append(len(best_arch.inputs))
         for name in candidate_inputs:
-            use[name].append(sum(name in a.get("inputs", []) for a in archs) / len(archs))
-            use_best[name].append(name in best_arch.get("inputs", []))
+            use[name].append(sum(name in a.inputs for a in archs) / len(archs))
+            use_best[name].append(name in best_arch.inputs)
 
         for i in range(n_hidden_layers):
             hidden[i].append([_layer(a, i)[0] for a in archs])
@@ -151,18 +152,16 @@ def parameter_evolution(
     )
 
 
-def _layer(arch: Mapping[str, Any], index: int) -> tuple[int, str | None]:
+def _layer(arch: Architecture, index: int) -> tuple[int, str | None]:
     """Size and activation of hidden layer ``index`` (0, ``None`` when absent)."""
-    hidden = list(arch.get("hidden", []))
-    activations = list(arch.get("activations", []))
-    if index < len(hidden):
-        return int(hidden[index]), (activations[index] if index < len(activations) else None)
+    if index < len(arch.hidden):
+        return int(arch.hidden[index]), arch.activations[index]
     return 0, None
 
 
-def _activation(arch: Mapping[str, Any], layer_index: int, layer: str) -> str | None:
+def _activation(arch: Architecture, layer_index: int, layer: str) -> str | None:
     if layer == "output":
-        return str(arch.get("output_activation", "linear"))
+        return arch.output_activation
     return _layer(arch, layer_index)[1]
 
 

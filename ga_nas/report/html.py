@@ -16,7 +16,7 @@ from ga_nas.columns import unit_of
 from ga_nas.errors import option, python_option, render_options
 from ga_nas.report.commands import export_command
 from ga_nas.report.plots import ACCURACY_PNG, FITNESS_PNG, PARAMETERS_PNG, PARETO_PNG
-from ga_nas.report.snapshot import RunSnapshot, architecture_of
+from ga_nas.storage.reader import RunSnapshot
 
 #: The generator tag of the page; a folder whose index.html carries it holds a ga-nas report.
 GENERATOR = "ga-nas report"
@@ -88,7 +88,7 @@ def _summary(s: RunSnapshot) -> list[str]:
         ("networks kept (weights/)", str(len(s.weights))),
     ]
     if best is not None:
-        arch = architecture_of(best)
+        arch = best.architecture
         rows.append(("best so far", f"fitness {_num(best.fitness)}, "
                                     f"{escape(arch.describe() if arch else '?')}, {best.n_params} parameters, "
                                     f"found in generation {best.generation}"))
@@ -118,7 +118,7 @@ def _best_table(s: RunSnapshot, top: int, name_option: Callable[[str], str]) -> 
     out = ["<h2>Best members</h2>"]
     if not ranking:
         return [*out, "<p>No network has been trained yet.</p>"]
-    outputs = s.outputs or list(ranking[0].architecture.get("outputs", []))
+    outputs = s.outputs or list(ranking[0].architecture.outputs)
     shown = ranking[:top]
     out.append(
         f"<p>The {len(shown)} fittest of the {len(ranking)} trained networks, ranked by fitness (Eq. 4.14). "
@@ -133,12 +133,11 @@ def _best_table(s: RunSnapshot, top: int, name_option: Callable[[str], str]) -> 
     out.append('<div class="wide"><table class="members"><tr>'
                + "".join(f"<th>{escape(h)}</th>" for h in head) + "</tr>")
     for rank, record in enumerate(shown, start=1):
-        arch = architecture_of(record)
-        network = _breakable(escape(arch.describe())) if arch else "?"
+        network = _breakable(escape(record.architecture.describe()))
         cells = [
             _td(rank, num=True),
             f'<td title="{escape(record.key)}">{network}<br><span class="key">{_grouped(escape(record.genome))}</span></td>',
-            f"<td>{_breakable(escape(', '.join(arch.inputs))) if arch else '?'}</td>",
+            f"<td>{_breakable(escape(', '.join(record.architecture.inputs)))}</td>",
             _td(record.generation, num=True),
             _td(_num(record.fitness), num=True),
             _td(_num(record.accuracy), num=True),
@@ -171,7 +170,7 @@ def _export_hint(s: RunSnapshot, best: Any, name_option: Callable[[str], str]) -
 
 def _recorded_error(record: Any, split: str, output: str) -> Any:
     """The recorded RMSE as the journal holds it (a text such as ``n/a`` stays text)."""
-    errors = record["errors"].get(split) if isinstance(record["errors"], Mapping) else None
+    errors = record.errors.get(split) if isinstance(record.errors, Mapping) else None
     return errors.get(output) if isinstance(errors, Mapping) else None
 
 
@@ -193,7 +192,7 @@ def _grouped(bits: str, size: int = 8) -> str:
 
 
 def _figures(s: RunSnapshot) -> list[str]:
-    final = s.populations[-1]["generation"] if s.populations else None
+    final = s.populations[-1].generation if s.populations else None
     pop_text = (f"the population of generation {final}" if final is not None
                 else "every network evaluated so far (no generation has finished)")
     figures = [
@@ -246,10 +245,8 @@ def _history_table(s: RunSnapshot) -> list[str]:
         row = generation.to_json()
         cells = [_td(_num(row[c], d) if d else row[c], num=True) for c, _, d in columns]
         key = generation.best_key
-        arch = None
         record = s.records.get(key)
-        if record is not None:
-            arch = architecture_of(record)
+        arch = record.architecture if record is not None else None
         cells.append(f'<td title="{escape(key)}">{escape(arch.describe() if arch else key)}</td>')
         out.append("<tr>" + "".join(cells) + "</tr>")
     out.append("</table>")

@@ -24,7 +24,7 @@ from ga_nas.report.evolution import Distribution, ParameterEvolution, parameter_
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
-    from ga_nas.report.snapshot import RunSnapshot
+    from ga_nas.storage.reader import RunSnapshot
 
 #: File names of the plots of a run.
 FITNESS_PNG = "fitness.png"
@@ -206,21 +206,21 @@ def accuracy_size_figure(
         _empty(ax, "no trained network yet")
     else:
         if everything:
-            n = np.array([m["n_params"] for m in everything], dtype=float)
-            acc = np.array([m["accuracy"] for m in everything], dtype=float)
+            n = np.array([m.n_params for m in everything], dtype=float)
+            acc = np.array([m.accuracy for m in everything], dtype=float)
             ax.scatter(n, acc, s=12, color="0.7", lw=0, label=f"all evaluated ({len(everything)})")
             front_n, front_acc = _front(n, acc)
             ax.step(front_n, front_acc, where="post", color="0.45", lw=1, label="most accurate up to this size")
         if shown:
-            n = np.array([m["n_params"] for m in shown], dtype=float)
-            acc = np.array([m["accuracy"] for m in shown], dtype=float)
+            n = np.array([m.n_params for m in shown], dtype=float)
+            acc = np.array([m.accuracy for m in shown], dtype=float)
             ax.scatter(n, acc, s=30, color="C0", alpha=0.8, label=f"final population ({len(shown)})")
-        star = next((m for m in (*shown, *everything) if m.get("key") == best_key), None)
+        star = next((m for m in (*shown, *everything) if m.key == best_key), None)
         if star is not None:
-            ax.scatter([star["n_params"]], [star["accuracy"]], marker="*", s=160, color=_BEST, zorder=5,
+            ax.scatter([star.n_params], [star.accuracy], marker="*", s=160, color=_BEST, zorder=5,
                        label="best member")
         ax.set_xscale("log")
-        _plain_log_ticks(ax, [m["n_params"] for m in (*shown, *everything)])
+        _plain_log_ticks(ax, [m.n_params for m in (*shown, *everything)])
         _legend_below(fig, ax)
         ax.grid(True, alpha=0.3, which="both")
     ax.set_xlabel("number of parameters (weights and biases)")
@@ -243,8 +243,8 @@ def _plain_log_ticks(ax, sizes: Sequence[float]) -> None:
 def _trained(members: Sequence[Mapping[str, Any]]) -> list[Mapping[str, Any]]:
     return [
         m for m in members
-        if m.get("status") in ("ok", "diverged") and _finite(m.get("accuracy")) and _finite(m.get("n_params"))
-        and m["n_params"] > 0
+        if str(m.status) in ("ok", "diverged") and _finite(m.accuracy) and _finite(m.n_params)
+        and m.n_params > 0
     ]
 
 
@@ -284,17 +284,17 @@ def pareto_figure(
     if not everything:
         _empty(ax, "no trained network yet")
     else:
-        n = np.array([m["n_params"] for m in everything], dtype=float)
-        acc = np.array([m["accuracy"] for m in everything], dtype=float)
+        n = np.array([m.n_params for m in everything], dtype=float)
+        acc = np.array([m.accuracy for m in everything], dtype=float)
         ax.scatter(n, acc, s=12, color="0.7", lw=0, label=f"all evaluated ({len(everything)})")
         if front:
             fn = np.array([m.n_params for m in front], dtype=float)
             fa = np.array([m.accuracy for m in front], dtype=float)
             ax.plot(fn, fa, "o-", color="C0", ms=5, lw=1,
                     label=f"Pareto front ({len(front)}; {', '.join(objectives)})")
-        star = next((m for m in everything if m.get("key") == chosen_key), None)
+        star = next((m for m in everything if m.key == chosen_key), None)
         if star is not None:
-            ax.scatter([star["n_params"]], [star["accuracy"]], marker="*", s=160, color=_BEST, zorder=5,
+            ax.scatter([star.n_params], [star.accuracy], marker="*", s=160, color=_BEST, zorder=5,
                        label="chosen member (best Eq. 4.14)")
         ax.set_xscale("log")
         _plain_log_ticks(ax, list(n))
@@ -326,7 +326,7 @@ def _label_front(ax, front: Sequence[Any], star: Mapping[str, Any] | None) -> No
 
     def place(avoid=()):
         return place_labels(ax, [(m.n_params, m.accuracy) for m in front], [str(m.rank) for m in front],
-                            marks=[(star["n_params"], star["accuracy"])] if star is not None else [],
+                            marks=[(star.n_params, star.accuracy)] if star is not None else [],
                             mark_pt=7.0, avoid=avoid, fontsize=7, color="C0")
 
     def note_text(left_out: int) -> str:
@@ -380,7 +380,7 @@ def run_plots(snapshot: RunSnapshot) -> dict[str, bytes]:
         accuracy_title = "Accuracy against network size (no finished generation yet: all evaluated so far)"
     else:
         members = final
-        accuracy_title = f"Accuracy against network size (population of generation {snapshot.populations[-1]['generation']})"
+        accuracy_title = f"Accuracy against network size (population of generation {snapshot.populations[-1].generation})"
     return {
         FITNESS_PNG: render_png(fitness_figure([row.to_json() for row in snapshot.history],
                                                n_generations=snapshot.n_generations)),
@@ -411,7 +411,7 @@ def _pareto_of(snapshot: RunSnapshot, space: Mapping[str, Any], ranking: Sequenc
 def _inputs_seen(snapshot: RunSnapshot) -> list[str]:
     seen: dict[str, None] = {}
     for pop in snapshot.populations:
-        for m in pop.get("members", []):
-            for name in (m.get("architecture") or {}).get("inputs", []):
+        for m in pop.members:
+            for name in m.architecture.inputs:
                 seen[name] = None
     return list(seen)

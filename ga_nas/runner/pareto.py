@@ -21,7 +21,7 @@ from ga_nas.storage.pareto import (
     pareto_front,
     write_pareto,
 )
-from ga_nas.storage.records import EvalStatus
+from ga_nas.storage.records import EvalStatus, EvaluationRecord
 
 
 def write_run_pareto(path: str | Path, records: Iterable[Mapping[str, Any]], objectives: Sequence[str]) -> list[ParetoMember]:
@@ -37,21 +37,17 @@ def largest_network_params(layout: GenomeLayout) -> int:
     return Architecture(layout.inputs, layout.outputs, hidden, [layout.hidden_activations[0]] * len(hidden)).n_params
 
 
-def on_front(record: Mapping[str, Any], records: Iterable[Mapping[str, Any]], objectives: Sequence[str]) -> bool:
+def on_front(record: EvaluationRecord, records: Iterable[EvaluationRecord], objectives: Sequence[str]) -> bool:
     """Whether ``record`` (status ``ok``) is dominated by none of ``records``."""
-    if record.get("status") != EvalStatus.OK:
+    if record.status is not EvalStatus.OK:
         return False
     mine = _objectives(record, objectives)
     senses = [OBJECTIVE_SENSES[n] for n in objectives]
     return not any(
-        dominates(_objectives(r, objectives), mine, senses) for r in records if r.get("status") == EvalStatus.OK
+        dominates(_objectives(r, objectives), mine, senses) for r in records if r.status is EvalStatus.OK
     )
 
 
-def _objectives(record: Mapping[str, Any], names: Sequence[str]) -> tuple[float, ...]:
-    values = {
-        "accuracy": float(record["accuracy"]),
-        "n_params": float(record["n_params"]),
-        "n_inputs": float(len(record["architecture"]["inputs"])),
-    }
+def _objectives(record: EvaluationRecord, names: Sequence[str]) -> tuple[float, ...]:
+    values = {"accuracy": float(record.accuracy), "n_params": float(record.n_params), "n_inputs": float(record.n_inputs)}
     return tuple(values[n] for n in names)

@@ -147,7 +147,7 @@ class Session:
             rec = self.records.get(m.key)
             members.append(PopulationMember(
                 key=m.key, genome=m.genome.to_str(), origin=m.origin, fitness=m.fitness,
-                architecture=m.architecture.to_dict(), n_params=m.architecture.n_params,
+                architecture=m.architecture, n_params=m.architecture.n_params,
                 accuracy=None if rec is None else rec.accuracy, status=None if rec is None else rec.status.value,
             ))
         self.populations.append(Population(batch.generation, tuple(members)))

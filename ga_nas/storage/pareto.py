@@ -27,7 +27,7 @@ from typing import Any
 
 from ga_nas.atomic import atomic_write_csv
 from ga_nas.errors import CheckpointError
-from ga_nas.storage.records import EvalStatus
+from ga_nas.storage.records import EvalStatus, EvaluationRecord
 
 PARETO_FILE = "pareto.csv"
 
@@ -107,29 +107,19 @@ class ParetoMember:
 COLUMNS = tuple(f.name for f in fields(ParetoMember))
 
 
-def pareto_front(records: Iterable[Mapping[str, Any]], objectives: Sequence[str]) -> list[ParetoMember]:
-    """The non-dominated members of journal records (status ``ok`` only), smallest first.
-
-    A record needs ``key``, ``genome``, ``accuracy``, ``n_params``, ``architecture.inputs``,
-    ``fitness`` and ``generation`` (what ``evaluations.jsonl`` holds).
-    """
+def pareto_front(records: Iterable[EvaluationRecord], objectives: Sequence[str]) -> list[ParetoMember]:
+    """The non-dominated members of the records (status ``ok`` only), smallest first."""
     unknown = [n for n in objectives if n not in OBJECTIVE_SENSES]
     if unknown:
         raise ValueError(f"unknown objective(s) {unknown}; allowed: {', '.join(OBJECTIVE_SENSES)}")
     candidates = []
     for r in records:
-        if r.get("status") != EvalStatus.OK or not math.isfinite(float(r.get("accuracy", math.nan))):
+        if r.status is not EvalStatus.OK or not math.isfinite(float(r.accuracy)):
             continue
         candidates.append(
             ParetoMember(
-                rank=0,
-                key=str(r["key"]),
-                genome=str(r["genome"]),
-                accuracy=float(r["accuracy"]),
-                n_params=int(r["n_params"]),
-                n_inputs=len(r["architecture"]["inputs"]),
-                fitness=float(r["fitness"]),
-                generation=int(r["generation"]),
+                rank=0, key=r.key, genome=r.genome, accuracy=float(r.accuracy), n_params=int(r.n_params),
+                n_inputs=r.n_inputs, fitness=float(r.fitness), generation=int(r.generation),
             )
         )
     senses = [OBJECTIVE_SENSES[n] for n in objectives]
@@ -172,16 +162,16 @@ def read_pareto(path: str | Path) -> list[ParetoMember]:
         return [ParetoMember.from_row(row, str(path)) for row in reader]
 
 
-def hypervolume_by_generation(records: Iterable[Mapping[str, Any]], max_params: int) -> list[tuple[int, float]]:
+def hypervolume_by_generation(records: Iterable[EvaluationRecord], max_params: int) -> list[tuple[int, float]]:
     """``(generation, hypervolume)`` of the accuracy-parameters front of every network evaluated
     up to and including each generation (records with status ``ok``), generations in order."""
     by_generation: dict[int, list[tuple[float, float]]] = {}
     for r in records:
-        if r.get("status") != EvalStatus.OK:
+        if r.status is not EvalStatus.OK:
             continue
-        accuracy = float(r.get("accuracy", math.nan))
+        accuracy = float(r.accuracy)
         if math.isfinite(accuracy):
-            by_generation.setdefault(int(r["generation"]), []).append((accuracy, float(r["n_params"])))
+            by_generation.setdefault(int(r.generation), []).append((accuracy, float(r.n_params)))
     out, seen = [], []
     for generation in sorted(by_generation):
         seen.extend(by_generation[generation])

@@ -11,7 +11,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from ga_nas.errors import CheckpointError
+from ga_nas.encoding import Architecture
+from ga_nas.errors import CheckpointError, GaNasError
 
 
 @dataclass(frozen=True)
@@ -24,14 +25,14 @@ class PopulationMember:
     genome: str
     origin: str
     fitness: float | None
-    architecture: Mapping[str, Any]
+    architecture: Architecture
     n_params: int
     accuracy: float | None = None
     status: str | None = None
 
     def to_json(self) -> dict[str, Any]:
         return {"key": self.key, "genome": self.genome, "origin": self.origin, "fitness": self.fitness,
-                "architecture": dict(self.architecture), "n_params": self.n_params, "accuracy": self.accuracy,
+                "architecture": self.architecture.to_dict(), "n_params": self.n_params, "accuracy": self.accuracy,
                 "status": self.status}
 
     @classmethod
@@ -41,10 +42,10 @@ class PopulationMember:
         try:
             return cls(key=str(doc["key"]), genome=str(doc["genome"]), origin=str(doc["origin"]),
                        fitness=None if doc.get("fitness") is None else float(doc["fitness"]),
-                       architecture=dict(doc["architecture"]), n_params=int(doc["n_params"]),
+                       architecture=Architecture.from_dict(dict(doc["architecture"])), n_params=int(doc["n_params"]),
                        accuracy=None if doc.get("accuracy") is None else float(doc["accuracy"]),
                        status=doc.get("status"))
-        except (KeyError, TypeError, ValueError) as exc:
+        except (GaNasError, KeyError, TypeError, ValueError) as exc:
             raise CheckpointError(f"{where}: a member lacks or mistypes {exc}") from None
 
 

@@ -34,6 +34,7 @@ from ga_nas.errors import CheckpointError
 from ga_nas.storage.checkpoint import Checkpoint
 from ga_nas.storage.history import GenerationRow, read_history
 from ga_nas.storage.journal import Journal
+from ga_nas.storage.populations import Population, PopulationMember
 from ga_nas.storage.records import EvalStatus, EvaluationRecord, RunStatus, keep_best_training, ranking
 from ga_nas.storage.run_dir import RunDirectory
 from ga_nas.storage.run_info import RunInfo, RunState
@@ -49,7 +50,7 @@ class RunSnapshot:
         config: the resolved run configuration as a mapping (``run.json``'s copy, else ``config.yaml``).
         live: a process holds the run's lock right now (the run is being written).
         history: ``history.csv`` rows, one per finished generation.
-        populations: ``[{"generation": g, "members": [...]}]``, one per finished generation.
+        populations: one :class:`~ga_nas.storage.populations.Population` per finished generation.
         records: key -> record of every evaluated network, in the order they finished.
         best_keys: the keys whose networks the newest checkpoint says are kept, best first.
         weights: key -> folder under ``weights/`` of every kept network (as its ``model.json`` says).
@@ -62,7 +63,7 @@ class RunSnapshot:
     config: dict[str, Any]
     live: bool
     history: list[GenerationRow] = field(default_factory=list)
-    populations: list[dict[str, Any]] = field(default_factory=list)
+    populations: list[Population] = field(default_factory=list)
     records: dict[str, EvaluationRecord] = field(default_factory=dict)
     best_keys: list[str] = field(default_factory=list)
     weights: dict[str, Path] = field(default_factory=dict)
@@ -109,9 +110,9 @@ class RunSnapshot:
         return list((self.config.get("ga") or {}).get("objectives") or ["accuracy", "n_params"])
 
     @property
-    def final_population(self) -> list[dict[str, Any]] | None:
+    def final_population(self) -> list[PopulationMember] | None:
         """The members of the newest finished generation (``None`` before the first)."""
-        return list(self.populations[-1].get("members", [])) if self.populations else None
+        return list(self.populations[-1].members) if self.populations else None
 
     def ranking(self) -> list[EvaluationRecord]:
         """The records of trained networks, best first (:func:`ga_nas.storage.records.rank_key`)."""
@@ -198,7 +199,7 @@ class RunReader:
 
         populations = self._populations(problems)
         if populations is None:
-            populations = _list_of_dicts(payload.get("populations"))
+            populations = _typed_populations(payload.get("populations"), str(getattr(checkpoint, "path", "")), problems)
             if populations and checkpoint is not None:
                 problems.append(f"{rd.generations_path}: unreadable; the populations come from {checkpoint.path.name}")
 
@@ -233,7 +234,7 @@ class RunReader:
             problems.append(f"{exc}; the run's settings are unknown")
             return {}
 
-    def _populations(self, problems: list[str]) -> list[dict[str, Any]] | None:
+    def _populations(self, problems: list[str]) -> list[Population] | None:
         """The populations, or ``None`` when the file exists but cannot be used."""
         path = self.rd.generations_path
         try:
@@ -243,9 +244,13 @@ class RunReader:
         except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
             problems.append(f"{path}: cannot be read ({exc})")
             return None
-        pops = _list_of_dicts(doc)
-        if not isinstance(doc, list) or len(pops) != len(doc):
+        if not isinstance(doc, list):
             problems.append(f"{path}: not a list of generations")
+            return None
+        found: list[str] = []
+        pops = _typed_populations(doc, str(path), found)
+        if found:
+            problems += found
             return None
         return pops
 
@@ -308,10 +313,15 @@ def typed_records(docs: Iterable[Mapping[str, Any]], path: Path, problems: list[
     return out
 
 
-def _list_of_dicts(value: Any) -> list[dict[str, Any]]:
-    if not isinstance(value, list):
-        return []
-    return [v for v in value if isinstance(v, dict) and isinstance(v.get("members", []), list)]
+def _typed_populations(value: Any, where: str, problems: list[str]) -> list[Population]:
+    """The generations of ``value`` (a list) that read as populations; the others in ``problems``."""
+    out = []
+    for doc in value if isinstance(value, list) else []:
+        try:
+            out.append(Population.from_json(doc, where=where))
+        except CheckpointError as exc:
+            problems.append(str(exc))
+    return out
 
 
 def read_run(run_dir: str | Path) -> RunSnapshot:

@@ -7,8 +7,9 @@ and its JSON form (:meth:`EvaluationRecord.to_json`) is the line of ``evaluation
 value of a checkpoint's ``records``, byte for byte what the runner wrote before the record had a
 type, so every journal written so far still loads (:meth:`EvaluationRecord.from_json`).
 
-The record is also a read-only mapping of that JSON form (``record["fitness"]``), for readers
-written against the plain data; code in the package uses the attributes.
+Its ``architecture`` is the :class:`~ga_nas.encoding.Architecture` (the JSON form holds
+``Architecture.to_dict()``). Scripts that read the files read plain JSON; the package reads the
+records through this type only.
 
 One ranking for the whole package: :func:`rank_key` (the higher fitness first, ties by the
 smaller key) orders members, :func:`training_rank_key` (ties by the smaller training id) orders
@@ -19,13 +20,14 @@ and the export all rank with these two.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, fields, replace
 from enum import StrEnum
 from functools import cached_property
-from typing import Any
+from typing import Any, Protocol
 
-from ga_nas.errors import CheckpointError
+from ga_nas.encoding import Architecture
+from ga_nas.errors import CheckpointError, GaNasError
 from ga_nas.storage.journal import CHECKSUM_FIELD, schema_problem
 
 #: Version of the record layout; written as ``record_version`` only from version 2 on (a record
@@ -103,7 +105,7 @@ _OPTIONAL = ("failure_kind", "worker", "attempts", "failures", "wall_time_s", "t
 
 
 @dataclass(frozen=True, eq=False)
-class EvaluationRecord(Mapping[str, Any]):
+class EvaluationRecord:
     """One evaluation of one member (see the module docstring).
 
     Attributes:
@@ -111,7 +113,7 @@ class EvaluationRecord(Mapping[str, Any]):
         genome: the bitstring it was decoded from.
         generation: the generation the evaluation was made in.
         seed: its training seed.
-        architecture: ``Architecture.to_dict()`` of the network.
+        architecture: the network (:class:`~ga_nas.encoding.Architecture`).
         n_params: trainable parameters.
         status: how the evaluation ended.
         reason: why it is not ``ok`` (``None`` when it is).
@@ -132,7 +134,7 @@ class EvaluationRecord(Mapping[str, Any]):
     genome: str
     generation: int
     seed: int
-    architecture: Mapping[str, Any]
+    architecture: Architecture
     n_params: int
     status: EvalStatus
     fitness: float
@@ -153,14 +155,18 @@ class EvaluationRecord(Mapping[str, Any]):
     extra: Mapping[str, Any] = field(default_factory=dict)
 
     # -- construction ----------------------------------------------------------------------
+    def __post_init__(self) -> None:
+        if not isinstance(self.architecture, Architecture):
+            object.__setattr__(self, "architecture", Architecture.from_dict(dict(self.architecture)))
+
     @classmethod
     def failed(
-        cls, *, key: str, genome: str, generation: int, seed: int, architecture: Mapping[str, Any], n_params: int,
-        reason: str,
+        cls, *, key: str, genome: str, generation: int, seed: int, architecture: Architecture | Mapping[str, Any],
+        n_params: int, reason: str,
     ) -> EvaluationRecord:
         """The record of a member whose evaluation failed every attempt: fitness 0."""
         return cls(
-            key=key, genome=genome, generation=generation, seed=seed, architecture=dict(architecture),
+            key=key, genome=genome, generation=generation, seed=seed, architecture=_architecture(architecture),
             n_params=n_params, status=EvalStatus.FAILED, reason=reason, fitness=0.0, accuracy=0.0,
             failure_kind=FailureKind.of(reason),
         )
@@ -213,6 +219,10 @@ class EvaluationRecord(Mapping[str, Any]):
         kwargs: dict[str, Any] = {name: doc[name] for name in _CORE if name in doc}
         kwargs.update({name: doc[name] for name in _OPTIONAL if doc.get(name) is not None})
         kwargs["status"] = EvalStatus(doc["status"])
+        try:
+            kwargs["architecture"] = _architecture(doc["architecture"])
+        except (GaNasError, TypeError, ValueError, KeyError) as exc:
+            raise CheckpointError(f"{where} has an invalid architecture ({exc})") from None
         if "failure_kind" in kwargs:
             try:
                 kwargs["failure_kind"] = FailureKind(kwargs["failure_kind"])
@@ -240,7 +250,7 @@ class EvaluationRecord(Mapping[str, Any]):
 
     @property
     def inputs(self) -> list[str]:
-        return list(self.architecture.get("inputs", []))
+        return list(self.architecture.inputs)
 
     @property
     def n_inputs(self) -> int:
@@ -256,21 +266,9 @@ class EvaluationRecord(Mapping[str, Any]):
         """What ``run.json`` and ``ga-nas status`` show of the best member."""
         return {k: self._json.get(k) for k in ("key", "genome", "fitness", "accuracy", "n_params", "errors", "generation")}
 
-    # -- the mapping view -----------------------------------------------------------------
-    def __getitem__(self, name: str) -> Any:
-        return self._json[name]
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._json)
-
-    def __len__(self) -> int:
-        return len(self._json)
-
     def __eq__(self, other: object) -> bool:
         if isinstance(other, EvaluationRecord):
             return self._json == other._json
-        if isinstance(other, Mapping):
-            return self._json == dict(other)
         return NotImplemented
 
     __hash__ = None  # type: ignore[assignment]
@@ -279,7 +277,13 @@ class EvaluationRecord(Mapping[str, Any]):
         return f"EvaluationRecord(key={self.key!r}, status={self.status.value!r}, fitness={self.fitness!r})"
 
 
+def _architecture(value: Architecture | Mapping[str, Any]) -> Architecture:
+    return value if isinstance(value, Architecture) else Architecture.from_dict(dict(value))
+
+
 def _plain(value: Any) -> Any:
+    if isinstance(value, Architecture):
+        return value.to_dict()
     if isinstance(value, StrEnum):
         return value.value
     if isinstance(value, tuple):
@@ -300,21 +304,26 @@ def _copy(value: Any) -> Any:
 # ---------------------------------------------------------------------------------------------
 # the ranking
 # ---------------------------------------------------------------------------------------------
-def _fitness(record: Mapping[str, Any]) -> float:
-    value = record.fitness if isinstance(record, EvaluationRecord) else record.get("fitness")
+class Ranked(Protocol):
+    """What the ranking reads: a network's key and fitness (a record, a population member)."""
+
+    key: str
+    fitness: float | None
+
+
+def _fitness(record: Ranked) -> float:
+    value = record.fitness
     return float(value) if isinstance(value, (int, float)) and math.isfinite(value) else 0.0
 
 
-def rank_key(record: Mapping[str, Any]) -> tuple[float, str]:
+def rank_key(record: Ranked) -> tuple[float, str]:
     """Best first: the higher fitness, then the smaller key. The one member ranking of ga-nas."""
-    key = record.key if isinstance(record, EvaluationRecord) else record.get("key")
-    return (-_fitness(record), str(key))
+    return (-_fitness(record), str(record.key))
 
 
-def training_rank_key(record: Mapping[str, Any]) -> tuple[float, str]:
+def training_rank_key(record: EvaluationRecord) -> tuple[float, str]:
     """The trainings of one key, best first: the higher fitness, then the smaller training id."""
-    training = record.training if isinstance(record, EvaluationRecord) else record.get("training")
-    return (-_fitness(record), str(training or ""))
+    return (-_fitness(record), str(record.training or ""))
 
 
 def ranking(records: Iterable[EvaluationRecord]) -> list[EvaluationRecord]:

@@ -23,8 +23,8 @@ def finished_run(tmp_path_factory):
     snapshot = read_run(run_dir)
     ranking = snapshot.ranking()
     # the tests need members with and without kept weights
-    assert len(ranking) >= 5 and [snapshot.has_weights(r["key"]) for r in ranking[:4]] == [True, True, True, False]
-    assert all(r["status"] == "ok" for r in ranking[:5])
+    assert len(ranking) >= 5 and [snapshot.has_weights(r.key) for r in ranking[:4]] == [True, True, True, False]
+    assert all(r.status == "ok" for r in ranking[:5])
     return run_dir
 
 

@@ -61,7 +61,7 @@ def test_export_is_the_runs_network_and_reloads_without_pickle(finished_run, tmp
     best = snapshot.ranking()[0]
     result = export_member(finished_run, tmp_path / "out")
     out = tmp_path / "out"
-    assert result.rank == 1 and result.key == best["key"] and result.source.startswith("weights/")
+    assert result.rank == 1 and result.key == best.key and result.source.startswith("weights/")
     assert sorted(p.name for p in out.iterdir()) == sorted(
         ["model.json", "model.safetensors", "fitness_history.csv", "fitness.png", "parameters.png", "accuracy_vs_size.png",
          "pareto_front.png"]
@@ -74,7 +74,7 @@ def test_export_is_the_runs_network_and_reloads_without_pickle(finished_run, tmp
         for name in ("load", "loads", "Unpickler"):
             m.setattr(pickle, name, no_pickle)
         exported = load_network(out)
-        in_run = load_network(snapshot.weights[best["key"]])
+        in_run = load_network(snapshot.weights[best.key])
     assert exported.same_as(in_run)
     x = run_inputs(finished_run, exported.architecture.inputs)
     y = in_run.predict(x)
@@ -92,10 +92,10 @@ def test_export_is_the_runs_network_and_reloads_without_pickle(finished_run, tmp
     assert [i["name"] for i in doc["inputs"]] == list(exported.architecture.inputs)
     assert [o["unit"] for o in doc["outputs"]] == ["rad", "-"]  # alpha, mu_u
     assert set(doc["versions"]) >= {"ga_nas", "torch"}
-    assert doc["genome"] == best["genome"] and doc["fitness"] == best["fitness"] and doc["seed"] == best["seed"]
-    assert doc["errors"] == best["errors"] and set(doc["errors"]) == {"train", "val", "test"}
+    assert doc["genome"] == best.genome and doc["fitness"] == best.fitness and doc["seed"] == best.seed
+    assert doc["errors"] == best.errors and set(doc["errors"]) == {"train", "val", "test"}
     assert doc["data_fingerprint"] == snapshot.info.data_fingerprint
-    assert (doc["key"], doc["rank"], doc["generation"]) == (best["key"], 1, best["generation"])
+    assert (doc["key"], doc["rank"], doc["generation"]) == (best.key, 1, best.generation)
     assert doc["run_name"] == "small" and doc["config_hash"] == snapshot.info.config_hash
     assert doc["trainer"]["kind"] == "lm" and doc["retrain"] is None
     for name, digest in doc["files"].items():
@@ -159,10 +159,10 @@ def test_retrain_reproduces_the_record_and_the_kept_weights_exactly(finished_run
     for split in ("train", "val", "test"):
         for output in ("alpha", "mu_u"):
             c = compared[f"errors.{split}.{output}"]
-            assert c.recorded == best["errors"][split][output] and c.retrained == c.recorded
-    assert compared["fitness"].retrained == best["fitness"]
+            assert c.recorded == best.errors[split][output] and c.retrained == c.recorded
+    assert compared["fitness"].retrained == best.fitness
     assert compared["weights.layers.0.weight"].max_abs_diff == 0.0
-    assert report.network.same_as(load_network(snapshot.weights[best["key"]]))
+    assert report.network.same_as(load_network(snapshot.weights[best.key]))
     doc = json.loads((tmp_path / "out" / "model.json").read_text())
     assert doc["retrain"]["reproduced"] is True and doc["retrain"]["weights_compared"] is True
 
@@ -170,18 +170,18 @@ def test_retrain_reproduces_the_record_and_the_kept_weights_exactly(finished_run
 def test_retrain_recovers_a_member_whose_weights_were_not_kept(finished_run, tmp_path):
     snapshot = read_run(finished_run)
     fourth = snapshot.ranking()[3]
-    assert not snapshot.has_weights(fourth["key"])
+    assert not snapshot.has_weights(fourth.key)
     with pytest.raises(ConfigError) as err:
         export_member(finished_run, tmp_path / "refused", member=4)
     assert re.search(r"--member 4: ranks with kept weights: 1-3 of \d+ trained; others need --retrain",
                      err.value.render(flag_of))  # as the CLI says it
     assert not (tmp_path / "refused").exists()
 
-    result = export_member(finished_run, tmp_path / "out", member=fourth["key"], retrain=True)
+    result = export_member(finished_run, tmp_path / "out", member=fourth.key, retrain=True)
     assert result.rank == 4 and result.source == "retrained"
     assert result.retrain.matches and not result.retrain.weights_compared
     doc = json.loads((tmp_path / "out" / "model.json").read_text())
-    assert doc["errors"] == fourth["errors"] and doc["weights_source"] == "retrained"
+    assert doc["errors"] == fourth.errors and doc["weights_source"] == "retrained"
     # the retrained network gives the recorded test error on the run's test split
     from ga_nas.runner.data import load_run_data
     from ga_nas.runner.identity import load_run_config
@@ -191,7 +191,7 @@ def test_retrain_recovers_a_member_whose_weights_were_not_kept(finished_run, tmp
     test = load_run_data(config.data, seed=config.seed, config_dir=finished_run).training.select_inputs(
         network.architecture.inputs).test
     rmse = np.sqrt(np.mean((network.predict(test.X) - test.Y) ** 2, axis=0))
-    np.testing.assert_allclose(rmse, [fourth["errors"]["test"][o] for o in ("alpha", "mu_u")], rtol=1e-12)
+    np.testing.assert_allclose(rmse, [fourth.errors["test"][o] for o in ("alpha", "mu_u")], rtol=1e-12)
 
 
 def _edit_journal(run_dir, key, edit):
@@ -217,21 +217,21 @@ def test_a_tampered_record_is_caught(run_copy, tmp_path, cli):
     def nudge(record):
         record["errors"]["val"]["alpha"] = float(np.nextafter(record["errors"]["val"]["alpha"], 1.0))
 
-    _edit_journal(run_copy, fourth["key"], nudge)
+    _edit_journal(run_copy, fourth.key, nudge)
     code, out, err = cli("export", run_copy, "--member", "4", "--retrain", "--out", tmp_path / "a")
     assert code == 2 and "does not reproduce the run" in err and "errors.val.alpha: recorded" in err
     assert "errors.val.mu_u" not in err  # only what differs is listed
     assert not (tmp_path / "a").exists()
 
     # a kept member whose record no longer matches its weights' model.json: caught without retraining
-    _edit_journal(run_copy, best["key"], lambda r: r.update(fitness=r["fitness"] + 1e-9))
+    _edit_journal(run_copy, best.key, lambda r: r.update(fitness=r["fitness"] + 1e-9))
     with pytest.raises(ModelFileError, match=r"model.json: does not match the member's record.*fitness"):
         export_member(run_copy, tmp_path / "b")
     assert not (tmp_path / "b").exists()
 
     # a seed that is not the one the run gives this key
-    _edit_journal(run_copy, fourth["key"], lambda r: r.update(seed=r["seed"] + 1))
-    code, _, err = cli("export", run_copy, "--member", fourth["key"], "--retrain", "--out", tmp_path / "c")
+    _edit_journal(run_copy, fourth.key, lambda r: r.update(seed=r["seed"] + 1))
+    code, _, err = cli("export", run_copy, "--member", fourth.key, "--retrain", "--out", tmp_path / "c")
     assert code == 2 and "is inconsistent: its seed is" in err
     assert not (tmp_path / "c").exists()
 
@@ -241,13 +241,13 @@ def test_member_by_rank_and_by_key(finished_run, tmp_path, cli):
     code, out, err = cli("export", finished_run, "--member", "2", "--out", tmp_path / "two")
     assert code == 0, err
     assert "exported rank 2" in out
-    assert json.loads((tmp_path / "two" / "model.json").read_text())["key"] == ranking[1]["key"]
+    assert json.loads((tmp_path / "two" / "model.json").read_text())["key"] == ranking[1].key
 
-    code, out, err = cli("export", finished_run, "--member", ranking[2]["key"], "--out", tmp_path / "key", "--json")
+    code, out, err = cli("export", finished_run, "--member", ranking[2].key, "--out", tmp_path / "key", "--json")
     assert code == 0, err
     doc = json.loads(out)
-    assert doc["rank"] == 3 and doc["key"] == ranking[2]["key"]
-    assert load_network(tmp_path / "key").architecture.key == ranking[2]["key"]
+    assert doc["rank"] == 3 and doc["key"] == ranking[2].key
+    assert load_network(tmp_path / "key").architecture.key == ranking[2].key
 
 
 @pytest.mark.parametrize(
@@ -291,7 +291,7 @@ def test_an_existing_export_is_kept_without_force(finished_run, tmp_path, cli):
 def test_damaged_or_missing_weights(run_copy, tmp_path):
     snapshot = read_run(run_copy)
     best = snapshot.ranking()[0]
-    folder = snapshot.weights[best["key"]]
+    folder = snapshot.weights[best.key]
     blob = (folder / "model.safetensors").read_bytes()
     (folder / "model.safetensors").write_bytes(blob[: len(blob) // 2])
     with pytest.raises(ModelFileError, match="model.safetensors: not a valid safetensors file"):
@@ -342,9 +342,9 @@ def test_export_from_a_run_in_progress(run_copy, tmp_path):
     info = json.loads((run_copy / "run.json").read_text())
     (run_copy / "run.json").write_text(json.dumps({**info, "status": "running"}))
     snapshot = read_run(run_copy)
-    kept = [r for r in snapshot.ranking() if snapshot.has_weights(r["key"])]
-    assert kept and all(r["generation"] == 0 for r in snapshot.ranking())
-    result = export_member(run_copy, tmp_path / "out", member=kept[0]["key"], retrain=True)
+    kept = [r for r in snapshot.ranking() if snapshot.has_weights(r.key)]
+    assert kept and all(r.generation == 0 for r in snapshot.ranking())
+    result = export_member(run_copy, tmp_path / "out", member=kept[0].key, retrain=True)
     assert result.retrain.matches and result.retrain.weights_compared
     doc = json.loads((tmp_path / "out" / "model.json").read_text())
     assert doc["run"]["status"] == "interrupted" and doc["run"]["generations_done"] == 1

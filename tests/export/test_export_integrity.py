@@ -17,7 +17,7 @@ from ga_nas.report import read_run
 
 def _best_folder(run):
     snapshot = read_run(run)
-    return snapshot.weights[snapshot.ranking()[0]["key"]]
+    return snapshot.weights[snapshot.ranking()[0].key]
 
 
 def _one_error_line(code, err):

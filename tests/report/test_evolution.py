@@ -7,6 +7,7 @@ import math
 from ga_nas.encoding import Architecture
 from ga_nas.report import parameter_evolution, search_space_of
 from ga_nas.report.plots import accuracy_size_figure, fitness_figure, parameter_figure, render_png
+from ga_nas.storage.populations import Population
 
 INPUTS = ("Fy", "Mz", "Fz")
 
@@ -22,10 +23,16 @@ C = member(["Fy", "Mz"], [], [], "linear", 0.7)
 D = member(["Mz"], [3], ["logistic"], "linear", 0.9)  # ties with A; A's key is smaller
 E = member(["Fz"], [], [], "logistic", 0.2)
 
+def population(generation, members):
+    """A generation as the reader gives it (generations.json read through its type)."""
+    return Population.from_json({"generation": generation, "members": [
+        {**m, "genome": "0", "origin": "offspring"} for m in members]})
+
+
 POPULATIONS = [
-    {"generation": 0, "members": [A, B, C, D]},
-    {"generation": 1, "members": []},  # nothing to count: left out
-    {"generation": 2, "members": [C, E]},
+    population(0, [A, B, C, D]),
+    population(1, []),  # nothing to count: left out
+    population(2, [C, E]),
 ]
 
 
@@ -79,6 +86,6 @@ def test_the_figures_draw_any_amount_of_data():
         parameter_figure(empty),
         parameter_figure(parameter_evolution(POPULATIONS, candidate_inputs=INPUTS), hidden_max=[4, 2]),
         accuracy_size_figure([]),
-        accuracy_size_figure([{**A, "accuracy": 0.8, "status": "ok"}], best_key=A["key"]),
+        accuracy_size_figure(population(0, [{**A, "accuracy": 0.8, "status": "ok"}]).members, best_key=A["key"]),
     ):
         assert render_png(fig)[:8] == b"\x89PNG\r\n\x1a\n"

@@ -23,7 +23,7 @@ def test_the_figure_shows_the_front_the_chosen_member_and_the_hypervolume(three_
     assert list(front_line.get_xdata()) == [m.n_params for m in front]
     assert list(front_line.get_ydata()) == [m.accuracy for m in front]
     star = next(c for c in ax.collections if c.get_label().startswith("chosen member"))
-    assert star.get_offsets().tolist() == [[ranking[0]["n_params"], ranking[0]["accuracy"]]]
+    assert star.get_offsets().tolist() == [[ranking[0].n_params, ranking[0].accuracy]]
 
     # hypervolume after each generation: of everything evaluated up to it, reference = the largest network
     records = [json.loads(line) for line in (three_generations / "evaluations.jsonl").read_text().splitlines()]

@@ -65,9 +65,9 @@ def test_report_of_a_finished_run(run_copy, cli):
     # the best-members table: every trained network up to --top, best first, with its errors
     rows = re.findall(r'<tr><td class="num">(\d+)</td><td title="([^"]+)">', html)
     assert [int(r) for r, _ in rows[: len(ranking[:10])]] == list(range(1, len(ranking[:10]) + 1))
-    assert [k.replace("&#x27;", "'") for _, k in rows[: len(ranking[:10])]] == [r["key"] for r in ranking[:10]]
+    assert [k.replace("&#x27;", "'") for _, k in rows[: len(ranking[:10])]] == [r.key for r in ranking[:10]]
     best = ranking[0]
-    assert f"{best['errors']['test']['alpha']:.4f}".rstrip("0") in html
+    assert f"{best.errors['test']['alpha']:.4f}".rstrip("0") in html
     assert "val RMSE alpha [rad]" in html and "test RMSE mu_u [-]" in html
     # the history table: one row per generation
     assert len(re.findall(r"<tr><td class=\"num\">\d+</td><td class=\"num\">0\.\d+</td>", html)) >= 3

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 from figure_checks import drawn, overlapping_texts, points_under_legends
@@ -18,6 +20,11 @@ def everywhere(n: int = 400) -> list[dict]:
     sizes = np.exp(rng.uniform(np.log(4), np.log(400), n)).round()
     return [{"key": f"k{i}", "n_params": int(s), "accuracy": float(a), "status": "ok"}
             for i, (s, a) in enumerate(zip(sizes, rng.uniform(0.3, 0.95, n), strict=True))]
+
+
+def points(members: list[dict]) -> list[SimpleNamespace]:
+    """The members as the figures read them (a record's or population member's attributes)."""
+    return [SimpleNamespace(**m) for m in members]
 
 
 def front_of(members: list[dict]) -> list[ParetoMember]:
@@ -42,8 +49,8 @@ def front_labels(fig):
 def test_no_legend_covers_a_point():
     members = everywhere()
     for fig in (
-        accuracy_size_figure(members[:16], evaluated=members, best_key=members[0]["key"]),
-        pareto_figure(members, front_of(members), [(0, 0.5), (1, 0.6)], chosen_key=members[0]["key"]),
+        accuracy_size_figure(points(members[:16]), evaluated=points(members), best_key=members[0]["key"]),
+        pareto_figure(points(members), front_of(members), [(0, 0.5), (1, 0.6)], chosen_key=members[0]["key"]),
     ):
         assert points_under_legends(fig) == []
 
@@ -68,7 +75,7 @@ def test_the_numbers_of_a_crowded_front_do_not_overlap(n):
     members = [{"key": f"k{i}", "n_params": 20 + i, "accuracy": 0.8 + 0.06 * i / n, "status": "ok"}
                for i in range(n)]
     front = front_of(members)
-    fig = pareto_figure(members, front, [(0, 0.5)], chosen_key=members[-1]["key"])
+    fig = pareto_figure(points(members), front, [(0, 0.5)], chosen_key=members[-1]["key"])
     labels, boxes = front_labels(fig)
     assert overlapping_texts(boxes) == []
     frame = fig.axes[0].get_window_extent(drawn(fig))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from ga_nas.encoding import Architecture
 from ga_nas.errors import CheckpointError
 from ga_nas.storage.pareto import (
     COLUMNS,
@@ -16,12 +17,13 @@ from ga_nas.storage.pareto import (
     read_pareto,
     write_pareto,
 )
+from ga_nas.storage.records import EvalStatus, EvaluationRecord
 
 
 def record(key, accuracy, n_params, n_inputs=1, status="ok", generation=0):
-    return {"key": key, "genome": "0101", "accuracy": accuracy, "n_params": n_params, "status": status,
-            "architecture": {"inputs": ["Fy", "Mz", "Fz"][:n_inputs]}, "fitness": accuracy * 1.1,
-            "generation": generation}
+    return EvaluationRecord(key=key, genome="0101", accuracy=accuracy, n_params=n_params, status=EvalStatus(status),
+                            architecture=Architecture(("Fy", "Mz", "Fz")[:n_inputs], ("mu",)), fitness=accuracy * 1.1,
+                            generation=generation, seed=0)
 
 
 def brute_force_front(vectors, senses):
@@ -47,15 +49,15 @@ def test_the_front_is_non_dominated_and_complete():
         senses = [{"accuracy": 1.0, "n_params": -1.0, "n_inputs": -1.0}[o] for o in objectives]
 
         def vec(r, objectives=objectives):
-            return tuple(float(r["accuracy"] if o == "accuracy" else r["n_params"] if o == "n_params"
-                               else len(r["architecture"]["inputs"])) for o in objectives)
+            return tuple(float(r.accuracy if o == "accuracy" else r.n_params if o == "n_params"
+                               else len(r.architecture.inputs)) for o in objectives)
 
-        ok = [r for r in records if r["status"] == "ok"]
+        ok = [r for r in records if r.status == "ok"]
         on_front = {m.key for m in front}
         for r in ok:  # complete: every evaluated member that no other dominates is listed ...
             dominated = any(dominates(vec(o), vec(r), senses) for o in ok)
-            assert (r["key"] in on_front) == (not dominated)
-        assert all(r["status"] == "ok" for r in records if r["key"] in on_front)  # ... and only those
+            assert (r.key in on_front) == (not dominated)
+        assert all(r.status == "ok" for r in records if r.key in on_front)  # ... and only those
         assert [m.rank for m in front] == list(range(1, len(front) + 1))
         assert [(m.n_params, -m.accuracy) for m in front] == sorted((m.n_params, -m.accuracy) for m in front)
 

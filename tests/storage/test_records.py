@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 
 import pytest
 
@@ -38,7 +39,8 @@ def test_a_record_round_trips_and_reads_as_its_json():
     doc = r.to_json()
     assert EvaluationRecord.from_json(json.loads(json.dumps(doc))) == r
     assert doc["future_field"] == 3  # kept for the version that wrote it
-    assert r["fitness"] == r.fitness == 0.9 and dict(r) == doc
+    assert r.fitness == 0.9 and r.to_json() == doc
+    assert not isinstance(r, Mapping)  # a typed record, read by its attributes (its JSON for scripts)
     assert r.status is EvalStatus.OK and r.trained and r.ok and r.inputs == ["Fy"]
     assert r.error("test", "mu") == 0.03 and r.error("test", "alpha") is None
     assert "sha256" not in EvaluationRecord.from_json({**doc, "sha256": "abc"}).to_json()

@@ -106,6 +106,13 @@ class EncodingConfig(StrictModel):
         description="how a field's bits read as a number: plain binary (thesis Table 4.2) or "
         "reflected Gray code (neighbouring values differ in one bit)",
     )
+    activation_codes: Literal["spread", "equal"] = Field(
+        "spread",
+        description="what the surplus codes of an activation field mean when the number of choices is not a "
+        "power of two: spread (thesis Table 4.2: every bitstring decodes, the first listed of three "
+        "activations gets two of the four codes) or equal (each activation the same share of the genome "
+        "space: surplus codes are left out of it and the GA keeps its genomes inside; docs/study.md)",
+    )
     hidden1: HiddenLayerRange = Field(default_factory=lambda: HiddenLayerRange(max=16))
     hidden2: HiddenLayerRange = Field(default_factory=lambda: HiddenLayerRange(max=8))
     activations: ActivationChoices = Field(default_factory=ActivationChoices)

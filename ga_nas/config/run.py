@@ -250,3 +250,10 @@ RESUMABLE_CHANGES: tuple[str, ...] = (
     "runner.scheduler",
     "runner.dashboard",
 )
+
+#: Keys added after run directories had been written, with the value that reproduces how those
+#: runs were made. A run's identity (its config hash, and what a resume compares) leaves such a key
+#: out while it holds this value, so the runs written before the key existed keep resuming.
+LATER_KEYS: dict[str, Any] = {
+    "encoding.activation_codes": "spread",
+}

@@ -26,6 +26,14 @@ always step to the next node count (in plain binary, 7 -> 8 is 0111 -> 1000, fou
   selects a smaller node count), so every choice gets one or two codes: **no size or activation
   gets more than twice as many codes as another.** Choices are the node counts ``min .. max``
   of a hidden layer, or the configured activation names in their configured order.
+- *Activations of equal share* (``activation_codes="equal"``, config ``encoding.activation_codes``):
+  the activation fields read code ``c < n`` as choice ``c`` and leave the surplus codes out of
+  the genome space, so each activation has the same share of it (three in two bits: the
+  thesis mapping gives the first listed half of the space). Such a layout's genome space is the
+  bitstrings whose every field holds a valid code (:meth:`GenomeLayout.is_valid`); decoding
+  another is refused, :meth:`GenomeLayout.random` draws within the space, and the GA makes its
+  offspring valid with :meth:`GenomeLayout.keep_valid` / :meth:`GenomeLayout.keep_valid_pair`
+  (:mod:`ga_nas.encoding.fields` says why this keeps every activation's share).
 - *Hidden layers.* A node count of 0 means the layer is absent and ends the network: hidden-1
   of size 0 gives a network without hidden layers (the hidden-2 size and both hidden
   activations are then ignored); hidden-2 of size 0 gives one hidden layer (activation-2
@@ -50,10 +58,10 @@ hidden_activations=four_names, output_activations=four_names)``: 15 bits, and ``
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal, Protocol
 
 from ga_nas.encoding.architecture import ACTIVATIONS, Architecture
+from ga_nas.encoding.fields import CODE_MAPPINGS, SPREAD, CodeMappingName, GenomeField, bits_for
 from ga_nas.encoding.genome import Genome
 from ga_nas.errors import CheckpointError, ConfigError
 
@@ -70,68 +78,6 @@ class _LayerRange(Protocol):
     max: int
 
 
-def bits_for(n_choices: int) -> int:
-    """Bits needed to tell ``n_choices`` values apart: ``ceil(log2(n_choices))``, 0 for one choice."""
-    if n_choices < 1:
-        raise ValueError(f"a field needs at least one choice, got {n_choices}")
-    return (n_choices - 1).bit_length()
-
-
-@dataclass(frozen=True)
-class GenomeField:
-    """One field of the genome: bits ``start:stop``.
-
-    ``kind`` is ``"mask"`` (one bit per choice, the inputs) or ``"choice"`` (a binary code that
-    selects one of ``choices``).
-    """
-
-    name: str
-    kind: Literal["mask", "choice"]
-    start: int
-    width: int
-    choices: tuple[Any, ...]
-
-    @property
-    def stop(self) -> int:
-        return self.start + self.width
-
-    @property
-    def slice(self) -> slice:
-        return slice(self.start, self.stop)
-
-    @property
-    def n_codes(self) -> int:
-        return 2**self.width
-
-    code_kind: Literal["binary", "gray"] = "binary"
-
-    def code(self, bits: Sequence[int]) -> int:
-        """The field's bits as an unsigned number, most significant bit first (binary or Gray)."""
-        value = 0
-        for bit in bits[self.start : self.stop]:
-            value = (value << 1) | bit
-        if self.code_kind == "gray":
-            shift = value >> 1
-            while shift:
-                value ^= shift
-                shift >>= 1
-        return value
-
-    def index_of_code(self, code: int) -> int:
-        """The choice a code selects: ``floor(code * n / N)`` (see the module docstring)."""
-        return code * len(self.choices) // self.n_codes
-
-    def smallest_code_of(self, index: int) -> int:
-        """The smallest code that selects choice ``index`` (inverse of :meth:`index_of_code`)."""
-        return -(-index * self.n_codes // len(self.choices))
-
-    def bits_of_code(self, code: int) -> tuple[int, ...]:
-        """The bits that :meth:`code` reads as ``code``."""
-        if self.code_kind == "gray":
-            code ^= code >> 1
-        return tuple((code >> (self.width - 1 - i)) & 1 for i in range(self.width))
-
-
 class GenomeLayout:
     """Bitstring <-> :class:`~ga_nas.encoding.Architecture` for one search space.
 
@@ -146,6 +92,9 @@ class GenomeLayout:
             of the module docstring is then about the list's positions, not the names.
         output_activations: the activations the output layer may choose from.
         code: ``"binary"`` (thesis Table 4.2) or ``"gray"``: how a field's bits read as a number.
+        activation_codes: ``"spread"`` (thesis Table 4.2, every bitstring valid) or ``"equal"``
+            (each activation the same share of the genome space): what the surplus codes of the
+            activation fields mean (:mod:`ga_nas.encoding.fields`).
     """
 
     def __init__(
@@ -158,10 +107,17 @@ class GenomeLayout:
         hidden_activations: Sequence[str] = ACTIVATIONS,
         output_activations: Sequence[str] = ACTIVATIONS,
         code: Literal["binary", "gray"] = "binary",
+        activation_codes: CodeMappingName = "spread",
     ) -> None:
         if code not in ("binary", "gray"):
             raise ConfigError(f"genome layout: code must be 'binary' or 'gray', got {code!r}")
+        if activation_codes not in CODE_MAPPINGS:
+            raise ConfigError(
+                f"genome layout: activation_codes must be one of {', '.join(CODE_MAPPINGS)}, got {activation_codes!r}"
+            )
         self.code: Literal["binary", "gray"] = code
+        self.activation_codes: CodeMappingName = activation_codes
+        activation_mapping = CODE_MAPPINGS[activation_codes]
         self.inputs: tuple[str, ...] = _names("inputs", inputs)
         self.outputs: tuple[str, ...] = _names("outputs", outputs)
         self.select_inputs = bool(select_inputs)
@@ -181,8 +137,9 @@ class GenomeLayout:
 
         def add(name: str, kind: Literal["mask", "choice"], width: int, choices: tuple[Any, ...]) -> None:
             nonlocal start
+            mapping = activation_mapping if "activation" in name else SPREAD
             fields.append(
-                GenomeField(name, kind, start, width, choices, code if kind == "choice" else "binary")
+                GenomeField(name, kind, start, width, choices, code if kind == "choice" else "binary", mapping)
             )
             start += width
 
@@ -203,6 +160,8 @@ class GenomeLayout:
         self.fields: tuple[GenomeField, ...] = tuple(fields)
         self.length: int = start
         self._by_name = {f.name: f for f in self.fields}
+        # the fields with codes outside the genome space (equal activation codes, n not a power of 2)
+        self._restricted = tuple(f for f in self.fields if f.kind == "choice" and f.n_valid_codes < f.n_codes)
 
     # -- construction ---------------------------------------------------------------------
 
@@ -219,6 +178,7 @@ class GenomeLayout:
             hidden_activations=encoding.activations.hidden,
             output_activations=encoding.activations.output,
             code=encoding.code,
+            activation_codes=encoding.activation_codes,
         )
 
     # -- inspection -----------------------------------------------------------------------
@@ -264,8 +224,10 @@ class GenomeLayout:
         return {f.name: (tuple(bits[f.slice]) if f.kind == "mask" else f.code(bits)) for f in self.fields}
 
     def decode(self, genome: Genome | str | Sequence[int]) -> Architecture:
-        """The network a bitstring encodes (every bitstring of length :attr:`length` is valid)."""
+        """The network a bitstring encodes (every bitstring of length :attr:`length`, or with
+        equal activation codes every one of the genome space: :meth:`is_valid`)."""
         bits = self._bits(genome)
+        self._check_valid(bits)
         mask_field = self.field("inputs")
         if mask_field.width:
             mask = bits[mask_field.slice]
@@ -349,8 +311,47 @@ class GenomeLayout:
     # -- sampling -------------------------------------------------------------------------
 
     def random(self, rng: np.random.Generator) -> Genome:
-        """A uniformly random bitstring, drawn from a ``numpy.random.Generator``."""
-        return Genome(tuple(int(b) for b in rng.integers(0, 2, size=self.length)))
+        """A uniformly random genome of the genome space, drawn from a ``numpy.random.Generator``:
+        uniform bits; a field that holds a code outside the space (equal activation codes) is
+        then drawn again among its valid codes, by one more draw from ``rng``."""
+        bits = [int(b) for b in rng.integers(0, 2, size=self.length)]
+        for f in self._restricted:
+            if not f.is_valid_code(f.code(bits)):
+                bits[f.slice] = f.bits_of_code(int(rng.integers(0, f.n_valid_codes)))
+        return Genome(bits)
+
+    # -- the genome space -----------------------------------------------------------------
+
+    def is_valid(self, genome: Genome | str | Sequence[int]) -> bool:
+        """Whether ``genome`` is in the genome space: every field holds a valid code (always true
+        with the thesis's spread codes)."""
+        bits = self._bits(genome)
+        return all(f.is_valid_code(f.code(bits)) for f in self._restricted)
+
+    def keep_valid(self, child: Genome, parent: Genome) -> Genome:
+        """``child`` (``parent`` mutated) with every field whose code left the genome space set
+        back to ``parent``'s bits. Mutation by a flip mask maps the valid genomes one to one onto
+        themselves this way, so it keeps each activation's share."""
+        if not self._restricted:
+            return child
+        bits = list(self._bits(child))
+        for f in self._restricted:
+            if not f.is_valid_code(f.code(bits)):
+                bits[f.slice] = parent.bits[f.slice]
+        return Genome(bits)
+
+    def keep_valid_pair(self, parent_a: Genome, parent_b: Genome, child_a: Genome, child_b: Genome) -> tuple[Genome, Genome]:
+        """The children of a crossover of ``parent_a`` and ``parent_b``, with every field that
+        either child would hold outside the genome space left as the parents had it (``child_a``
+        takes ``parent_a``'s bits, ``child_b`` ``parent_b``'s). An exchange of bits between two
+        valid genomes then maps the valid pairs one to one onto themselves."""
+        if not self._restricted:
+            return child_a, child_b
+        a, b = list(self._bits(child_a)), list(self._bits(child_b))
+        for f in self._restricted:
+            if not (f.is_valid_code(f.code(a)) and f.is_valid_code(f.code(b))):
+                a[f.slice], b[f.slice] = parent_a.bits[f.slice], parent_b.bits[f.slice]
+        return Genome(a), Genome(b)
 
     # -- persistence ----------------------------------------------------------------------
 
@@ -365,6 +366,9 @@ class GenomeLayout:
             "hidden_activations": list(self.hidden_activations),
             "output_activations": list(self.output_activations),
             "code": self.code,
+            # written only when not the thesis's mapping, so that the layouts of runs made
+            # before the option existed (in their checkpoints) compare equal
+            **({"activation_codes": self.activation_codes} if self.activation_codes != SPREAD.name else {}),
             "length": self.length,
             "fields": [{"name": f.name, "start": f.start, "stop": f.stop} for f in self.fields],
         }
@@ -383,6 +387,7 @@ class GenomeLayout:
                 hidden_activations=data["hidden_activations"],
                 output_activations=data["output_activations"],
                 code=data["code"],
+                activation_codes=data.get("activation_codes", SPREAD.name),
             )
         except (KeyError, TypeError) as exc:
             raise CheckpointError(f"genome layout: missing or malformed entry ({exc})") from None
@@ -408,6 +413,7 @@ class GenomeLayout:
                 self.hidden_activations,
                 self.output_activations,
                 self.code,
+                self.activation_codes,
             )
         )
 
@@ -423,6 +429,16 @@ class GenomeLayout:
                 f"genome of {len(bits)} bits, the layout has {self.length}: {self.describe() or 'no free fields'}"
             )
         return bits
+
+    def _check_valid(self, bits: Sequence[int]) -> None:
+        for f in self._restricted:
+            code = f.code(bits)
+            if not f.is_valid_code(code):
+                raise ConfigError(
+                    f"genome {''.join(map(str, bits))}: {f.name} holds code {code}, outside the genome space of "
+                    f"activation_codes {self.activation_codes!r} (codes 0..{f.n_valid_codes - 1} for "
+                    f"{', '.join(map(str, f.choices))})"
+                )
 
     def _choice(self, name: str, bits: Sequence[int]) -> Any:
         f = self._by_name[name]

@@ -14,7 +14,9 @@ genomes. Every later generation is, in this order:
    networks first; ties go to the earlier member), carrying their fitness;
 2. ``population - elitism - immigrants`` offspring: parents drawn by the selection operator,
    paired in draw order, each pair crossed with probability ``crossover.prob``, every child then
-   mutated bit by bit (an odd last parent is only mutated);
+   mutated bit by bit (an odd last parent is only mutated); with ``encoding.activation_codes:
+   equal``, a field that crossover or mutation would move outside the genome space stays as the
+   parent had it (:meth:`~ga_nas.encoding.GenomeLayout.keep_valid`);
 3. ``immigrants`` fresh random genomes ("fresh blood").
 
 Fitness belongs to the network, not the bitstring: a member whose canonical key has been
@@ -276,12 +278,15 @@ class GeneticAlgorithm:
         parents = [pool[i].genome for i in parent_indices]
         crossover_rng = breeding_rng(self.seed, generation, Purpose.CROSSOVER)
         children: list[Genome] = []
+        # keep_valid*: a field the variation would move outside the genome space (equal
+        # activation codes) stays as the parent had it; with the thesis's codes they change nothing
         for i in range(0, n_offspring - 1, 2):
-            children.extend(self.crossover(parents[i], parents[i + 1], crossover_rng))
+            a, b = parents[i], parents[i + 1]
+            children.extend(self.layout.keep_valid_pair(a, b, *self.crossover(a, b, crossover_rng)))
         if n_offspring % 2:
             children.append(parents[-1])
         mutation_rng = breeding_rng(self.seed, generation, Purpose.MUTATION)
-        children = [self.mutation(child, mutation_rng) for child in children]
+        children = [self.layout.keep_valid(self.mutation(child, mutation_rng), child) for child in children]
         immigrants = [self.layout.random(new_members_rng) for _ in range(n_immigrants)]
 
         members = (

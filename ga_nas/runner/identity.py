@@ -1,8 +1,9 @@
 """A run's configuration identity: its document, its hash, and what a resume may change.
 
 The hash leaves out :data:`ga_nas.config.run.RESUMABLE_CHANGES` (the keys a resume may change:
-the generation count and where the work runs); any other difference from the configuration the
-run started with is refused, naming the keys that differ.
+the generation count and where the work runs) and the keys of :data:`ga_nas.config.run.LATER_KEYS`
+while they hold the value of the runs made before they existed; any other difference from the
+configuration the run started with is refused, naming the keys that differ.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from ga_nas.config import validate
-from ga_nas.config.run import RESUMABLE_CHANGES, RunConfig
+from ga_nas.config.run import LATER_KEYS, RESUMABLE_CHANGES, RunConfig
 from ga_nas.errors import ConfigError
 from ga_nas.storage.reader import RunReader
 
@@ -37,9 +38,27 @@ def without(doc: Mapping[str, Any], dotted: tuple[str, ...]) -> dict[str, Any]:
     return out
 
 
+def identity_document(doc: Mapping[str, Any], leave_out: tuple[str, ...] = RESUMABLE_CHANGES) -> dict[str, Any]:
+    """``doc`` (a configuration document) without the keys ``leave_out`` and without the
+    :data:`~ga_nas.config.run.LATER_KEYS` that hold their older value (absent in older runs)."""
+    out = without(doc, leave_out)
+    at_old_value = tuple(key for key, value in LATER_KEYS.items() if _get(out, key, value) == value)
+    return without(out, at_old_value)
+
+
+def _get(doc: Mapping[str, Any], dotted: str, default: Any) -> Any:
+    node: Any = doc
+    for part in dotted.split("."):
+        if not isinstance(node, Mapping) or part not in node:
+            return default
+        node = node[part]
+    return node
+
+
 def config_hash(config: RunConfig) -> str:
-    """SHA-256 of the configuration, leaving out what a resume may change."""
-    doc = without(config_document(config), RESUMABLE_CHANGES)
+    """SHA-256 of the configuration, leaving out what a resume may change (and the later keys at
+    their older value)."""
+    doc = identity_document(config_document(config))
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
 
 
@@ -61,7 +80,7 @@ def load_run_config(run_dir: str | Path) -> RunConfig:
     path = reader.rd.config_path
     config = validate(RunConfig, reader.config_document(), str(path))
     if isinstance(info.config, Mapping):
-        changed = differences(without(dict(info.config), RESUMABLE_CHANGES), without(config_document(config), RESUMABLE_CHANGES))
+        changed = differences(identity_document(dict(info.config)), identity_document(config_document(config)))
         if changed:
             raise ConfigError(
                 f"{path}: {', '.join(changed)} changed since the run started; a resume may change only "

@@ -141,4 +141,6 @@ def _register_commands() -> None:
 
 
 # One module per command group; add new modules here.
-COMMAND_MODULES: tuple[str, ...] = ("dataset", "train", "run", "estimate", "export", "config", "predict", "machine")
+COMMAND_MODULES: tuple[str, ...] = (
+    "dataset", "train", "run", "study", "estimate", "export", "config", "predict", "machine",
+)

@@ -139,12 +139,25 @@ def _export_json(result: Any) -> dict[str, Any]:
 
 @app.command("report")
 def report_command(
-    run_dir: Annotated[Path, typer.Argument(help="run directory (finished or in progress)")],
+    run_dir: Annotated[Path, typer.Argument(help="run directory (finished or in progress), or a study folder")],
     out: Annotated[Path | None, typer.Option("--out", help="report folder (default: RUN_DIR/report)")] = None,
     top: Annotated[int, typer.Option("--top", min=1, help="members in the best-members table")] = 10,
     force: Annotated[bool, typer.Option("--force", help="overwrite files of the same names not written by ga-nas report")] = False,
 ) -> None:
-    """Write an HTML report of a run (fitness, parameter evolution, accuracy vs size, best members)."""
+    """Write an HTML report of a run (fitness, parameter evolution, accuracy vs size, best members),
+    or of a study (its figures and tables over the seeds)."""
+    from ga_nas.study.folder import is_study
+
+    if is_study(run_dir):
+        from ga_nas.study import build_study_report
+
+        study = build_study_report(run_dir, out, force=force)
+        for problem in study.problems:
+            typer.echo(f"warning: {problem}", err=True)
+        if study.runs_finished < study.runs:
+            typer.echo(f"{study.runs_finished} of {study.runs} run(s) have finished; the report covers those")
+        typer.echo(f"wrote {study.page} (+ {len(study.files) - 1} PNG and CSV)")
+        return
     from ga_nas.cli.app import flag_of
     from ga_nas.report import build_report
 

@@ -99,4 +99,21 @@ def series_spec(text: str | None) -> SeriesSpec:
     return names
 
 
-__all__ = ["activation_names", "column_names", "filter_settings", "hidden_sizes", "series_spec"]
+def baseline_parts(text: str) -> tuple[tuple[int, ...], str, str]:
+    """``--baseline``: ``"HIDDEN[:ACTIVATION[:OUTPUT_ACTIVATION]]"`` (``"30:tanh:linear"``,
+    ``"30,8:logistic"``, ``"0::linear"``) -> hidden sizes, hidden activation, output activation
+    (defaults tanh and linear, as ``ga-nas train``'s)."""
+    parts = [p.strip() for p in text.split(":")]
+    if not 1 <= len(parts) <= 3 or not parts[0]:
+        raise ConfigError(f"--baseline {text!r}: expected HIDDEN[:ACTIVATION[:OUTPUT_ACTIVATION]], e.g. 30:tanh:linear")
+    try:
+        hidden = () if parts[0] == "0" else tuple(int(p) for p in parts[0].split(","))
+    except ValueError:
+        raise ConfigError(f"--baseline {text!r}: the hidden sizes {parts[0]!r} are not integers; "
+                          "e.g. 30, or 30,8 for two layers, or 0 for none") from None
+    activation = parts[1] if len(parts) > 1 and parts[1] else "tanh"
+    output = parts[2] if len(parts) > 2 and parts[2] else "linear"
+    return hidden, activation, output
+
+
+__all__ = ["activation_names", "baseline_parts", "column_names", "filter_settings", "hidden_sizes", "series_spec"]

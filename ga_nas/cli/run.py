@@ -1,4 +1,4 @@
-"""``ga-nas run``, ``ga-nas resume`` and ``ga-nas status``."""
+"""``ga-nas run``, ``ga-nas resume`` and ``ga-nas status`` (of a run, or of a study folder)."""
 
 from __future__ import annotations
 
@@ -104,10 +104,23 @@ def resume_command(
 
 @app.command("status")
 def status_command(
-    run_dir: Annotated[Path, typer.Argument(help="run directory")],
+    run_dir: Annotated[Path, typer.Argument(help="run directory, or a study folder (ga-nas study)")],
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
-    """Generation, best so far, evaluations, and whether the run is running, resumable or finished."""
+    """Generation, best so far, evaluations, and whether the run is running, resumable or finished
+    (of a study: every run's state)."""
+    from ga_nas.study.folder import is_study
+
+    if is_study(run_dir):
+        from ga_nas.cli.study import print_study_status
+        from ga_nas.study import study_status
+
+        study = study_status(run_dir)
+        if as_json:
+            typer.echo(json.dumps(study, indent=2))
+        else:
+            print_study_status(study)
+        return
     from ga_nas.runner import run_status
 
     status = run_status(run_dir)

@@ -2,8 +2,8 @@
 
 - more worker processes than CPU cores (loky, or dask on a local cluster): the extra workers
   only share the cores, each evaluation gets slower;
-- a population larger than the search space: most members are repeats (the cache evaluates
-  each network once);
+- a population larger than a search space of more than one network: most members are repeats
+  (the cache evaluates each network once);
 - a network whose Levenberg-Marquardt workspace (``J^T J`` and the Jacobian chunk,
   :func:`ga_nas.training.kernels.workspace_bytes`) would not fit in memory, estimated for the
   largest network the encoding allows before anything is trained.
@@ -80,7 +80,8 @@ def cost_warnings(
             f"share the cores (use {cores} workers)"
         )
     n_designs = layout.n_architectures
-    if config.ga.population > n_designs:
+    # one network (a fixed architecture: a study's baseline) is one training whatever the population
+    if config.ga.population > n_designs > 1:
         out.append(
             f"ga.population = {config.ga.population:,} but the search space holds only {n_designs:,} distinct "
             f"networks (genome of {layout.length} bits, {2 ** layout.length:,} bit strings): most members are repeats"

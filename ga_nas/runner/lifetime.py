@@ -58,22 +58,36 @@ def bind_worker_to_parent(parent_pid: int) -> None:
     threading.Thread(target=_watch_parent, args=(parent_pid,), name="ga-nas-parent-watchdog", daemon=True).start()
 
 
-def _set_parent_death_signal() -> None:
+def signal_when_parent_dies(parent_pid: int, signum: int = signal.SIGTERM) -> None:
+    """In a process that runs a whole run for a parent (a study's run): receive ``signum`` when
+    ``parent_pid`` dies (the kernel's request, and the watchdog), so that the run stops at a
+    safe point instead of going on alone or dying half-written. Signals stay as they are."""
+    _set_parent_death_signal(signum)
+    if os.getppid() != parent_pid:
+        os.kill(os.getpid(), signum)
+    threading.Thread(target=_watch_parent, args=(parent_pid, signum), name="ga-nas-parent-watchdog",
+                     daemon=True).start()
+
+
+def _set_parent_death_signal(signum: int = signal.SIGKILL) -> None:
     if not sys.platform.startswith("linux"):
         return
     import ctypes
 
     try:
         libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        libc.prctl(_PR_SET_PDEATHSIG, int(signum), 0, 0, 0)
     except (OSError, AttributeError):  # pragma: no cover - the watchdog still works
         pass
 
 
-def _watch_parent(parent_pid: int) -> None:
+def _watch_parent(parent_pid: int, signum: int | None = None) -> None:
     import time
 
     while True:
         time.sleep(WATCHDOG_S)
         if os.getppid() != parent_pid:
-            os._exit(1)
+            if signum is None:
+                os._exit(1)
+            os.kill(os.getpid(), signum)
+            return

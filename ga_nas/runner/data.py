@@ -47,8 +47,13 @@ class RunData:
         return replace(self, training=training, fingerprint=fingerprint, tolerated=tolerated)
 
 
-def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = None) -> RunData:
-    """Read or generate the data of ``config``, keep the rows ``where`` selects, label the splits."""
+def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = None,
+                  data_cache: Path | None = None) -> RunData:
+    """Read or generate the data of ``config``, keep the rows ``where`` selects, label the splits.
+
+    ``data_cache``: a folder of generated datasets (:class:`ga_nas.datasets.cache.DatasetCache`):
+    data generated once for a spec is read back from it (the same frame, checked by its
+    fingerprint), as the runs of a study do."""
     from ga_nas.datasets.columns import base_columns, with_derived
     from ga_nas.datasets.digest import data_digest
     from ga_nas.datasets.io import fingerprint as frame_fingerprint
@@ -76,8 +81,13 @@ def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = No
 
         try:
             # paths inside the spec were made absolute when the run started
-            frame, sidecar = make_dataset(config.generate)
-            utilisation = sidecar.utilisation
+            if data_cache is not None:
+                from ga_nas.datasets.cache import DatasetCache
+
+                frame, utilisation = DatasetCache(data_cache).get(config.generate, make_dataset)
+            else:
+                frame, sidecar = make_dataset(config.generate)
+                utilisation = sidecar.utilisation
         except GaNasError as exc:
             raise type(exc)(f"data.generate ({config.generate.name}): {exc}") from None
         missing = [c for c in needed if c not in frame.columns]

@@ -84,22 +84,29 @@ def start_run(
     progress: Progress | None = None,
     trainer: Any = None,
     handle_signals: bool = True,
+    data_cache: str | Path | None = None,
 ) -> RunSummary:
-    """Start a new run of ``config`` in ``run_dir`` (default ``runs/<name>-<time>``)."""
+    """Start a new run of ``config`` in ``run_dir`` (default ``runs/<name>-<time>``).
+
+    ``data_cache``: a folder where data generated from ``data.generate`` is kept and read back
+    (the runs of a study generate it once; :class:`ga_nas.datasets.cache.DatasetCache`).
+    """
     stop = StopFlag()
     with maybe_stop_on_signals(stop, progress or Silent(), handle_signals):
-        return _start_run(config, run_dir, config_path=config_path, progress=progress, trainer=trainer, stop=stop)
+        return _start_run(config, run_dir, config_path=config_path, progress=progress, trainer=trainer, stop=stop,
+                          data_cache=None if data_cache is None else Path(data_cache))
 
 
 def _start_run(
     config: RunConfig, run_dir: str | Path | None, *, config_path: str | Path | None, progress: Progress | None,
-    trainer: Any, stop: StopFlag,
+    trainer: Any, stop: StopFlag, data_cache: Path | None = None,
 ) -> RunSummary:
     base = Path(config_path).parent if config_path else Path.cwd()
     config = resolve_run_paths(config, base)
     # Everything that can be wrong with the inputs is found before the run directory exists.
     shown = progress or Silent()
-    data = load_data_reported(shown, config.data, lambda: load_run_data(config.data, seed=config.seed, config_dir=base))
+    data = load_data_reported(shown, config.data, lambda: load_run_data(config.data, seed=config.seed, config_dir=base,
+                                                                         data_cache=data_cache))
     setup = new_setup(config, data, trainer=trainer)
     report_warnings(shown, cost_warnings(config, setup.layout, data.n_rows["train"]))
     rd = RunDirectory(run_dir if run_dir is not None else default_run_dir(config))
@@ -138,6 +145,7 @@ def resume_run(
     trainer: Any = None,
     handle_signals: bool = True,
     break_lock: bool = False,
+    data_cache: str | Path | None = None,
 ) -> RunSummary:
     """Continue the run in ``run_dir`` from its last complete checkpoint.
 
@@ -146,7 +154,7 @@ def resume_run(
 
     Only ``ga.generations``, ``runner.workers``, ``runner.backend``, ``runner.scheduler`` and
     ``runner.dashboard`` may change (``set_values`` takes dotted keys); anything else, or changed
-    data, is refused.
+    data, is refused. ``data_cache``: as for :func:`start_run`.
     """
     stop = StopFlag()
     changes: dict[str, Any] = dict(set_values or {})
@@ -156,12 +164,12 @@ def resume_run(
             changes[dotted] = value
     with maybe_stop_on_signals(stop, progress or Silent(), handle_signals):
         return _resume_run(RunDirectory(run_dir), changes, progress=progress, trainer=trainer, stop=stop,
-                           break_lock=break_lock)
+                           break_lock=break_lock, data_cache=None if data_cache is None else Path(data_cache))
 
 
 def _resume_run(
     rd: RunDirectory, changes: dict[str, Any], *, progress: Progress | None, trainer: Any, stop: StopFlag,
-    break_lock: bool,
+    break_lock: bool, data_cache: Path | None = None,
 ) -> RunSummary:
     info = rd.read_info()
     config = load_run_config(rd.path)
@@ -175,7 +183,7 @@ def _resume_run(
     with_changes(config, changes)  # refuses a change a resume may not make, before anything else
     if info.status == RunStatus.FINISHED and changes.get("ga.generations", config.ga.generations) == config.ga.generations:
         return _finished_summary(rd, info)  # nothing to do: change nothing, not even run.json
-    setup = open_run(rd.path, changes=changes, progress=progress, trainer=trainer)
+    setup = open_run(rd.path, changes=changes, progress=progress, trainer=trainer, data_cache=data_cache)
     new_machine = _say_machine(progress or Silent(), info)
     preflight(setup.config, setup.data, rd.path)
     lock = rd.lock()

@@ -57,6 +57,7 @@ def open_run(
     progress: Progress | None = None,
     trainer: Any = None,
     purpose: str = "a run resumes only on the same data",
+    data_cache: Path | None = None,
 ) -> RunSetup:
     """The setup of the run in ``run_dir``: its configuration (with the resumable ``changes``),
     checked against the hash the run started with, and its data, checked against its fingerprint.
@@ -65,6 +66,8 @@ def open_run(
         CheckpointError: not a run directory, or its files are damaged.
         ConfigError: a change a resume may not make, a configuration or data that differ from
             the run's (``purpose`` ends the data message).
+
+    ``data_cache``: generated data is read from (or kept in) this folder (:func:`ga_nas.runner.data.load_run_data`).
     """
     rd = RunDirectory(run_dir)
     info = rd.read_info()
@@ -72,6 +75,7 @@ def open_run(
     if info.config_hash != config_hash(config):
         raise ConfigError(f"{rd.run_json}: the configuration differs from the one the run was started with")
     shown = progress or Silent()
-    data = load_data_reported(shown, config.data, lambda: load_run_data(config.data, seed=config.seed, config_dir=rd.path))
+    data = load_data_reported(shown, config.data, lambda: load_run_data(config.data, seed=config.seed, config_dir=rd.path,
+                                                                         data_cache=data_cache))
     data = check_same_data(data, info, rd, purpose=purpose, say=shown.message)
     return new_setup(config, data, trainer=trainer)

@@ -1,7 +1,8 @@
 """One run of a study in a process of its own: ``python -m ga_nas.study.child`` (reads its job on stdin).
 
 The job (JSON): ``action`` (``start`` or ``resume``), ``run_dir``, ``config`` (the run's config
-document, for a start), ``workers``, ``backend``, ``parent`` (the study's pid) and ``result``
+document, for a start), ``workers``, ``backend``, ``data_cache`` (the study's folder of generated
+data), ``parent`` (the study's pid) and ``result``
 (where to write how it ended: ``{"status": finished | stopped | error | aborted, "type",
 "message"}``). The run stops at a safe point on SIGTERM, which the study sends it, and which the
 kernel sends it when the study's process dies (Linux), so a killed study leaves resumable runs.
@@ -44,10 +45,13 @@ def _run(job: dict[str, Any]) -> str:
     from ga_nas.config.run import RunConfig
     from ga_nas.runner import resume_run, start_run
 
+    cache = job.get("data_cache")
     if job["action"] == "start":
-        summary = start_run(validate(RunConfig, job["config"], "study"), job["run_dir"], progress=_Lines())
+        summary = start_run(validate(RunConfig, job["config"], "study"), job["run_dir"], progress=_Lines(),
+                            data_cache=cache)
     else:
-        summary = resume_run(job["run_dir"], workers=job.get("workers"), backend=job.get("backend"), progress=_Lines())
+        summary = resume_run(job["run_dir"], workers=job.get("workers"), backend=job.get("backend"), progress=_Lines(),
+                             data_cache=cache)
     return summary.status.value
 
 

@@ -127,12 +127,13 @@ class Outcome:
 
 
 def run_jobs(jobs: Sequence[tuple[RunJob, str]], spread: Spread, *, logs: Callable[[Path], Path],
-             progress: StudyProgress) -> Outcome:
-    """Start or resume ``jobs`` (each with its action), ``spread.runs_at_once`` at a time."""
+             progress: StudyProgress, data_cache: Path | None = None) -> Outcome:
+    """Start or resume ``jobs`` (each with its action), ``spread.runs_at_once`` at a time; data
+    generated from a spec is kept in ``data_cache`` and read back by the other runs."""
     todo = [(job, action) for job, action in jobs if action != "reuse"]
     if spread.runs_at_once == 1:
-        return _run_here(todo, spread, progress)
-    return _Children(todo, spread, logs, progress).run()
+        return _run_here(todo, spread, progress, data_cache)
+    return _Children(todo, spread, logs, progress, data_cache).run()
 
 
 def _config_for(job: RunJob, spread: Spread) -> RunConfig:
@@ -158,14 +159,16 @@ class _RunProgress(Silent):
         self.study.message(f"{self.label}: {text}")
 
 
-def _run_here(todo: Sequence[tuple[RunJob, str]], spread: Spread, progress: StudyProgress) -> Outcome:
+def _run_here(todo: Sequence[tuple[RunJob, str]], spread: Spread, progress: StudyProgress,
+              data_cache: Path | None) -> Outcome:
     for number, (job, action) in enumerate(todo, start=1):
         progress.on_run_start(job.label, action, job.run_dir, number, len(todo))
         shown = _RunProgress(job.label, progress)
         if action == "start":
-            summary = start_run(_config_for(job, spread), job.run_dir, progress=shown)
+            summary = start_run(_config_for(job, spread), job.run_dir, progress=shown, data_cache=data_cache)
         else:
-            summary = resume_run(job.run_dir, workers=spread.workers_per_run, backend=spread.backend, progress=shown)
+            summary = resume_run(job.run_dir, workers=spread.workers_per_run, backend=spread.backend, progress=shown,
+                                 data_cache=data_cache)
         progress.on_run_end(job.label, run_status(job.run_dir))
         if summary.status.value != "finished":
             return Outcome(stopped=True)
@@ -189,7 +192,8 @@ class _Children:
     POLL_S = 0.2
 
     def __init__(self, todo: Sequence[tuple[RunJob, str]], spread: Spread, logs: Callable[[Path], Path],
-                 progress: StudyProgress) -> None:
+                 progress: StudyProgress, data_cache: Path | None = None) -> None:
+        self.data_cache = data_cache
         self.queue = list(todo)
         self.total = len(todo)
         self.spread, self.logs, self.progress = spread, logs, progress
@@ -228,6 +232,7 @@ class _Children:
             "action": action, "run_dir": str(job.run_dir), "result": str(result_path), "parent": os.getpid(),
             "config": config_document(_config_for(job, self.spread)) if action == "start" else None,
             "workers": self.spread.workers_per_run, "backend": self.spread.backend,
+            "data_cache": None if self.data_cache is None else str(self.data_cache),
         }
         log = open(log_path, "ab")  # noqa: SIM115 - closed when the child ends
         # a session of its own: a Ctrl-C in the terminal reaches the study, which tells each run once

@@ -10,6 +10,8 @@ A study folder::
     tables/*.csv                     the aggregates, one table each (ga_nas.study.tables)
     figures/*.png                    inputs, hidden nodes, activations, fitness of every seed, test errors
     logs/<run>.log                   what a run printed when it ran in a process of its own
+    data/<key>.parquet, .json        data generated from the config's spec, once for every run
+                                     (ga_nas.datasets.cache; removable: it is generated again)
     report/index.html                ga-nas report STUDY (the figures and tables on one page)
 """
 
@@ -58,6 +60,11 @@ class StudyFolder:
     @property
     def report_dir(self) -> Path:
         return self.path / "report"
+
+    @property
+    def data_dir(self) -> Path:
+        """The data the runs generate from the config's ``data.generate``, kept once for all of them."""
+        return self.path / "data"
 
     def run_dir(self, seed: int) -> Path:
         return self.path / "runs" / f"seed-{seed}"

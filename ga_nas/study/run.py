@@ -172,7 +172,7 @@ def run_study(
                             runs=tuple(StudyRun(j.seed, folder.relative(j.run_dir), j.baseline) for j in jobs))
         folder.write(study)
         try:
-            outcome = run_jobs(actions, spread, logs=folder.log_path, progress=shown)
+            outcome = run_jobs(actions, spread, logs=folder.log_path, progress=shown, data_cache=folder.data_dir)
         except GaNasError:
             _forget_if_new(folder, made, jobs)
             raise

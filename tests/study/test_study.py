@@ -164,3 +164,20 @@ def test_a_finished_study_run_again_changes_nothing_but_gains_seeds(straight, tm
     more = run_study(config(), 4, out=out, workers=1)
     assert more.actions == {"start": 2, "resume": 0, "reuse": 6}
     assert more.aggregates["seeds"] == [11, 12, 13, 14] and more.aggregates["baselines"][0]["n_runs"] == 4
+
+
+def test_a_study_run_equals_the_plain_run_of_its_seed(straight, tmp_path):
+    """The study's run of seed 12 (its data read from the study's cache) is ``ga-nas run`` with seed 12."""
+    from ga_nas.runner import start_run
+
+    plain = tmp_path / "plain"
+    start_run(small_config(seed=12, **INLINE), plain, handle_signals=False)
+    studied = straight[0] / "runs" / "seed-12"
+    assert (straight[0] / "data").is_dir()  # the runs generated their data once
+    info = [json.loads((d / "run.json").read_text()) for d in (plain, studied)]
+    for field in ("config_hash", "data_fingerprint", "data_digest", "best", "evaluations"):
+        assert info[0][field] == info[1][field], field
+    how = ("worker", "wall_time_s", "time_s", "train_time_s", "sha256")
+    records = [[{k: v for k, v in json.loads(line).items() if k not in how}
+                for line in (d / "evaluations.jsonl").read_text().splitlines()] for d in (plain, studied)]
+    assert records[0] == records[1]

@@ -76,29 +76,7 @@ def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = No
         frame, fingerprint, source = dataset.frame, dataset.fingerprint, str(config.path)
         utilisation = dataset.utilisation
     else:
-        from ga_nas.datasets.make import make_dataset
-        from ga_nas.errors import GaNasError
-
-        try:
-            # paths inside the spec were made absolute when the run started
-            if data_cache is not None:
-                from ga_nas.datasets.cache import DatasetCache
-
-                frame, utilisation = DatasetCache(data_cache).get(config.generate, make_dataset)
-            else:
-                frame, sidecar = make_dataset(config.generate)
-                utilisation = sidecar.utilisation
-        except GaNasError as exc:
-            raise type(exc)(f"data.generate ({config.generate.name}): {exc}") from None
-        missing = [c for c in needed if c not in frame.columns]
-        if missing:
-            raise DataError(
-                f"data.generate: the generated data has no column(s) {missing}; it has {list(frame.columns)}"
-            )
-        numeric = [c for c in (*config.inputs, *config.outputs) if c in frame.columns]
-        bad = [c for c in numeric if not np.isfinite(frame[c].to_numpy(dtype=np.float64)).all()]
-        if bad:
-            raise DataError(f"data.generate: column(s) {bad} of the generated data hold NaN or inf")
+        frame, utilisation = _generated(config, needed, data_cache)
         fingerprint, source = frame_fingerprint(frame), f"data.generate ({config.generate.name})"
 
     digest = data_digest(frame)
@@ -129,6 +107,33 @@ def load_run_data(config: DataConfig, *, seed: int, config_dir: Path | None = No
     counts = {"train": training.train.n, "val": training.val.n, "test": training.test.n}
     return RunData(training=training, fingerprint=fingerprint, source=source, n_rows=counts, utilisation=utilisation,
                    digest=digest, row_split=row_split)
+
+
+def _generated(config: DataConfig, needed: list[str], data_cache: Path | None) -> tuple[pd.DataFrame, str | None]:
+    """The frame ``data.generate`` describes (from ``data_cache`` when it holds it), checked
+    for the columns the run needs and for NaN, and its ``mu_u`` definition."""
+    from ga_nas.datasets.make import make_dataset
+    from ga_nas.errors import GaNasError
+
+    try:
+        # paths inside the spec were made absolute when the run started
+        if data_cache is not None:
+            from ga_nas.datasets.cache import DatasetCache
+
+            frame, utilisation = DatasetCache(data_cache).get(config.generate, make_dataset)
+        else:
+            frame, sidecar = make_dataset(config.generate)
+            utilisation = sidecar.utilisation
+    except GaNasError as exc:
+        raise type(exc)(f"data.generate ({config.generate.name}): {exc}") from None
+    missing = [c for c in needed if c not in frame.columns]
+    if missing:
+        raise DataError(f"data.generate: the generated data has no column(s) {missing}; it has {list(frame.columns)}")
+    numeric = [c for c in (*config.inputs, *config.outputs) if c in frame.columns]
+    bad = [c for c in numeric if not np.isfinite(frame[c].to_numpy(dtype=np.float64)).all()]
+    if bad:
+        raise DataError(f"data.generate: column(s) {bad} of the generated data hold NaN or inf")
+    return frame, utilisation
 
 
 def record_split(rd: Any, data: RunData) -> None:

@@ -89,8 +89,7 @@ def _page(name: str, folder: StudyFolder, info: Any, agg: dict[str, Any], done: 
     if done < total:
         parts.append(f'<p class="notice">{done} of {total} runs have finished; the figures and tables cover '
                      f"those. Continue the study with <code>ga-nas study {escape(str(folder.path))}</code>.</p>")
-    for file, png in figures.items():
-        del png
+    for file in figures:
         parts.append(f'<figure><img src="{file}" alt="{file}"><figcaption>{escape(_CAPTIONS[file])}</figcaption></figure>')
     for file in _TABLES:
         parts.append(f"<h2>{escape(file[:-4])}</h2><p class='muted'>tables/{file}</p>{_table(tables[file])}")

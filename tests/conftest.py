@@ -44,7 +44,7 @@ def make_config():
 ISA_MODULES = (
     "training/test_kernels.py", "training/test_lm.py", "training/test_trainer_contract.py",
     "datasets/test_sidecar.py", "datasets/test_dataset_make.py", "datasets/test_digest.py",
-    "datasets/vehicle/test_dataset.py", "storage/test_old_run_dirs.py", "runner/test_data_check.py",
+    "datasets/test_vehicle_data.py", "storage/test_old_run_dirs.py", "runner/test_data_check.py",
     "runner/test_resume.py", "export/test_export.py",
 )
 

@@ -114,7 +114,7 @@ def load_problem(config_path: Path) -> Problem:
     layout = GenomeLayout.from_config(config.encoding, config.data.inputs, config.data.outputs)
     context = EvaluationContext(
         data=data.training,
-        trainer_config=config.trainer_config().model_dump(mode="json"),
+        trainer_config=config.trainer_config(),
         fitness=FitnessFunction.from_config(config.fitness, layout),
     )
     hidden = [h for h in layout.hidden_max if h > 0]

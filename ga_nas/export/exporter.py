@@ -52,8 +52,9 @@ from ga_nas.models import MODEL_JSON, MODEL_WEIGHTS, Network, load_network_with_
 from ga_nas.models.data_split import SPLIT_CSV, data_split_entry
 from ga_nas.report.files import check_folder, write_files
 from ga_nas.report.plots import PLOT_FILES, run_plots
-from ga_nas.runner.setup import open_run
-from ga_nas.storage.reader import RunSnapshot, read_run
+from ga_nas.runner.setup import setup_of
+from ga_nas.storage.opened import open_run
+from ga_nas.storage.reader import RunSnapshot
 from ga_nas.storage.records import EvaluationRecord
 
 FORMATS: tuple[str, ...] = ("safetensors", "torchscript", "onnx")
@@ -163,7 +164,8 @@ def export_member(
         from ga_nas.export.onnx_graph import require_onnx
 
         require_onnx()
-    snapshot = read_run(run_dir)
+    run = open_run(run_dir)  # the run's files, its configuration and its reader, read once
+    snapshot = run.snapshot
     _refuse_inside_run(snapshot, folder)
     chosen = resolve_member(snapshot, member, retrain=retrain)
     extra_names = extra.names if extra is not None else ()
@@ -175,13 +177,13 @@ def export_member(
         # the journal check below covers what a kept network of an older run has no digest for
         kept, meta = load_network_with_metadata(chosen.weights_dir, warn_unprotected=False)
         check_kept(meta, kept, chosen, snapshot)
-    setup = open_run(snapshot.path, purpose="the export checks the network on the run's data")
+    setup = setup_of(run, purpose="the export checks the network on the run's data")
     if kept is not None:
         check_reproduces_record(kept, chosen.record, setup.context.data, chosen.weights_dir)  # type: ignore[arg-type]
         source = f"weights/{chosen.weights_dir.name}"  # type: ignore[union-attr]
     report = None
     if retrain:
-        report = retrain_member(snapshot, chosen.record, kept=kept, setup=setup)
+        report = retrain_member(run, chosen.record, kept=kept, setup=setup)
         if not report.matches:
             lines = "; ".join(c.describe() for c in report.differences)
             raise RetrainMismatchError(

@@ -24,13 +24,16 @@ import math
 import time
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ga_nas.errors import CheckpointError, GaNasError
 from ga_nas.models import Network
 from ga_nas.storage.reader import RunSnapshot
+
+if TYPE_CHECKING:
+    from ga_nas.storage.opened import OpenedRun
 from ga_nas.storage.records import EvaluationRecord
 
 #: The record fields a retraining must reproduce (besides the errors and the weights).
@@ -192,25 +195,25 @@ def check_identity(snapshot: RunSnapshot, record: EvaluationRecord, config: Any)
 
 
 def retrain_member(
-    snapshot: RunSnapshot, record: EvaluationRecord, *, kept: Network | None = None, setup: Any = None
+    run: OpenedRun, record: EvaluationRecord, *, kept: Network | None = None, setup: Any = None
 ) -> RetrainReport:
-    """Train ``record``'s member again and compare (see the module docstring).
+    """Train ``record``'s member of the opened ``run`` again and compare (see the module docstring).
 
     ``kept``: the run's copy of the network, compared weight by weight when given. The run's
     setup (configuration, data, evaluation context) is the one a resume builds
-    (:func:`ga_nas.runner.setup.open_run`); ``setup``: one already built by it.
+    (:func:`ga_nas.runner.setup.setup_of`); ``setup``: one already built by it.
 
     Returns the report whether or not the retraining matches; the caller decides
     (``report.matches``). Raises :class:`RetrainMismatchError` when the record itself is
     inconsistent, :class:`ConfigError` when the data changed since the run.
     """
     from ga_nas.fitness.evaluate import EvaluationTask, evaluate_member
-    from ga_nas.runner.identity import load_run_config
-    from ga_nas.runner.setup import open_run
+    from ga_nas.runner.setup import setup_of
 
-    check_identity(snapshot, record, load_run_config(snapshot.path))
+    snapshot = run.snapshot
+    check_identity(snapshot, record, run.valid_config)
     if setup is None:
-        setup = open_run(snapshot.path, purpose="the member can only be retrained on the run's data")
+        setup = setup_of(run, purpose="the member can only be retrained on the run's data")
     tolerance, why = _tolerance(snapshot, setup.data)
     task = EvaluationTask(
         key=record.key, genome=record.genome, architecture=record.architecture.to_dict(), seed=record.seed,

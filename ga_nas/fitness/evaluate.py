@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from ga_nas.config.training import TrainerSettings
 from ga_nas.encoding import Architecture
 from ga_nas.fitness.penalty import FitnessFunction
 from ga_nas.storage.records import EvalStatus, EvaluationRecord
@@ -38,12 +38,14 @@ class EvaluationContext:
     """What every evaluation shares (large; shipped once to each worker).
 
     ``data`` is a :class:`ga_nas.training.TrainingData` holding all candidate inputs; each member
-    selects its own. ``trainer`` is anything with ``train(architecture, data, *, seed)``; by
-    default the one ``trainer_config`` describes is built in the worker.
+    selects its own. ``trainer_config`` is the validated training settings
+    (:class:`~ga_nas.config.training.TrainerSettings`, shipped to the workers as it is).
+    ``trainer`` is anything with ``train(architecture, data, *, seed)``; by default the one
+    ``trainer_config`` describes is built in the worker.
     """
 
     data: Any
-    trainer_config: Mapping[str, Any]
+    trainer_config: TrainerSettings
     fitness: FitnessFunction
     trainer: Any = None
     val_target_std: tuple[float, ...] = field(default=())
@@ -73,7 +75,7 @@ def _trainer(context: EvaluationContext) -> Any:
     if cached is None:
         from ga_nas.training import make_trainer
 
-        cached = make_trainer(dict(context.trainer_config))
+        cached = make_trainer(context.trainer_config)
         _TRAINERS.clear()
         _TRAINERS[id(context)] = cached
     return cached

@@ -13,7 +13,8 @@ from ga_nas.errors import OutputExistsError, option, python_option
 from ga_nas.report.files import check_folder, write_files
 from ga_nas.report.html import GENERATOR, render_page
 from ga_nas.report.plots import PLOT_FILES, run_plots
-from ga_nas.storage.reader import RunSnapshot, read_run
+from ga_nas.storage.opened import open_run
+from ga_nas.storage.reader import RunSnapshot
 from ga_nas.storage.records import RunStatus
 
 REPORT_PAGE = "index.html"
@@ -71,7 +72,7 @@ def build_report(
         CheckpointError: ``run_dir`` is not a run directory.
         OutputExistsError: the folder holds other files of the report's names (without ``force``).
     """
-    snapshot = read_run(run_dir)
+    snapshot = open_run(run_dir, strict=False).snapshot  # a damaged configuration is a notice, not an error
     folder = Path(out_dir) if out_dir is not None else snapshot.directory.report_dir
     check_folder(folder)
     if not force:

@@ -2,7 +2,7 @@
 
 The pieces, one module each: the generation loop (:mod:`ga_nas.runner.session`), the run's setup
 from a configuration or a run directory (:mod:`ga_nas.runner.setup`), the configuration's identity
-and what a resume may change (:mod:`ga_nas.runner.identity`), the kept networks
+and what a resume may change (:mod:`ga_nas.storage.identity`), the kept networks
 (:mod:`ga_nas.runner.weights`), signals (:mod:`ga_nas.runner.signals`) and the worker pools
 (:mod:`ga_nas.runner.pool`). The run directory's files and their typed contents belong to
 :mod:`ga_nas.storage`.
@@ -31,16 +31,16 @@ from ga_nas.machine import describe as describe_machine
 from ga_nas.machine import machine_differences, machine_record, unpinned_warnings
 from ga_nas.runner.data import load_run_data, record_split
 from ga_nas.runner.guards import cost_warnings
-from ga_nas.runner.identity import config_document, config_hash, load_run_config, with_changes
 from ga_nas.runner.pool import DaskPool, InlinePool, LokyPool
 from ga_nas.runner.preflight import preflight
 from ga_nas.runner.progress import Progress, RunSummary, Silent
 from ga_nas.runner.reporting import load_data_reported, report_warnings
 from ga_nas.runner.session import Session
-from ga_nas.runner.setup import new_setup, open_run
+from ga_nas.runner.setup import new_setup, setup_of
 from ga_nas.runner.signals import StopFlag, maybe_stop_on_signals
 from ga_nas.storage import RunDirectory, atomic_write_text
-from ga_nas.storage.reader import RunReader
+from ga_nas.storage.identity import config_document, config_hash
+from ga_nas.storage.opened import OpenedRun, open_run
 from ga_nas.storage.records import RunStatus
 from ga_nas.storage.run_info import RunInfo
 
@@ -117,7 +117,7 @@ def _start_run(
         name=config.name, created=datetime.now(UTC).isoformat(timespec="seconds"), config_hash=config_hash(config),
         config=doc, data_fingerprint=data.fingerprint, data_source=data.source, data_rows=data.n_rows,
         data_utilisation=data.utilisation, data_digest=data.digest, genome_length=setup.layout.length,
-        versions=_versions(), machine=machine, status=RunStatus.RUNNING.value,
+        versions=_versions(), machine=machine, status=RunStatus.RUNNING,
         present=frozenset({"data_utilisation"}),  # written even when None (the sidecar says nothing)
     )
     preflight(config, data, rd.path)
@@ -171,19 +171,19 @@ def _resume_run(
     rd: RunDirectory, changes: dict[str, Any], *, progress: Progress | None, trainer: Any, stop: StopFlag,
     break_lock: bool, data_cache: Path | None = None,
 ) -> RunSummary:
-    info = rd.read_info()
-    config = load_run_config(rd.path)
-    done = RunReader(rd.path).generations_done()
     asked = changes.get("ga.generations")
+    run = open_run(rd, changes=changes)  # refuses a change a resume may not make, before anything else
+    info = run.info
+    done = run.reader.generations_done()
     if asked is not None and asked < done:
         raise ConfigError(
             f"resume {option('generations')} {asked}: {rd.path} has {done} generation(s) done; "
             f"give at least {done} (or leave {option('generations')} out)"
         )
-    with_changes(config, changes)  # refuses a change a resume may not make, before anything else
-    if info.status == RunStatus.FINISHED and changes.get("ga.generations", config.ga.generations) == config.ga.generations:
-        return _finished_summary(rd, info)  # nothing to do: change nothing, not even run.json
-    setup = open_run(rd.path, changes=changes, progress=progress, trainer=trainer, data_cache=data_cache)
+    planned = (info.config or {}).get("ga", {}).get("generations") if isinstance(info.config, Mapping) else None
+    if info.status == RunStatus.FINISHED and asked in (None, planned):
+        return _finished_summary(run)  # nothing to do: change nothing, not even run.json
+    setup = setup_of(run, progress=progress, trainer=trainer, data_cache=data_cache)
     new_machine = _say_machine(progress or Silent(), info)
     preflight(setup.config, setup.data, rd.path)
     lock = rd.lock()
@@ -192,7 +192,7 @@ def _resume_run(
     try:
         record_split(rd, setup.data)
         session = Session(setup, rd, progress=progress, stop=stop)
-        _restore(session, rd)
+        _restore(session, run)
     except BaseException:
         lock.release()
         raise
@@ -200,8 +200,9 @@ def _resume_run(
     return _drive(session, rd, update_config=changes, lock=lock, resumed_on=resumed_on)
 
 
-def _restore(session: Session, rd: RunDirectory) -> None:
+def _restore(session: Session, run: OpenedRun) -> None:
     """Put ``session`` where the run was: its newest good checkpoint plus the journal after it."""
+    rd = run.directory
     shown = session.progress
     _, damaged = rd.checkpoints().latest()
     for problem in damaged:
@@ -215,7 +216,7 @@ def _restore(session: Session, rd: RunDirectory) -> None:
         shown.message(f"{rd.journal_path.name}: dropped a record cut short ({removed} bytes)")
     for problem in rd.journal().quarantine():
         shown.message(f"warning: {problem}; moved to {rd.journal_damaged_path.name}")
-    resume = RunReader(rd.path).resume_state()
+    resume = run.reader.resume_state()
     checkpoint, state = resume.checkpoint, resume.state
     if checkpoint is not None and state is not None:
         if state.config_hash != config_hash(session.config):
@@ -247,12 +248,13 @@ def _say_machine(shown: Progress, info: RunInfo) -> dict[str, Any] | None:
     return None if seen else here
 
 
-def _finished_summary(rd: RunDirectory, info: RunInfo) -> RunSummary:
+def _finished_summary(run: OpenedRun) -> RunSummary:
+    info = run.info
     best = None
     if isinstance(info.best, Mapping):
-        best = RunReader(rd.path).snapshot().records.get(str(info.best.get("key")))
+        best = run.snapshot.records.get(str(info.best.get("key")))
     return RunSummary(
-        run_dir=rd.path, status=RunStatus.FINISHED, stop_reason=info.stop_reason,
+        run_dir=run.path, status=RunStatus.FINISHED, stop_reason=info.stop_reason,
         generations=int(info.generations or 0), evaluations=int(info.evaluations or 0), best=best,
     )
 
@@ -272,15 +274,15 @@ def _drive(session: Session, rd: RunDirectory, *, update_config: Mapping[str, An
             doc = config_document(session.config)
             rd.update_info(config=doc)
             atomic_write_text(rd.config_path, yaml.safe_dump(doc, sort_keys=False))
-        rd.update_info(status=RunStatus.RUNNING.value, pid=os.getpid())
+        rd.update_info(status=RunStatus.RUNNING, pid=os.getpid())
         try:
             summary = session.run(_pool_factory(session.config, session.setup.context))
         except BaseException:
             with contextlib.suppress(OSError):  # a full disk: readers go by the lock, not this word
-                rd.update_info(status=RunStatus.INTERRUPTED.value, pid=None)
+                rd.update_info(status=RunStatus.INTERRUPTED, pid=None)
             raise
         rd.update_info(
-            status=summary.status.value,
+            status=summary.status,
             stop_reason=summary.stop_reason,
             finished=datetime.now(UTC).isoformat(timespec="seconds") if summary.status is RunStatus.FINISHED else None,
             pid=None,

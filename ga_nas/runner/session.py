@@ -29,7 +29,6 @@ from ga_nas.encoding import Architecture
 from ga_nas.errors import GaNasError
 from ga_nas.evolution import Batch, GeneticAlgorithm
 from ga_nas.fitness.evaluate import EvaluationTask, evaluate_member
-from ga_nas.runner.identity import config_hash
 from ga_nas.runner.policies import EvaluationPolicy, Evaluations, policy_from_config
 from ga_nas.runner.pool import TaskOutcome
 from ga_nas.runner.progress import Progress, RunSummary, Silent
@@ -39,6 +38,7 @@ from ga_nas.runner.signals import StopFlag
 from ga_nas.runner.weights import WeightStore
 from ga_nas.storage import RunDirectory
 from ga_nas.storage.history import GenerationRow, GenerationStats
+from ga_nas.storage.identity import config_hash
 from ga_nas.storage.populations import Population, PopulationMember
 from ga_nas.storage.records import EvaluationRecord, RunStatus, rank_key
 from ga_nas.storage.run_info import RunState

@@ -1,31 +1,28 @@
-"""What a run is made of, built in one place: :class:`RunSetup` and :func:`open_run`.
+"""What a run is made of, built in one place: :class:`RunSetup`, by :func:`new_setup` and :func:`setup_of`.
 
 A run's setup is its validated configuration, its data (read or generated, fingerprinted), the
 genome layout, the fitness function and the evaluation context every worker shares. A new run
 builds it from a configuration (:func:`new_setup`); a resume and the retraining of a member
-for its export build it from a run directory (:func:`open_run`), which also checks that the
-configuration and the data are still the run's: a resume continues, and a retraining reproduces,
-only on the same configuration and the same data.
+for its export build it from an opened run (:func:`setup_of`, on
+:func:`ga_nas.storage.opened.open_run`), which also checks that the data are still the run's: a
+resume continues, and a retraining reproduces, only on the same configuration and the same data.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from ga_nas.config.run import RunConfig
 from ga_nas.encoding import GenomeLayout
-from ga_nas.errors import ConfigError
 from ga_nas.fitness.evaluate import EvaluationContext
 from ga_nas.fitness.penalty import FitnessFunction
 from ga_nas.runner.data import RunData, load_run_data
 from ga_nas.runner.data_check import check_same_data
-from ga_nas.runner.identity import config_hash, load_run_config, with_changes
 from ga_nas.runner.progress import Progress, Silent
 from ga_nas.runner.reporting import load_data_reported
-from ga_nas.storage import RunDirectory
+from ga_nas.storage.opened import OpenedRun
 
 
 @dataclass(frozen=True)
@@ -44,38 +41,33 @@ def new_setup(config: RunConfig, data: RunData, *, trainer: Any = None) -> RunSe
     layout = GenomeLayout.from_config(config.encoding, config.data.inputs, config.data.outputs)
     fitness = FitnessFunction.from_config(config.fitness, layout)
     context = EvaluationContext(
-        data=data.training, trainer_config=config.trainer_config().model_dump(mode="json"),
+        data=data.training, trainer_config=config.trainer_config(),
         fitness=fitness, trainer=trainer,
     )
     return RunSetup(config=config, data=data, layout=layout, fitness=fitness, context=context)
 
 
-def open_run(
-    run_dir: str | Path,
+def setup_of(
+    run: OpenedRun,
     *,
-    changes: Mapping[str, Any] | None = None,
     progress: Progress | None = None,
     trainer: Any = None,
     purpose: str = "a run resumes only on the same data",
     data_cache: Path | None = None,
 ) -> RunSetup:
-    """The setup of the run in ``run_dir``: its configuration (with the resumable ``changes``),
-    checked against the hash the run started with, and its data, checked against its fingerprint.
+    """The setup of an opened run (:func:`ga_nas.storage.opened.open_run`: its configuration with
+    a resume's changes, checked against the hash the run started with): its data, read or
+    generated again and checked against the run's (:func:`~ga_nas.runner.data_check.check_same_data`).
 
     Raises:
-        CheckpointError: not a run directory, or its files are damaged.
-        ConfigError: a change a resume may not make, a configuration or data that differ from
-            the run's (``purpose`` ends the data message).
+        ConfigError: data that differ from the run's (``purpose`` ends the message), or a
+            configuration that did not validate (a tolerant opening).
 
     ``data_cache``: generated data is read from (or kept in) this folder (:func:`ga_nas.runner.data.load_run_data`).
     """
-    rd = RunDirectory(run_dir)
-    info = rd.read_info()
-    config = with_changes(load_run_config(rd.path), dict(changes or {}))
-    if info.config_hash != config_hash(config):
-        raise ConfigError(f"{rd.run_json}: the configuration differs from the one the run was started with")
+    config = run.valid_config
     shown = progress or Silent()
-    data = load_data_reported(shown, config.data, lambda: load_run_data(config.data, seed=config.seed, config_dir=rd.path,
-                                                                         data_cache=data_cache))
-    data = check_same_data(data, info, rd, purpose=purpose, say=shown.message)
+    data = load_data_reported(shown, config.data, lambda: load_run_data(config.data, seed=config.seed,
+                                                                         config_dir=run.path, data_cache=data_cache))
+    data = check_same_data(data, run.info, run.directory, purpose=purpose, say=shown.message)
     return new_setup(config, data, trainer=trainer)

@@ -75,15 +75,18 @@ class RunStatus(StrEnum):
     INTERRUPTED = "interrupted"
 
     @classmethod
-    def observed(cls, written: str | None, *, live: bool) -> RunStatus:
-        """The state of a run whose ``run.json`` says ``written`` and whose lock is ``live``."""
+    def observed(cls, written: RunStatus | str | None, *, live: bool) -> RunStatus:
+        """The state of a run whose ``run.json`` says ``written`` (the status or its word) and
+        whose lock is ``live``."""
         if live:
             return cls.RUNNING
         try:
-            status = cls(written)
+            status = cls(written) if written is not None else None
         except ValueError:
-            return cls.INTERRUPTED  # an unknown or missing word: the writer did not finish it
-        return cls.INTERRUPTED if status is cls.RUNNING else status
+            status = None
+        if status is None or status is cls.RUNNING:
+            return cls.INTERRUPTED  # never written, an unknown word, or the writer did not finish it
+        return status
 
     @property
     def resumable(self) -> bool:

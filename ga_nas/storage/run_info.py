@@ -44,7 +44,8 @@ class RunInfo:
     machine: Mapping[str, Any] | None = None
     #: The other machines it was resumed on (their records, in order; ``None``: none).
     resumed_on: tuple[Mapping[str, Any], ...] | list[Mapping[str, Any]] | None = None
-    status: str | None = None
+    #: What the writing process last said of the run (``None``: never written).
+    status: RunStatus | None = None
     pid: int | None = None
     stop_reason: str | None = None
     finished: str | None = None
@@ -64,8 +65,15 @@ class RunInfo:
         if doc.get("schema_version") != RUN_SCHEMA_VERSION:
             raise CheckpointError(f"{where}: schema version {doc.get('schema_version')!r} is not supported")
         names = {f.name for f in fields(cls)} - {"extra", "present"}
+        values = {k: doc[k] for k in names if k in doc}
+        if values.get("status") is not None:
+            try:
+                values["status"] = RunStatus(values["status"])
+            except ValueError:
+                allowed = ", ".join(s.value for s in RunStatus)
+                raise CheckpointError(f"{where}: status {values['status']!r} is not one of {allowed}") from None
         return cls(
-            **{k: doc[k] for k in names if k in doc},
+            **values,
             extra={k: v for k, v in doc.items() if k not in names},
             present=frozenset(doc),
         )
@@ -77,7 +85,7 @@ class RunInfo:
                 continue
             value = getattr(self, f.name)
             if value is not None or f.name in self.present:
-                doc[f.name] = value
+                doc[f.name] = value.value if isinstance(value, RunStatus) else value
         doc.update({k: v for k, v in self.extra.items() if k not in doc})
         return doc
 
@@ -86,6 +94,8 @@ class RunInfo:
         unknown = set(changes) - {f.name for f in fields(self)}
         if unknown:
             raise TypeError(f"run.json has no field {', '.join(sorted(unknown))}")
+        if changes.get("status") is not None:
+            changes["status"] = RunStatus(changes["status"])  # the status, or its word
         return replace(self, **changes, present=self.present | frozenset(changes))
 
     def machines(self) -> list[Any]:

@@ -34,10 +34,10 @@ from ga_nas import errors as error_types
 from ga_nas.config.run import RunConfig
 from ga_nas.errors import CheckpointError, GaNasError
 from ga_nas.runner import resume_run, run_status, start_run
-from ga_nas.runner.identity import config_document
 from ga_nas.runner.progress import Silent
 from ga_nas.storage import RunDirectory
 from ga_nas.storage.history import GenerationRow
+from ga_nas.storage.identity import config_document
 from ga_nas.study.plan import changed_keys, with_changes
 
 

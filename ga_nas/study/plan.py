@@ -28,7 +28,7 @@ from ga_nas.config import validate
 from ga_nas.config.run import RunConfig
 from ga_nas.encoding import ACTIVATIONS, Architecture
 from ga_nas.errors import ConfigError, option
-from ga_nas.runner.identity import config_document, differences, identity_document
+from ga_nas.storage.identity import config_document, differences, identity_document
 
 #: How the seeds derive from the config (written into ``study.json``).
 SEED_RULE = "config.seed + i, i = 0 .. seeds - 1"

@@ -28,7 +28,7 @@ from ga_nas.config import validate
 from ga_nas.config.run import RunConfig, resolve_run_paths
 from ga_nas.errors import CheckpointError, ConfigError, GaNasError, OutputExistsError, option
 from ga_nas.report.files import write_files
-from ga_nas.runner.identity import config_document
+from ga_nas.storage.identity import config_document
 from ga_nas.study.execute import Outcome, RunJob, SilentStudy, Spread, StudyProgress, job_action, run_jobs
 from ga_nas.study.figures import study_figures
 from ga_nas.study.folder import StudyFolder, StudyInfo, StudyRun

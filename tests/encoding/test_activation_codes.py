@@ -179,7 +179,7 @@ def test_spread_layouts_keep_their_checkpoint_form_and_the_option_round_trips():
 def test_the_option_leaves_the_hash_of_existing_configs_alone():
     from run_helpers import small_config
 
-    from ga_nas.runner.identity import config_hash
+    from ga_nas.storage.identity import config_hash
 
     before = config_hash(small_config())
     assert config_hash(small_config(**{"encoding.activation_codes": "spread"})) == before

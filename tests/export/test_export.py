@@ -25,7 +25,7 @@ SCHEMA_FIELDS = ("schema_version", "inputs", "outputs", "scaling", "layers", "ge
 def run_inputs(run_dir, inputs):
     """Every row of the run's data (train, val and test), the columns ``inputs``, original units."""
     from ga_nas.runner.data import load_run_data
-    from ga_nas.runner.identity import load_run_config
+    from ga_nas.storage.identity import load_run_config
 
     config = load_run_config(run_dir)
     data = load_run_data(config.data, seed=config.seed, config_dir=run_dir).training.select_inputs(inputs)
@@ -184,7 +184,7 @@ def test_retrain_recovers_a_member_whose_weights_were_not_kept(finished_run, tmp
     assert doc["errors"] == fourth.errors and doc["weights_source"] == "retrained"
     # the retrained network gives the recorded test error on the run's test split
     from ga_nas.runner.data import load_run_data
-    from ga_nas.runner.identity import load_run_config
+    from ga_nas.storage.identity import load_run_config
 
     config = load_run_config(finished_run)
     network = load_network(tmp_path / "out")

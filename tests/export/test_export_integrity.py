@@ -49,9 +49,10 @@ def test_the_kept_network_records_its_digests_and_reproduces_its_record(finished
     doc = json.loads((snapshot.weights[best.key] / "model.json").read_text())
     assert doc[INTEGRITY_KEY] == model_json_digest(doc) and "model.safetensors" in doc[FILES_KEY]
     from ga_nas.models import load_network
-    from ga_nas.runner.setup import open_run
+    from ga_nas.runner.setup import setup_of
+    from ga_nas.storage.opened import open_run
 
-    data = open_run(finished_run).context.data
+    data = setup_of(open_run(finished_run)).context.data
     assert record_differences(load_network(snapshot.weights[best.key]), best, data) == []
 
 

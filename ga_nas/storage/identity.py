@@ -18,6 +18,7 @@ from ga_nas.config import validate
 from ga_nas.config.run import LATER_KEYS, RESUMABLE_CHANGES, RunConfig
 from ga_nas.errors import ConfigError
 from ga_nas.storage.reader import RunReader
+from ga_nas.storage.run_info import RunInfo
 
 
 def config_document(config: RunConfig) -> dict[str, Any]:
@@ -72,11 +73,12 @@ def differences(a: Any, b: Any, prefix: str = "") -> list[str]:
     return [] if a == b else [prefix.rstrip(".")]
 
 
-def load_run_config(run_dir: str | Path) -> RunConfig:
-    """The validated configuration of the run in ``run_dir`` (``config.yaml``), refused when it
-    differs from the one in ``run.json`` in anything a resume may not change."""
-    reader = RunReader(run_dir)
-    info = reader.info()
+def load_run_config(run: str | Path | RunReader, info: RunInfo | None = None) -> RunConfig:
+    """The validated configuration of a run (``config.yaml``; ``run``: its directory or its
+    reader, ``info``: its ``run.json`` when already read), refused when it differs from the one
+    in ``run.json`` in anything a resume may not change."""
+    reader = run if isinstance(run, RunReader) else RunReader(run)
+    info = info if info is not None else reader.info()
     path = reader.rd.config_path
     config = validate(RunConfig, reader.config_document(), str(path))
     if isinstance(info.config, Mapping):

@@ -3,7 +3,8 @@
 The data is written to a temporary file in the destination folder, flushed and fsynced, then
 moved over the destination with ``os.replace`` (atomic on POSIX and Windows within one file
 system), and the folder is fsynced so that the rename itself survives a crash. Every package
-that writes files uses these (a base module, like :mod:`ga_nas.errors`: it imports nothing of
+that writes files uses these, and the one guard against overwriting an output
+(:func:`refuse_existing`) (a base module, like :mod:`ga_nas.errors`: it imports nothing of
 ga_nas).
 """
 
@@ -139,3 +140,26 @@ def _write_all(fd: int, data: bytes) -> None:
     while view:
         n = os.write(fd, view)
         view = view[n:]
+
+
+def refuse_existing(paths: Iterable[str | os.PathLike[str]], *, force: bool, folder: str | os.PathLike[str] | None = None,
+                    note: str = "", option_name: str = "force") -> None:
+    """The one output guard of ga-nas: an :class:`~ga_nas.errors.OutputExistsError` when one of
+    ``paths`` exists and ``force`` is not set (nothing is written before it is asked).
+
+    With ``folder``, the message names the folder and the files in it that are in the way
+    (``DIR: already holds model.json ...``), else the files themselves; ``note`` follows the names
+    (why they are in the way), and ``option_name`` is the option that allows overwriting.
+    """
+    from ga_nas.errors import OutputExistsError, option
+
+    if force:
+        return
+    present = [Path(p) for p in paths if Path(p).exists()]
+    if not present:
+        return
+    hint = f"use {option(option_name)} to overwrite"
+    if folder is not None:
+        raise OutputExistsError(f"{folder}: already holds {', '.join(p.name for p in present)}{note} ({hint})")
+    verb = "already exists" if len(present) == 1 else "already exist"
+    raise OutputExistsError(f"{' and '.join(map(str, present))}{note} {verb}; {hint}")

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ga_nas.atomic import refuse_existing
 from ga_nas.columns import TYRE_COLUMNS
 from ga_nas.config.dataset import (
     BrushTyreSpec,
@@ -45,7 +46,7 @@ from ga_nas.datasets.noise import apply_measurement_errors, resolve_measurement_
 from ga_nas.datasets.sampling import operating_points
 from ga_nas.datasets.sidecar import DatasetSidecar, TyreDatasetSidecar, provenance, sidecar_path
 from ga_nas.datasets.splits import split_labels, split_sizes
-from ga_nas.errors import ConfigError, DataError, GaNasError, OutputExistsError, option
+from ga_nas.errors import ConfigError, DataError, GaNasError, option
 from ga_nas.streams import NOISE, SAMPLING, SPLIT, derive
 
 BUILTIN_PREFIX = "builtin:"
@@ -324,10 +325,7 @@ def check_output(path: str | Path, *, force: bool) -> None:
     for p in (path, sidecar_path(path)):
         if p.is_dir():
             raise ConfigError(f"{p}: is a folder; give a file path for the dataset")
-    existing = _existing_outputs(path)
-    if existing and not force:
-        names = " and ".join(str(p) for p in existing)
-        raise OutputExistsError(f"{names} already exist{'s' if len(existing) == 1 else ''}; use {option('force')} to overwrite")
+    refuse_existing(_existing_outputs(path), force=force)
 
 
 def write_dataset(

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import yaml
 
-from ga_nas.atomic import atomic_write_text
-from ga_nas.errors import ConfigError, OutputExistsError, option
+from ga_nas.atomic import atomic_write_text, refuse_existing
+from ga_nas.errors import ConfigError, option
 
 _TEMPLATE = """\
 # A starter run configuration for {data_name}, written by `ga-nas config init`.
@@ -140,8 +140,7 @@ def write_starter_config(
     out = Path(out)
     if out.suffix.lower() not in (".yaml", ".yml"):
         raise ConfigError(f"{option('out')} {out}: a configuration is written as a .yaml file")
-    if out.exists() and not force:
-        raise OutputExistsError(f"{out}: exists; use {option('force')} to overwrite")
+    refuse_existing([out], force=force)
     if not out.resolve().parent.is_dir():
         raise ConfigError(f"{option('out')} {out}: the folder {out.parent} does not exist")
     text, rows, split = starter_text(data, inputs, outputs, out, name=name, usage=usage)

@@ -16,7 +16,8 @@ from typing import Any
 
 import pandas as pd
 
-from ga_nas.errors import ConfigError, DataError, ModelFileError, OutputExistsError, option
+from ga_nas.atomic import refuse_existing
+from ga_nas.errors import ConfigError, DataError, ModelFileError, option
 from ga_nas.estimator.accuracy import AccuracyTable, accuracy_by_utilisation, plot_accuracy, write_csv
 from ga_nas.estimator.base import ESTIMATE_COLUMNS, FILTER_COLUMNS, BaseFrictionEstimator, SeriesSpec
 from ga_nas.estimator.settings import FilterSettings, LookupSettings, ReliabilitySettings
@@ -213,9 +214,7 @@ def evaluate_files(
 
         # Figs. 5.19-5.22: one time-series figure per manoeuvre, refused if present before anything is written
         rows = frame.loc[evaluations["estimator"].estimates.index]
-        existing = [str(p) for p in timeseries_targets(rows, targets[0].parent).values() if p.exists()]
-        if existing and not force:
-            raise OutputExistsError(f"{', '.join(existing)} already exist; use {option('force')} to overwrite")
+        refuse_existing(timeseries_targets(rows, targets[0].parent).values(), force=force)
         tables = {ev.label if k == "estimator" else f"baseline: {ev.label}": ev.table for k, ev in evaluations.items()}
         targets[0].parent.mkdir(parents=True, exist_ok=True)
         write_csv(tables, targets[0])
@@ -234,9 +233,7 @@ def _accuracy_targets(out: str | os.PathLike[str] | None, force: bool) -> list[P
     if folder.exists() and not folder.is_dir():
         raise ConfigError(f"{option('out')} {folder}: exists and is not a folder")
     targets = [folder / ACCURACY_CSV, folder / ACCURACY_PNG]
-    existing = [str(p) for p in targets if p.exists()]
-    if existing and not force:
-        raise OutputExistsError(f"{' and '.join(existing)} already exist; use {option('force')} to overwrite")
+    refuse_existing(targets, force=force)
     return targets
 
 
@@ -253,8 +250,7 @@ def build_lookup_file(
     out = Path(out)
     if out.suffix != ".npz":
         raise ConfigError(f"{option('out')} {out}: a look-up table is written as a .npz file")
-    if out.exists() and not force:
-        raise OutputExistsError(f"{out}: exists; use {option('force')} to overwrite")
+    refuse_existing([out], force=force)
     table = LookupTableEstimator.build(tyre, settings)
     table.save(out, overwrite=force)
     return table

@@ -16,8 +16,9 @@ from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
+from ga_nas.atomic import refuse_existing
 from ga_nas.columns import SPLITS
-from ga_nas.errors import ConfigError, OutputExistsError, option
+from ga_nas.errors import ConfigError, option
 from ga_nas.prediction.evaluate import ALL_ROWS, evaluate_outputs, evaluation_files, write_evaluation_files
 from ga_nas.prediction.predict import load_model
 
@@ -90,9 +91,7 @@ def evaluate_model_files(
     if folder is not None:
         if folder.exists() and not folder.is_dir():
             raise ConfigError(f"{option('out')} {folder}: exists and is not a folder")
-        existing = [str(p) for p in evaluation_files(folder) if p.exists()]
-        if existing and not force:
-            raise OutputExistsError(f"{' and '.join(existing)} already exist; use {option('force')} to overwrite")
+        refuse_existing(evaluation_files(folder), force=force)
 
     if not model_path.is_dir():  # a look-up table: the friction report only
         return {"kind": "friction", **evaluate_files(

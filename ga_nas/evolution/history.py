@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from ga_nas.encoding import Genome
+from ga_nas.storage.history import GenerationFigures
 
 
 def mean_pairwise_hamming(genomes: Sequence[Genome]) -> float:
@@ -35,28 +36,12 @@ def mean_pairwise_hamming(genomes: Sequence[Genome]) -> float:
 
 
 @dataclass(frozen=True)
-class GenerationRecord:
-    """Summary of one evaluated generation (all fitness figures are validation-based).
+class GenerationRecord(GenerationFigures):
+    """Summary of one evaluated generation: the figures its ``history.csv`` row holds
+    (:class:`~ga_nas.storage.history.GenerationFigures`) and the GA's own counts of distinct
+    networks, elites and immigrants."""
 
-    ``n_requested``: members that needed a fitness (all but the elites); ``n_new_keys``: distinct
-    networks among them never evaluated before in this run, i.e. the trainings actually asked for
-    (the rest came from the cache).
-    """
-
-    generation: int
-    max_fitness: float
-    mean_fitness: float
-    min_fitness: float
-    std_fitness: float
-    best_key: str
-    best_genome: str
-    best_fitness_so_far: float
-    n_members: int
     n_unique_keys: int
-    unique_fraction: float
-    mean_hamming: float
-    n_requested: int
-    n_new_keys: int
     n_elites: int
     n_immigrants: int
 

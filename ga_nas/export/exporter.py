@@ -42,9 +42,10 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from ga_nas.atomic import refuse_existing
 from ga_nas.columns import unit_of
 from ga_nas.encoding import Architecture
-from ga_nas.errors import ConfigError, ModelFileError, OutputExistsError, option
+from ga_nas.errors import ConfigError, ModelFileError, option
 from ga_nas.export.member import ChosenMember, resolve_member
 from ga_nas.export.retrain import RetrainMismatchError, RetrainReport, retrain_member
 from ga_nas.export.verify import check_reproduces_record
@@ -228,11 +229,7 @@ def _refuse_inside_run(snapshot: RunSnapshot, folder: Path) -> None:
 
 
 def _refuse_existing(folder: Path, force: bool, extra_names: Sequence[str] = ()) -> None:
-    if force or not folder.is_dir():
-        return
-    present = [name for name in (*EXPORT_FILES, *extra_names) if (folder / name).exists()]
-    if present:
-        raise OutputExistsError(f"{folder}: already holds {', '.join(present)} (use {option('force')} to replace the export)")
+    refuse_existing([folder / name for name in (*EXPORT_FILES, *extra_names)], force=force, folder=folder)
 
 
 def check_kept(meta: Mapping[str, Any], network: Network, chosen: ChosenMember, snapshot: RunSnapshot) -> None:

@@ -40,7 +40,7 @@ from typing import Any
 
 import numpy as np
 
-from ga_nas.atomic import atomic_write_bytes
+from ga_nas.atomic import atomic_write_bytes, refuse_existing
 from ga_nas.columns import unit_of
 from ga_nas.encoding import ACTIVATIONS, Architecture
 from ga_nas.errors import GaNasError, ModelFileError, OutputExistsError, option
@@ -121,9 +121,8 @@ def save_network(
     doc = network_to_json(network, extra)
     if directory.exists() and not directory.is_dir():
         raise OutputExistsError(f"{directory}: exists and is not a folder")
-    existing = [p.name for p in (directory / MODEL_JSON, directory / MODEL_WEIGHTS) if p.exists()]
-    if existing and not overwrite:
-        raise OutputExistsError(f"{directory}: already holds {', '.join(existing)} (use {option('overwrite')} to replace them)")
+    refuse_existing([directory / MODEL_JSON, directory / MODEL_WEIGHTS], force=overwrite, folder=directory,
+                    option_name="overwrite")
     tensors = {}
     for i, layer in enumerate(network.layers):
         tensors[f"layers.{i}.weight"] = np.ascontiguousarray(layer.weight, dtype=np.float64)

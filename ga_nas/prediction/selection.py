@@ -12,8 +12,9 @@ from typing import Any
 
 import pandas as pd
 
+from ga_nas.atomic import refuse_existing
 from ga_nas.columns import SPLITS
-from ga_nas.errors import ConfigError, DataError, OutputExistsError, option
+from ga_nas.errors import ConfigError, DataError, option
 
 #: The ``split`` that selects every row.
 SPLIT_ALL = "all"
@@ -52,8 +53,7 @@ def check_output_file(out: Path, force: bool, format_of: Any) -> str:
     fmt = format_of(out)  # DataError for an unknown suffix
     if out.is_dir():
         raise ConfigError(f"{option('out')} {out}: is a folder; give a .csv or .parquet file")
-    if out.exists() and not force:
-        raise OutputExistsError(f"{out}: exists; use {option('force')} to overwrite")
+    refuse_existing([out], force=force)
     if not out.parent.is_dir():
         raise ConfigError(f"{option('out')} {out}: the folder {out.parent} does not exist")
     return fmt

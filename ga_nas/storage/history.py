@@ -54,9 +54,16 @@ class GenerationStats:
 
 
 @dataclass(frozen=True)
-class GenerationRow(Mapping[str, Any]):
-    """One row of ``history.csv`` (columns :data:`HISTORY_COLUMNS`); also a read-only mapping
-    of its JSON form (``row["cache_hits"]``), for readers written against the plain rows."""
+class GenerationFigures:
+    """The figures of one evaluated generation that both the GA's record of it
+    (:class:`ga_nas.evolution.GenerationRecord`) and its ``history.csv`` row
+    (:class:`GenerationRow`) hold, stated once (all fitness figures are validation-based).
+
+    ``n_requested``: members that needed a fitness (all but the elites); ``n_new_keys``: distinct
+    networks among them never evaluated before in this run, i.e. the trainings actually asked
+    for (the rest came from the cache); ``unique_fraction``: distinct keys / members;
+    ``mean_hamming``: the mean Hamming distance over all pairs of genomes [bits].
+    """
 
     generation: int
     max_fitness: float
@@ -71,6 +78,14 @@ class GenerationRow(Mapping[str, Any]):
     n_members: int
     n_requested: int
     n_new_keys: int
+
+
+@dataclass(frozen=True)
+class GenerationRow(GenerationFigures, Mapping[str, Any]):
+    """One row of ``history.csv`` (columns :data:`HISTORY_COLUMNS`): the GA's figures of the
+    generation and what the runner counted (:class:`GenerationStats`); also, as a CSV row is, a
+    read-only mapping of its columns (``row["cache_hits"]``)."""
+
     cache_hits: int
     failures: int
     trainings: int

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ga_nas.atomic import refuse_existing
 from ga_nas.config.loading import apply_overrides, read_yaml
 from ga_nas.config.training import TRAINER_KINDS, AdamConfig, LMConfig, TrainerSettings, parse_training_config
 from ga_nas.encoding import ACTIVATIONS, Architecture
@@ -142,10 +143,8 @@ def train_file(
     from ga_nas.training.factory import make_trainer
 
     save_dir = None if save is None else Path(save)
-    if save_dir is not None and not force:
-        existing = [n for n in (MODEL_JSON, MODEL_WEIGHTS) if (save_dir / n).exists()]
-        if existing:
-            raise OutputExistsError(f"{save_dir}: already holds {', '.join(existing)} (use {option('force')} to overwrite)")
+    if save_dir is not None:
+        refuse_existing([save_dir / MODEL_JSON, save_dir / MODEL_WEIGHTS], force=force, folder=save_dir)
         if save_dir.exists() and not save_dir.is_dir():
             raise OutputExistsError(f"{save_dir}: exists and is not a folder")
     trainer = make_trainer(config)  # a bad device is refused here, before reading data

@@ -19,7 +19,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ga_nas.errors import ConfigError, OutputExistsError, option
+from ga_nas.atomic import refuse_existing
+from ga_nas.errors import ConfigError, option
 from ga_nas.estimator.settings import FilterSettings, ReliabilitySettings
 from ga_nas.export.c.check import CheckReport, check_generated
 from ga_nas.export.c.emit import GeneratedC, generate
@@ -145,20 +146,11 @@ def export_c(
     options = options or COptions()
     folder = Path(out_dir)
     check_folder(folder)
-    refuse_existing(folder, options.file_names, force)
+    refuse_existing([folder / name for name in options.file_names], force=force, folder=folder)
     export = build_c(model_dir, options, check=check)
-    refuse_existing(folder, options.file_names, force)  # again: the check took a while
+    refuse_existing([folder / name for name in options.file_names], force=force, folder=folder)  # again: the check took a while
     written = write_files(folder, export.generated.files)
     return CExportResult(folder, tuple(written), export)
-
-
-def refuse_existing(folder: Path, names: tuple[str, ...], force: bool) -> None:
-    """An :class:`OutputExistsError` where ``folder`` holds one of ``names`` and ``force`` is not set."""
-    if force or not folder.is_dir():
-        return
-    present = [name for name in names if (folder / name).exists()]
-    if present:
-        raise OutputExistsError(f"{folder}: already holds {', '.join(present)} (use {option('force')} to replace them)")
 
 
 __all__ = [
@@ -170,5 +162,4 @@ __all__ = [
     "build_c",
     "export_c",
     "load_model",
-    "refuse_existing",
 ]

@@ -1,7 +1,8 @@
 """Command-line interface (typer).
 
-``main`` is light to import: the console script imports it first, and a Ctrl-C while the
-command's modules load (typer, torch: about a second) must end as one line, not a traceback.
+``main`` is light to import: the console script imports it first, and a Ctrl-C or SIGTERM while
+the command's modules load (typer, torch: about a second) must end as one line and a documented
+status (130), not a traceback or a silent 143.
 """
 
 from __future__ import annotations
@@ -13,12 +14,18 @@ import sys
 
 def _interrupted_early(signum, frame):  # pragma: no cover - timing
     # Before the command has started, nothing is written: end quietly, as documented (130).
-    os.write(2, b"ga-nas: interrupted\n")
+    os.write(2, f"ga-nas: interrupted ({signal.Signals(signum).name}) before the command started; "
+                "nothing was written\n".encode())
     os._exit(130)
 
 
-if __name__ == "ga_nas.cli" and signal.getsignal(signal.SIGINT) is signal.default_int_handler:
-    signal.signal(signal.SIGINT, _interrupted_early)
+if __name__ == "ga_nas.cli":
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, _interrupted_early)
+    # until ga_nas.cli.app.main installs its own; not in a worker process that re-imports the
+    # console script (multiprocessing's spawn), whose parent ends it with SIGTERM
+    if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL and __import__("multiprocessing").parent_process() is None:
+        signal.signal(signal.SIGTERM, _interrupted_early)
 
 from collections.abc import Sequence  # noqa: E402 - after the guard
 from typing import Any  # noqa: E402

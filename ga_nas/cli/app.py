@@ -50,7 +50,8 @@ def _root(
 
 
 class _Interrupted(BaseException):
-    """Ctrl-C outside a run. Not a KeyboardInterrupt, which typer turns into a silent exit 130."""
+    """Ctrl-C or SIGTERM outside a run. Not a KeyboardInterrupt, which typer turns into a silent
+    exit 130."""
 
 
 _interrupted = False
@@ -59,7 +60,14 @@ _interrupted = False
 def _raise_interrupted(signum: int, frame: object) -> None:
     global _interrupted
     _interrupted = True  # read when library code (pydantic-core) wraps the exception in its own
-    raise _Interrupted
+    raise _Interrupted(signum)
+
+
+def _interrupted_line(exc: BaseException) -> str:
+    import signal
+
+    signum = exc.args[0] if exc.args and isinstance(exc.args[0], int) else None
+    return "ga-nas: interrupted" + ("" if signum is None else f" ({signal.Signals(signum).name})")
 
 
 def main(argv: Sequence[str] | None = None) -> None:
@@ -81,14 +89,15 @@ def _main(argv: Sequence[str] | None) -> None:
     import signal
     import threading
 
-    previous = None
+    previous: dict[int, object] = {}
     if threading.current_thread() is threading.main_thread():
-        previous = signal.signal(signal.SIGINT, _raise_interrupted)  # a run installs its own while it runs
+        # a run installs its own handlers while it runs (a stop request)
+        previous = {s: signal.signal(s, _raise_interrupted) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         _register_commands()
         app(args=list(argv) if argv is not None else None, prog_name="ga-nas")
-    except _Interrupted:
-        print("ga-nas: interrupted", file=sys.stderr)
+    except _Interrupted as exc:
+        print(_interrupted_line(exc), file=sys.stderr)
         sys.exit(130)
     except GaNasError as exc:
         print(f"ga-nas: error: {exc.render(flag_of)}", file=sys.stderr)
@@ -107,8 +116,9 @@ def _main(argv: Sequence[str] | None) -> None:
         print("ga-nas: interrupted", file=sys.stderr)
         sys.exit(130)
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGINT, previous)
+        for signum, handler in previous.items():
+            if handler is not None:  # None: installed from C, cannot be put back
+                signal.signal(signum, handler)
 
 
 #: Options whose flag is not ``--`` and the option's name with ``-`` for ``_``.

@@ -53,6 +53,8 @@ def export_command(
     filter_value = DEFAULT_FILTER if filter_text is None and not no_filter else _filter_option(filter_text, no_filter)
     outcome = run_export(source, out, member=member, formats=formats, retrain=retrain, force=force,
                          precision=precision, c_name=c_name, filter=filter_value, check=check)
+    for warning in outcome.member.warnings if outcome.member is not None else ():
+        typer.echo(f"warning: {warning}", err=True)
     if as_json:
         typer.echo(json.dumps(_outcome_json(outcome), allow_nan=False))
         return
@@ -134,6 +136,7 @@ def _export_json(result: Any) -> dict[str, Any]:
         "weights_source": result.source,
         "checks": result.checks,
         "retrain": None if result.retrain is None else result.retrain.to_dict(),
+        "warnings": list(result.warnings),
     }
 
 

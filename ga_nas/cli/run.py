@@ -126,6 +126,8 @@ def status_command(
     status = run_status(run_dir)
     for problem in [*status["damaged_checkpoints"], *status["damaged_records"]]:
         typer.echo(f"warning: {problem} (not used; a resume moves it aside)", err=True)
+    for problem in status["journal_warnings"]:
+        typer.echo(f"warning: {problem}", err=True)
     if as_json:
         typer.echo(json.dumps(status, indent=2))
         return

@@ -51,6 +51,10 @@ class CodeMapping(ABC):
     def is_valid(self, code: int, n_choices: int) -> bool:
         """Whether ``code`` belongs to the genome space."""
 
+    @abstractmethod
+    def n_valid(self, n_choices: int, n_codes: int) -> int:
+        """How many of the ``n_codes`` codes are valid (closed form: no loop over the codes)."""
+
     def __repr__(self) -> str:
         return f"CodeMapping({self.name!r})"
 
@@ -69,6 +73,9 @@ class SpreadCodes(CodeMapping):
     def is_valid(self, code: int, n_choices: int) -> bool:
         return True
 
+    def n_valid(self, n_choices: int, n_codes: int) -> int:
+        return n_codes
+
 
 class EqualCodes(CodeMapping):
     """Code ``c < n`` selects choice ``c``; codes ``>= n`` are outside the genome space."""
@@ -85,6 +92,9 @@ class EqualCodes(CodeMapping):
 
     def is_valid(self, code: int, n_choices: int) -> bool:
         return code < n_choices
+
+    def n_valid(self, n_choices: int, n_codes: int) -> int:
+        return min(n_choices, n_codes)
 
 
 SPREAD = SpreadCodes()
@@ -106,7 +116,7 @@ class GenomeField:
     kind: Literal["mask", "choice"]
     start: int
     width: int
-    choices: tuple[Any, ...]
+    choices: Sequence[Any]  # a tuple, or NodeCounts for a hidden layer's node counts
     code_kind: Literal["binary", "gray"] = "binary"
     mapping: CodeMapping = SPREAD
 
@@ -127,7 +137,7 @@ class GenomeField:
         """The codes in the genome space: all of them for a mask or a spread field, ``n`` for an equal one."""
         if self.kind == "mask":
             return self.n_codes
-        return sum(1 for c in range(self.n_codes) if self.mapping.is_valid(c, len(self.choices)))
+        return self.mapping.n_valid(len(self.choices), self.n_codes)
 
     def code(self, bits: Sequence[int]) -> int:
         """The field's bits as an unsigned number, most significant bit first (binary or Gray)."""

@@ -63,6 +63,7 @@ from typing import TYPE_CHECKING, Any, Literal, Protocol
 from ga_nas.encoding.architecture import ACTIVATIONS, Architecture
 from ga_nas.encoding.fields import CODE_MAPPINGS, SPREAD, CodeMappingName, GenomeField, bits_for
 from ga_nas.encoding.genome import Genome
+from ga_nas.encoding.node_counts import NodeCounts
 from ga_nas.errors import CheckpointError, ConfigError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -135,7 +136,7 @@ class GenomeLayout:
         fields: list[GenomeField] = []
         start = 0
 
-        def add(name: str, kind: Literal["mask", "choice"], width: int, choices: tuple[Any, ...]) -> None:
+        def add(name: str, kind: Literal["mask", "choice"], width: int, choices: Sequence[Any]) -> None:
             nonlocal start
             mapping = activation_mapping if "activation" in name else SPREAD
             fields.append(
@@ -147,7 +148,7 @@ class GenomeLayout:
         add("inputs", "mask", mask_width, self.inputs)
         for i in range(self.n_reachable_layers):
             low, high = self.hidden_ranges[i]
-            add(f"hidden{i + 1}", "choice", bits_for(high - low + 1), tuple(range(low, high + 1)))
+            add(f"hidden{i + 1}", "choice", bits_for(high - low + 1), NodeCounts(low, high))
         for i in range(self.n_reachable_layers):
             add(
                 f"activation{i + 1}",
@@ -447,7 +448,8 @@ class GenomeLayout:
     def _put(self, bits: list[int], name: str, value: Any) -> None:
         f = self._by_name[name]
         if value not in f.choices:
-            raise ConfigError(f"{name} = {value!r} is outside the search space; allowed: {list(f.choices)}")
+            allowed = f.choices.describe() if isinstance(f.choices, NodeCounts) else list(f.choices)
+            raise ConfigError(f"{name} = {value!r} is outside the search space; allowed: {allowed}")
         bits[f.slice] = f.bits_of_code(f.smallest_code_of(f.choices.index(value)))
 
 

@@ -98,6 +98,8 @@ class ExportResult:
             probe inputs (0.0 for the reloaded safetensors pair, which must be identical).
         retrain: the retraining's comparison, when asked for.
         model: the ``model.json`` document.
+        warnings: what the export left out, one sentence each (lines of the run's ``history.csv``
+            that do not read are not copied into ``fitness_history.csv``).
     """
 
     folder: Path
@@ -110,6 +112,7 @@ class ExportResult:
     checks: dict[str, float] = field(default_factory=dict)
     retrain: RetrainReport | None = None
     model: dict[str, Any] = field(default_factory=dict, repr=False)
+    warnings: tuple[str, ...] = ()
 
 
 def parse_formats(formats: str | Iterable[str] | None) -> tuple[str, ...]:
@@ -195,13 +198,14 @@ def export_member(
             )
     network = kept if kept is not None else report.network  # type: ignore[union-attr]
 
+    warnings: list[str] = []
     files, checks, doc = _build(snapshot, chosen, network, chosen_formats, source=source, report=report,
-                                row_split=setup.data.row_split, extra_files=extra)
+                                warnings=warnings, row_split=setup.data.row_split, extra_files=extra)
     _refuse_existing(folder, force, extra_names)  # again: the folder may have changed while we trained
     written = write_files(folder, files, remove=EXPORT_FILES if force else ())
     return ExportResult(
         folder=folder, files=tuple(written), key=chosen.key, rank=chosen.rank, architecture=network.architecture,
-        record=chosen.record, source=source, checks=checks, retrain=report, model=doc,
+        record=chosen.record, source=source, checks=checks, retrain=report, model=doc, warnings=tuple(warnings),
     )
 
 
@@ -270,7 +274,8 @@ def probe_inputs(network: Network, n: int = N_PROBE, seed: int = 0) -> np.ndarra
 
 def _build(
     snapshot: RunSnapshot, chosen: ChosenMember, network: Network, formats: tuple[str, ...], *,
-    source: str, report: RetrainReport | None, row_split: Any = None, extra_files: ExtraFiles | None = None,
+    source: str, report: RetrainReport | None, warnings: list[str], row_split: Any = None,
+    extra_files: ExtraFiles | None = None,
 ) -> tuple[dict[str, bytes], dict[str, float], dict[str, Any]]:
     arch = network.architecture
     x = probe_inputs(network)
@@ -324,7 +329,7 @@ def _build(
         }
     exports["checked_on"] = f"{len(x)} probe inputs over the training range and 10 % beyond"
 
-    files[HISTORY_CSV] = _history_csv(snapshot)
+    files[HISTORY_CSV] = _history_csv(snapshot, warnings)
     files.update(run_plots(snapshot))
     extra = _model_extra(snapshot, chosen, source=source, report=report, exports=exports)
     if row_split is not None:
@@ -356,14 +361,23 @@ def _check_form(name: str, got: np.ndarray, reference: np.ndarray, scale: np.nda
     return diff
 
 
-def _history_csv(snapshot: RunSnapshot) -> bytes:
-    from ga_nas.storage.history import HISTORY_COLUMNS
+def _history_csv(snapshot: RunSnapshot, warnings: list[str]) -> bytes:
+    """The run's ``history.csv`` as it is; if lines of it do not read, the rows that do (the
+    lines left out are named in ``warnings``)."""
+    from ga_nas.atomic import csv_text
+    from ga_nas.storage.history import HISTORY_COLUMNS, read_history
 
     path = snapshot.directory.history_path
     try:
-        return path.read_bytes()
+        data = path.read_bytes()
     except FileNotFoundError:
         return (",".join(HISTORY_COLUMNS) + "\n").encode("utf-8")
+    problems: list[str] = []
+    rows = read_history(path, problems)
+    if not problems:
+        return data
+    warnings += [f"{problem}; left out of {HISTORY_CSV}" for problem in problems]
+    return csv_text(HISTORY_COLUMNS, (row.to_csv_row() for row in rows)).encode("utf-8")
 
 
 def _model_extra(

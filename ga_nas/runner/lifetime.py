@@ -15,6 +15,12 @@ So every worker, as it starts:
 The workers are started with SIGINT and SIGTERM blocked (:func:`signals_blocked` around the
 spawn; the mask is inherited across fork and exec), so that a signal that lands while Python
 starts up in the worker waits until :func:`bind_worker_to_parent` has set it to be ignored.
+
+The binding is the first thing a worker does with what its parent sent: the initializer is a
+:class:`BoundInitializer`, which the worker unpickles (binding itself) before the initializer's
+arguments, the run's data and evaluator, whose unpickling imports torch (seconds and some
+600 MB). A kill of the main process while its workers start thus takes them at once, not after
+their start.
 """
 
 from __future__ import annotations
@@ -46,8 +52,38 @@ def signals_blocked() -> Iterator[None]:
         signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
+class BoundInitializer:
+    """A worker's initializer that binds the worker to ``parent_pid`` as soon as it is unpickled
+    (:func:`bind_worker_to_parent`), then calls ``module.name(*args)`` (imported only then)."""
+
+    def __init__(self, parent_pid: int, module: str, name: str) -> None:
+        self.parent_pid, self.module, self.name = parent_pid, module, name
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return _bound, (self.parent_pid, self.module, self.name)
+
+    def __call__(self, *args: object) -> object:
+        import importlib
+
+        return getattr(importlib.import_module(self.module), self.name)(*args)
+
+
+def _bound(parent_pid: int, module: str, name: str) -> BoundInitializer:
+    """Unpickling a :class:`BoundInitializer`: in the worker, before anything heavy."""
+    bind_worker_to_parent(parent_pid)
+    return BoundInitializer(parent_pid, module, name)
+
+
+_bound_to: int | None = None
+
+
 def bind_worker_to_parent(parent_pid: int) -> None:
-    """In a worker: die with ``parent_pid``, and leave SIGINT/SIGTERM to it (module docstring)."""
+    """In a worker: die with ``parent_pid``, and leave SIGINT/SIGTERM to it (module docstring).
+    A second call (the initializer after its unpickling) does nothing."""
+    global _bound_to
+    if _bound_to == parent_pid:
+        return
+    _bound_to = parent_pid
     for signum in _STOP_SIGNALS:
         signal.signal(signum, signal.SIG_IGN)
     if hasattr(signal, "pthread_sigmask"):

@@ -1,8 +1,10 @@
-"""Checks before generation 0: the device exists, the run folder is writable, a small training works.
+"""Checks before generation 0: an external Dask scheduler answers, the device exists, the run
+folder is writable, a small training works.
 
 A run that cannot work should fail in seconds with the reason, before it has started workers or
 written anything, not after training a whole GA whose every member failed (a CUDA device that
-is not there, a read-only folder, a trainer that cannot run on the data).
+is not there, a read-only folder, a trainer that cannot run on the data, a scheduler that is
+down or refuses this process's credentials).
 """
 
 from __future__ import annotations
@@ -10,10 +12,26 @@ from __future__ import annotations
 import contextlib
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from ga_nas.errors import ConfigError, GaNasError
+
+#: How long the check waits for an external Dask scheduler to answer [s].
+SCHEDULER_PROBE_S = 5.0
+
+
+def check_scheduler(runner: Any, probe: Callable[[str, float], None]) -> None:
+    """``runner.scheduler``, an external Dask scheduler, accepts a connection from this process
+    with its TLS credentials within :data:`SCHEDULER_PROBE_S`. Made before the data is loaded.
+
+    ``probe(address, timeout_s)`` connects or raises (:func:`ga_nas.runner.dask_pool.probe_scheduler`;
+    passed in, since only the pool modules import Dask).
+    """
+    if runner.backend != "dask" or runner.scheduler == "local":
+        return
+    probe(runner.scheduler, SCHEDULER_PROBE_S)
 
 
 def check_device(device: str) -> None:

@@ -15,8 +15,9 @@ running evaluations at once.
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -29,18 +30,20 @@ from ga_nas.errors import CheckpointError, ConfigError, option
 from ga_nas.fitness.evaluate import EvaluationContext
 from ga_nas.machine import describe as describe_machine
 from ga_nas.machine import machine_differences, machine_record, unpinned_warnings
+from ga_nas.runner.dask_pool import DaskPool, probe_scheduler
 from ga_nas.runner.data import load_run_data, record_split
-from ga_nas.runner.guards import cost_warnings
-from ga_nas.runner.pool import DaskPool, InlinePool, LokyPool
-from ga_nas.runner.preflight import preflight
+from ga_nas.runner.guards import check_sizes, cost_warnings
+from ga_nas.runner.pool import InlinePool, LokyPool
+from ga_nas.runner.preflight import check_scheduler, preflight
 from ga_nas.runner.progress import Progress, RunSummary, Silent
 from ga_nas.runner.reporting import load_data_reported, report_warnings
 from ga_nas.runner.session import Session
 from ga_nas.runner.setup import new_setup, setup_of
-from ga_nas.runner.signals import StopFlag, maybe_stop_on_signals
+from ga_nas.runner.signals import Aborted, StopFlag, maybe_stop_on_signals
 from ga_nas.storage import RunDirectory, atomic_write_text
 from ga_nas.storage.identity import config_document, config_hash
 from ga_nas.storage.opened import OpenedRun, open_run
+from ga_nas.storage.reader import missing_from_journal
 from ga_nas.storage.records import RunStatus
 from ga_nas.storage.run_info import RunInfo
 
@@ -86,12 +89,26 @@ def start_run(
     handle_signals: bool = True,
     data_cache: str | Path | None = None,
 ) -> RunSummary:
-    """Start a new run of ``config`` in ``run_dir`` (default ``runs/<name>-<time>``).
+    """Start a new run of ``config`` (a :class:`RunConfig`) in ``run_dir`` (default
+    ``runs/<name>-<time>``). A config file is loaded with
+    ``ga_nas.config.load_config(path, RunConfig)``.
 
     ``data_cache``: a folder where data generated from ``data.generate`` is kept and read back
     (the runs of a study generate it once; :class:`ga_nas.datasets.cache.DatasetCache`).
+
+    Raises:
+        TypeError: ``config`` is not a :class:`RunConfig` (a path, a mapping).
     """
-    stop = StopFlag()
+    if not isinstance(config, RunConfig):
+        hint = (
+            "load the file with ga_nas.config.load_config(path, RunConfig) and pass the result"
+            if isinstance(config, str | os.PathLike) else
+            "validate a mapping with ga_nas.config.validate(RunConfig, mapping)"
+            if isinstance(config, Mapping) else "build one with ga_nas.config.load_config(path, RunConfig)"
+        )
+        raise TypeError(f"start_run(config=...): expected a ga_nas.config.run.RunConfig, got {type(config).__name__} "
+                        f"{config!r:.80}; {hint}")
+    stop = StopFlag(abort_at_once=True)  # until the run directory is written
     with maybe_stop_on_signals(stop, progress or Silent(), handle_signals):
         return _start_run(config, run_dir, config_path=config_path, progress=progress, trainer=trainer, stop=stop,
                           data_cache=None if data_cache is None else Path(data_cache))
@@ -104,10 +121,13 @@ def _start_run(
     base = Path(config_path).parent if config_path else Path.cwd()
     config = resolve_run_paths(config, base)
     # Everything that can be wrong with the inputs is found before the run directory exists.
+    check_scheduler(config.runner, probe_scheduler)  # in seconds, before the data is made
+    check_sizes(config)  # before the genome layout and the data are made
     shown = progress or Silent()
     data = load_data_reported(shown, config.data, lambda: load_run_data(config.data, seed=config.seed, config_dir=base,
                                                                          data_cache=data_cache))
     setup = new_setup(config, data, trainer=trainer)
+    check_sizes(config, data.n_rows["train"])  # the networks' estimate with the data's rows
     report_warnings(shown, cost_warnings(config, setup.layout, data.n_rows["train"]))
     rd = RunDirectory(run_dir if run_dir is not None else default_run_dir(config))
     doc = config_document(config)
@@ -121,8 +141,9 @@ def _start_run(
         present=frozenset({"data_utilisation"}),  # written even when None (the sidecar says nothing)
     )
     preflight(config, data, rd.path)
+    stop.abort_at_once = False  # from here a signal is a request to stop at a safe point
     if stop.requested:
-        raise KeyboardInterrupt  # asked to stop before anything was written
+        raise Aborted  # asked to stop before anything was written
     rd.create(yaml.safe_dump(doc, sort_keys=False), info)
     record_split(rd, data)
     session = Session(setup, rd, progress=progress, stop=stop)
@@ -156,7 +177,7 @@ def resume_run(
     ``runner.dashboard`` may change (``set_values`` takes dotted keys); anything else, or changed
     data, is refused. ``data_cache``: as for :func:`start_run`.
     """
-    stop = StopFlag()
+    stop = StopFlag(abort_at_once=True)  # until the run lock is taken: nothing is changed before
     changes: dict[str, Any] = dict(set_values or {})
     for dotted, value in (("ga.generations", generations), ("runner.workers", workers),
                           ("runner.backend", backend), ("runner.scheduler", scheduler)):
@@ -183,10 +204,12 @@ def _resume_run(
     planned = (info.config or {}).get("ga", {}).get("generations") if isinstance(info.config, Mapping) else None
     if info.status == RunStatus.FINISHED and asked in (None, planned):
         return _finished_summary(run)  # nothing to do: change nothing, not even run.json
+    check_scheduler(run.valid_config.runner, probe_scheduler)
     setup = setup_of(run, progress=progress, trainer=trainer, data_cache=data_cache)
     new_machine = _say_machine(progress or Silent(), info)
     preflight(setup.config, setup.data, rd.path)
     lock = rd.lock()
+    stop.abort_at_once = False  # from here a signal is a request to stop at a safe point
     # held from here to the end of the run (released by _drive)
     lock.acquire(break_lock=break_lock, on_break=(progress or Silent()).message)
     try:
@@ -225,6 +248,12 @@ def _restore(session: Session, run: OpenedRun) -> None:
             raise CheckpointError(f"{checkpoint.path}: written for other data")
         added = session.restore(state, resume.journal)
         where = f"generation {checkpoint.generation} ({checkpoint.path.name})"
+        lost = missing_from_journal(state, resume.journal)
+        for record in lost:  # no evaluation is lost for good: the checkpoint holds them
+            session.journal.append(record.to_json())
+        if lost:
+            shown.message(f"{rd.journal_path.name}: wrote back {len(lost)} record(s) of the checkpointed "
+                          f"generations that {checkpoint.path.name} holds and the journal had lost")
     else:
         session.fresh()
         added = session.absorb_journal(resume.journal)
@@ -267,7 +296,7 @@ def _drive(session: Session, rd: RunDirectory, *, update_config: Mapping[str, An
     if lock is None:
         lock = rd.lock()
         lock.acquire()
-    with lock:
+    with lock, _folder_named(rd):
         if resumed_on is not None:
             rd.update_info(resumed_on=resumed_on)
         if update_config:
@@ -291,6 +320,23 @@ def _drive(session: Session, rd: RunDirectory, *, update_config: Mapping[str, An
             best=None if summary.best is None else summary.best.brief(),
         )
     return summary
+
+
+@contextlib.contextmanager
+def _folder_named(rd: RunDirectory) -> Iterator[None]:
+    """A run directory that became unwritable while the run went on (``chattr +i``, permissions,
+    a read-only remount) is named as such, not by the file that happened to be written."""
+    try:
+        yield
+    except OSError as exc:
+        inside = exc.filename is not None and Path(exc.filename).resolve().is_relative_to(rd.path.resolve())
+        if exc.errno not in (errno.EPERM, errno.EACCES, errno.EROFS) or not inside:
+            raise
+        name = Path(exc.filename).resolve().relative_to(rd.path.resolve())
+        raise CheckpointError(
+            f"{rd.path}: the run directory cannot be written ({name}: {exc.strerror}); make it writable again "
+            f"(its permissions, chattr -i, a read-only mount), then continue with `ga-nas resume {rd.path}`"
+        ) from None
 
 
 def _versions() -> dict[str, str]:

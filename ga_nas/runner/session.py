@@ -30,11 +30,11 @@ from ga_nas.errors import GaNasError
 from ga_nas.evolution import Batch, GeneticAlgorithm
 from ga_nas.fitness.evaluate import EvaluationTask, evaluate_member
 from ga_nas.runner.policies import EvaluationPolicy, Evaluations, policy_from_config
-from ga_nas.runner.pool import TaskOutcome
 from ga_nas.runner.progress import Progress, RunSummary, Silent
 from ga_nas.runner.run_files import RunFiles
 from ga_nas.runner.setup import RunSetup
 from ga_nas.runner.signals import StopFlag
+from ga_nas.runner.slots import TaskOutcome
 from ga_nas.runner.weights import WeightStore
 from ga_nas.storage import RunDirectory
 from ga_nas.storage.history import GenerationRow, GenerationStats

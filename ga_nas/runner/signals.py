@@ -12,27 +12,45 @@ from typing import Any
 from ga_nas.runner.progress import Progress
 
 
+class Aborted(KeyboardInterrupt):
+    """A signal that ends the command at once (caught as a KeyboardInterrupt).
+
+    A subclass, not KeyboardInterrupt itself: CPython remembers a bare KeyboardInterrupt that
+    passes through the ``exec``/``eval`` of a string (an import making a dataclass or a
+    namedtuple) and, however the program handled it, ends the process by SIGINT at exit
+    (status -2 instead of the documented 130).
+    """
+
+
 @dataclass
 class StopFlag:
-    """Set when the run was asked to stop (read by the loop between evaluations)."""
+    """Set when the run was asked to stop (read by the loop between evaluations).
+
+    ``abort_at_once``: true while nothing has been written yet (the data is read or generated,
+    the preflight runs): a signal then ends the command at once (KeyboardInterrupt) instead of
+    waiting for a safe point that is tens of seconds of data generation away.
+    """
 
     requested: bool = False
+    abort_at_once: bool = False
 
 
 @contextlib.contextmanager
 def stop_on_signals(stop: StopFlag, progress: Progress) -> Iterator[None]:
     """SIGINT/SIGTERM -> stop at the next safe point; a second SIGINT aborts at once.
 
-    Installed before the data is loaded, so that a signal at any moment of a run is a stop
-    request (a run asked to stop before its directory exists writes nothing: KeyboardInterrupt).
+    Installed before the data is loaded, so that a signal at any moment of a run is handled;
+    before anything is written (``stop.abort_at_once``) it aborts at once (KeyboardInterrupt:
+    nothing written), after that it is a stop request.
     """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
 
     def handler(signum: int, frame: Any) -> None:
-        if stop.requested and signum == signal.SIGINT:
-            raise KeyboardInterrupt
+        if stop.abort_at_once or (stop.requested and signum == signal.SIGINT):
+            stop.requested = True
+            raise Aborted
         stop.requested = True
         progress.message(
             f"{signal.Signals(signum).name}: stopping after the running evaluations "

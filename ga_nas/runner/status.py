@@ -7,8 +7,9 @@ from typing import Any
 
 from ga_nas.errors import CheckpointError
 from ga_nas.storage.pareto import read_pareto
-from ga_nas.storage.reader import RunReader, typed_records
-from ga_nas.storage.records import EvalStatus, best_record
+from ga_nas.storage.reader import RunReader, missing_from_journal, typed_records
+from ga_nas.storage.records import EvalStatus, EvaluationRecord, best_record
+from ga_nas.storage.run_info import RunState
 
 
 def run_status(run_dir: str | Path) -> dict[str, Any]:
@@ -25,8 +26,10 @@ def run_status(run_dir: str | Path) -> dict[str, Any]:
     records, journal_problems = rd.journal().read()
     status = info.run_status(live=rd.lock().is_locked())
     untyped: list[str] = []  # lines that pass the journal's checks but are not records of this version
-    best = best_record(typed_records(records, rd.journal_path, problems=untyped))
-    n_failed = sum(1 for r in records if r.get("status") == EvalStatus.FAILED)
+    typed = typed_records(records, rd.journal_path, problems=untyped)
+    lost, warnings = _lost_records(rd, checkpoint, typed)
+    best = best_record([*typed, *lost])
+    n_failed = sum(1 for r in records if r.get("status") == EvalStatus.FAILED) + sum(not r.trained for r in lost)
     config = dict(info.config or {})
     return {
         "run_dir": str(rd.path),
@@ -36,7 +39,7 @@ def run_status(run_dir: str | Path) -> dict[str, Any]:
         "stop_reason": info.stop_reason,
         "generations_done": checkpoint.generation if checkpoint else 0,
         "generations": config.get("ga", {}).get("generations"),
-        "evaluations": len(records),
+        "evaluations": len(records) + len(lost),
         "failures": n_failed,
         "best": None if best is None else {
             k: best.to_json()[k] for k in ("key", "genome", "fitness", "accuracy", "n_params", "generation")
@@ -44,9 +47,30 @@ def run_status(run_dir: str | Path) -> dict[str, Any]:
         "checkpoint": None if checkpoint is None else checkpoint.path.name,
         "damaged_checkpoints": [str(p) for p in problems],
         "damaged_records": [*(str(p) for p in journal_problems), *untyped],
+        "journal_warnings": warnings,
         "objectives": config.get("ga", {}).get("objectives", ["accuracy", "n_params"]),
         "pareto": _front(rd.pareto_path),
     }
+
+
+def _lost_records(rd: Any, checkpoint: Any, journal: list[EvaluationRecord]) -> tuple[list[EvaluationRecord], list[str]]:
+    """The records the newest checkpoint holds and the journal lacks (an emptied or shortened
+    journal), and the warning that says so (none when nothing is lacking)."""
+    if checkpoint is None:
+        return [], []
+    try:
+        state = RunState.from_json(checkpoint.payload, where=str(checkpoint.path))
+    except CheckpointError:
+        return [], []  # reported with the damaged checkpoints
+    lost = missing_from_journal(state, journal)
+    if not lost:
+        return [], []
+    held = len(state.trainings) if state.trainings is not None else len(state.records)
+    how = "is empty" if not journal else "was shortened or lost lines"
+    return lost, [
+        f"{rd.journal_path}: {how}: it lacks {len(lost)} of the {held} record(s) that {checkpoint.path.name} holds; "
+        "they are counted from the checkpoint, and `ga-nas resume` writes them back"
+    ]
 
 
 def _front(path: Path) -> list[dict[str, Any]] | None:

@@ -83,6 +83,13 @@ def load_run_config(run: str | Path | RunReader, info: RunInfo | None = None) ->
     config = validate(RunConfig, reader.config_document(), str(path))
     if isinstance(info.config, Mapping):
         changed = differences(identity_document(dict(info.config)), identity_document(config_document(config)))
+        if changed and info.config_hash == config_hash(config):
+            # config.yaml still has the hash the run started with: the copy in run.json was edited
+            raise ConfigError(
+                f"{reader.rd.run_json}: {', '.join(changed)} of the configuration it holds changed since the run "
+                f"started (config.yaml and the recorded config hash still agree); restore run.json's config "
+                "from config.yaml"
+            )
         if changed:
             raise ConfigError(
                 f"{path}: {', '.join(changed)} changed since the run started; a resume may change only "

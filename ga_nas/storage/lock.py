@@ -148,7 +148,10 @@ class RunLock:
     def release(self) -> None:
         if self._fd is None:
             return
-        with contextlib.suppress(FileNotFoundError):
+        # A folder that became unwritable (chattr +i, a read-only remount) cannot drop the file:
+        # left behind it means nothing (the flock goes with the descriptor), and the error that
+        # matters is the one that ended the run, not this one.
+        with contextlib.suppress(OSError):
             if _same_file(self._fd, self.path):
                 self.path.unlink()  # while still holding the lock: see the module docstring
         os.close(self._fd)

@@ -155,6 +155,8 @@ class RunReader:
             doc = yaml.safe_load(path.read_text(encoding="utf-8"))
         except yaml.YAMLError as exc:
             raise CheckpointError(f"{path}: not valid YAML ({exc})") from None
+        except UnicodeDecodeError as exc:
+            raise CheckpointError(f"{path}: not UTF-8 text (offset {exc.start}); the run directory is damaged") from None
         if not isinstance(doc, dict):
             raise CheckpointError(f"{path}: not a mapping of settings")
         return doc
@@ -324,9 +326,20 @@ def _typed_populations(value: Any, where: str, problems: list[str]) -> list[Popu
     return out
 
 
+def missing_from_journal(state: RunState, journal: Iterable[EvaluationRecord]) -> list[EvaluationRecord]:
+    """The evaluations of the generations ``state`` (a checkpoint's) covers that ``journal`` lacks:
+    lines lost to a torn tail, an edit moved aside, a journal emptied or cut short. With
+    ``fitness.cache`` on, a key's record; off, every training (by its id)."""
+    if state.trainings is not None:
+        have = {r.training for r in journal if r.training is not None}
+        return [r for tid, r in state.trainings.items() if tid not in have]
+    keys = {r.key for r in journal}
+    return [r for key, r in state.records.items() if key not in keys]
+
+
 def read_run(run_dir: str | Path) -> RunSnapshot:
     """The tolerant reading of ``run_dir`` (:meth:`RunReader.snapshot`)."""
     return RunReader(run_dir).snapshot()
 
 
-__all__ = ["EvalStatus", "ResumeState", "RunReader", "RunSnapshot", "read_run", "typed_records"]
+__all__ = ["EvalStatus", "ResumeState", "RunReader", "RunSnapshot", "missing_from_journal", "read_run", "typed_records"]

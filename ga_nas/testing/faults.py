@@ -17,6 +17,25 @@ def misbehave(mode: str) -> None:
         time.sleep(3600)
 
 
+def slow_marked_task(payload: tuple[str, str, float], context: Any) -> str:
+    """A pool task ``(name, folder, seconds)``: write this process's pid to ``folder/<name>.pid``
+    (a test kills that process while the task runs), take ``seconds``, return ``name * context``."""
+    name, folder, seconds = payload
+    _write_pid(os.path.join(folder, f"{name}.pid"))
+    time.sleep(seconds)
+    return name * context
+
+
+def _write_pid(path: str) -> None:
+    """Create ``path`` holding this process's pid, unless it exists (atomic: the first one wins)."""
+    try:
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
+    except FileExistsError:
+        return
+    with os.fdopen(fd, "w") as fh:
+        fh.write(str(os.getpid()))
+
+
 def task(payload: tuple[str, float], context: dict[str, Any]) -> float:
     """A pool task: ``(mode, x)`` -> ``x * context["scale"]`` unless ``mode`` says otherwise."""
     mode, x = payload
@@ -37,16 +56,24 @@ class FaultyTrainer:
 
     ``faults`` maps an architecture key to ``"raise"``, ``"exit"`` or ``"hang"``; ``config`` is
     the training section of the real trainer (a mapping, as ``make_trainer`` takes it).
-    Picklable, so that the runner can ship it to worker processes.
+    ``pid_file``: the first training of the run (in whichever worker) creates this file with its
+    process id, for a test that kills that worker while it trains. Picklable, so that the runner
+    can ship it to worker processes.
     """
 
-    def __init__(self, config: dict[str, Any], faults: dict[str, str] | None = None, *, delay_s: float = 0.0) -> None:
+    def __init__(
+        self, config: dict[str, Any], faults: dict[str, str] | None = None, *, delay_s: float = 0.0,
+        pid_file: str | None = None,
+    ) -> None:
         self.config = dict(config)
         self.faults = dict(faults or {})
         self.delay_s = delay_s
+        self.pid_file = pid_file
         self._inner: Any = None
 
     def train(self, architecture: Any, data: Any, *, seed: int) -> Any:
+        if self.pid_file is not None:
+            _write_pid(self.pid_file)
         misbehave(self.faults.get(architecture.key, ""))
         if self.delay_s:
             time.sleep(self.delay_s)  # a slow evaluation, for tests that interrupt a run
@@ -57,4 +84,5 @@ class FaultyTrainer:
         return self._inner.train(architecture, data, seed=seed)
 
     def __getstate__(self) -> dict[str, Any]:
-        return {"config": self.config, "faults": self.faults, "delay_s": self.delay_s, "_inner": None}
+        return {"config": self.config, "faults": self.faults, "delay_s": self.delay_s, "pid_file": self.pid_file,
+                "_inner": None}

@@ -11,7 +11,7 @@ fixture (as Optuna's sampler tests)::
             return lambda context: MyPool(context, timeout_s=2.0, retries=self.retries)
 
 ``make_pool(context)`` returns a pool (a context manager with ``map(fn, tasks)`` yielding one
-:class:`~ga_nas.runner.pool.TaskOutcome` per ``(task_id, payload)``) whose time limit is about
+:class:`~ga_nas.runner.slots.TaskOutcome` per ``(task_id, payload)``) whose time limit is about
 two seconds. The suite runs five tasks of :func:`ga_nas.testing.faults.task`: two that succeed, one
 that raises, one that kills its worker process and one that hangs; the good ones must succeed with
 the shared context applied (the last at its first attempt), each bad one must fail with its own reason

@@ -149,6 +149,11 @@ def train_file(
             raise OutputExistsError(f"{save_dir}: exists and is not a folder")
     trainer = make_trainer(config)  # a bad device is refused here, before reading data
     from ga_nas.columns import base_columns, with_derived
+    from ga_nas.training.memory import check_training_fits
+
+    what = f"{option('hidden')} {','.join(map(str, architecture.hidden)) or '(none)'}"
+    fix = "use fewer hidden nodes" + (" or the adam trainer" if config.kind == "lm" else "")
+    check_training_fits(architecture, 1, config, what=what, fix=fix)  # before the data is read
 
     columns = base_columns([*architecture.inputs, *architecture.outputs])
     dataset = read_dataset(data_path, columns=columns)
@@ -157,6 +162,7 @@ def train_file(
         split_column=split_column,
         fingerprint=dataset.fingerprint,
     )
+    check_training_fits(architecture, data.train.n, config, what=what, fix=fix)  # and with the data's rows
     result = trainer.train(architecture, data, seed=seed)
     if save_dir is not None:
         errors = {split: (result.rmse(split) or {}) for split in ("train", "val", "test")}

@@ -104,3 +104,24 @@ def test_cli_version(cli):
 
     code, out, _ = cli("--version")
     assert code == 0 and out.strip() == f"ga-nas {__version__}"
+
+
+def test_a_config_that_is_not_utf8_gets_one_line_naming_the_file(tmp_path, cli):
+    """Before issue 24: a UnicodeDecodeError traceback (exit 1) from read_yaml."""
+    path = tmp_path / "latin1.yaml"
+    path.write_bytes("name: café\nseed: 1\n".encode("latin-1"))
+    code, out, err = cli("run", path, "--run-dir", tmp_path / "run", "-q")
+    assert code == 2
+    assert err == f"ga-nas: error: {path}: not UTF-8 text (byte 0xe9 at offset 9); save the file as UTF-8\n"
+    assert not (tmp_path / "run").exists()
+    code, _, err = cli("dataset", "make", path)  # every reader of a YAML file goes through read_yaml
+    assert code == 2 and err.startswith(f"ga-nas: error: {path}: not UTF-8 text") and err.count("\n") == 1
+
+
+def test_a_run_directorys_config_yaml_that_is_not_utf8_is_named(tmp_path):
+    from ga_nas.errors import CheckpointError
+    from ga_nas.storage.reader import RunReader
+
+    (tmp_path / "config.yaml").write_bytes(b"name: caf\xe9\n")
+    with pytest.raises(CheckpointError, match=r"config.yaml: not UTF-8 text \(offset 9\)"):
+        RunReader(tmp_path).config_document()

@@ -51,7 +51,7 @@ def test_a_client_without_the_runs_credentials_cannot_submit_work():
     from distributed import Client
     from distributed.security import Security
 
-    from ga_nas.runner.pool import DaskPool
+    from ga_nas.runner.dask_pool import DaskPool
 
     pool = DaskPool(3, n_workers=1, timeout_s=120)
     try:

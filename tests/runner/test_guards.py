@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+
 import pytest
 
 from ga_nas.config import validate
@@ -18,7 +20,7 @@ DOC = {
 
 
 def _config(**changes):
-    doc = {k: (dict(v) if isinstance(v, dict) else v) for k, v in DOC.items()}
+    doc = copy.deepcopy(DOC)  # a shallow copy let encoding.hidden1.max of one test leak into the next
     for dotted, value in changes.items():
         section, key = dotted.split(".", 1)
         node = doc.setdefault(section, {})
@@ -91,3 +93,71 @@ def test_the_estimate_is_the_trainers_own(hidden):
     arch = Architecture(("a", "b"), ("y",), hidden, tuple("tanh" for _ in hidden), "linear")
     layout = ParameterLayout.of(arch)
     assert lm_workspace_bytes(arch, 100, LMConfig()) == workspace_bytes(layout, 100, 8)
+
+
+# -- refusals: what the machine cannot hold (issue 24) ------------------------------------------
+def test_a_population_the_memory_cannot_hold_is_refused_with_the_key_and_the_estimate():
+    from ga_nas.errors import ConfigError
+    from ga_nas.runner.guards import check_sizes, population_bytes
+
+    config, _ = _config(**{"ga.population": 100_000_000})
+    need = population_bytes(config)
+    assert need >= 100_000_000 * 20 * 1000  # at least 1 kB per member and generation (20 generations)
+    with pytest.raises(ConfigError) as refused:
+        check_sizes(config, memory=8 * 2**30)
+    text = str(refused.value)
+    assert text.startswith("ga.population = 100,000,000 with ga.generations = 20: the run would hold at least ")
+    assert "GiB in memory" in text and "more than this machine's 8.0 GiB" in text
+    # costly but possible: a warning, not a refusal
+    config, layout = _config(**{"ga.population": 250_000})
+    check_sizes(config, memory=8 * 2**30)
+    warnings = cost_warnings(config, layout, 2000, cores=2, memory=8 * 2**30)
+    assert any(w.startswith("ga.population = 250,000 with ga.generations = 20 holds about") for w in warnings)
+
+
+@pytest.mark.parametrize("kind", ["lm", "adam"])
+def test_an_encoding_whose_largest_network_cannot_train_in_memory_is_refused(kind):
+    from ga_nas.errors import ConfigError
+    from ga_nas.runner.guards import check_sizes
+
+    config, _ = _config(**{"encoding.hidden1.max": 100_000_000, "training.kind": kind})
+    with pytest.raises(ConfigError) as refused:
+        check_sizes(config, 2000, memory=8 * 2**30)
+    text = str(refused.value)
+    assert text.startswith("encoding.hidden1.max = 100,000,000, encoding.hidden2.max = 8: the network "
+                           "3-100000000(tanh)-8(tanh)-2(linear) (1,200,000,026 parameters) needs at least ")
+    trainer = {"lm": "Levenberg-Marquardt", "adam": "Adam"}[kind]
+    assert f"GiB for one {trainer} training, more than this machine's 8.0 GiB of memory" in text
+    # the thesis' encoding fits; hidden1.max 5000 is too much for LM in 8 GiB (80 GiB), not for Adam
+    check_sizes(_config()[0], 2000, memory=8 * 2**30)
+    config, _ = _config(**{"encoding.hidden1.max": 5000, "training.kind": kind})
+    if kind == "lm":
+        with pytest.raises(ConfigError, match=r"needs at least 80\.\d GiB for one Levenberg-Marquardt training"):
+            check_sizes(config, 2000, memory=8 * 2**30)
+    else:
+        check_sizes(config, 2000, memory=8 * 2**30)
+    # an external cluster's workers are other machines: not refused for this one's memory
+    config, _ = _config(**{"encoding.hidden1.max": 100_000_000, "runner.backend": "dask",
+                           "runner.scheduler": "tcp://h:8786"})
+    check_sizes(config, 2000, memory=8 * 2**30)
+
+
+@pytest.mark.parametrize("setting", ["ga.population=100000000", "encoding.hidden1.max=100000000"])
+def test_run_refuses_a_size_the_machine_cannot_hold_before_it_allocates(cli, tmp_path, setting):
+    """Before issue 24: warned, then 1.3 GB and growing after 90 s, or 6 GB in 23 s."""
+    import resource
+
+    import yaml
+    from run_helpers import SMALL_RUN
+
+    path = tmp_path / "small.yaml"
+    path.write_text(yaml.safe_dump(SMALL_RUN))
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # the peak of this process [KiB]
+    code, out, err = cli("run", path, "--run-dir", tmp_path / "run", "-q", "--set", setting)
+    grown = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before
+    assert code == 2, err
+    assert err.count("\n") == 1 and err.startswith("ga-nas: error: "), err
+    key = setting.split("=")[0]
+    assert f"{key} = 100,000,000" in err and "more than this machine's" in err and "nothing was started" in err
+    assert not (tmp_path / "run").exists()
+    assert grown < 500 * 1024, f"the peak memory grew by {grown / 1024:.0f} MiB"

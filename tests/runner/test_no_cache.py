@@ -46,7 +46,7 @@ def test_every_member_trained_the_same_with_1_and_2_workers_and_after_a_resume(t
     # a key's record is its best training, as the runner kept its weights
     for key, record in snapshot.records.items():
         same = [r for r in records if r["key"] == key]
-        assert record["fitness"] == max(r["fitness"] for r in same)
+        assert record.fitness == max(r["fitness"] for r in same)
     # resumed after 2 generations == straight
     straight = runs[1]
     split = tmp_path / "split"

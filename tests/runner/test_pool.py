@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from ga_nas.runner.pool import DaskPool, InlinePool, LokyPool
+from ga_nas.runner.dask_pool import DaskPool
+from ga_nas.runner.pool import InlinePool, LokyPool
 from ga_nas.testing.faults import task
 from ga_nas.testing.pool_contract import PoolContract
 

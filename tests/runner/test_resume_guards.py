@@ -141,3 +141,26 @@ def test_a_generation_whose_every_member_fails_for_one_reason_stops_the_run(tmp_
     assert status["state"] == "resumable" and status["status"] == "interrupted"
     summary = resume_run(run_dir, handle_signals=False)  # the cause is gone: the run goes on
     assert summary.status == "finished"
+
+
+def test_an_edit_of_the_config_inside_run_json_names_run_json(tmp_path, cli):
+    """Before issue 24 it was reported as "config.yaml: ga.population changed"."""
+    run_dir = tmp_path / "run"
+    start_run(small_config(**{"ga.generations": 1, "runner.backend": "inline"}), run_dir, handle_signals=False)
+    info = json.loads((run_dir / "run.json").read_text())
+    info["config"]["ga"]["population"] = 7
+    (run_dir / "run.json").write_text(json.dumps(info))
+    before = {p.name: p.read_bytes() for p in run_dir.iterdir() if p.is_file()}
+    code, out, err = cli("resume", run_dir, "--generations", "2", "-q")
+    assert code == 2
+    assert err == (f"ga-nas: error: {run_dir / 'run.json'}: ga.population of the configuration it holds changed "
+                   "since the run started (config.yaml and the recorded config hash still agree); restore run.json's "
+                   "config from config.yaml\n")
+    assert {p.name: p.read_bytes() for p in run_dir.iterdir() if p.is_file()} == before
+    # an edit of config.yaml is still named as one
+    (run_dir / "run.json").write_text(json.dumps({**info, "config": {**info["config"], "ga": {
+        **info["config"]["ga"], "population": 6}}}))
+    text = (run_dir / "config.yaml").read_text()
+    (run_dir / "config.yaml").write_text(text.replace("epochs: 8", "epochs: 9"))
+    code, out, err = cli("resume", run_dir, "--generations", "2", "-q")
+    assert code == 2 and err.startswith(f"ga-nas: error: {run_dir / 'config.yaml'}: training.epochs changed"), err

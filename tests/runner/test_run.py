@@ -130,3 +130,17 @@ def test_run_refuses_an_existing_run_directory(tmp_path, make_config):
     with pytest.raises(CheckpointError, match="already holds a run"):
         start_run(config, tmp_path / "run", handle_signals=False)
     assert (tmp_path / "run" / "history.csv").read_text() == before
+
+
+@pytest.mark.parametrize(("config", "hint"), [
+    ("configs/quickstart.yaml", "load the file with ga_nas.config.load_config(path, RunConfig) and pass the result"),
+    ({"name": "x"}, "validate a mapping with ga_nas.config.validate(RunConfig, mapping)"),
+])
+def test_start_run_with_a_path_or_a_mapping_is_a_type_error_naming_the_argument(tmp_path, monkeypatch, config, hint):
+    """Before issue 24: AttributeError: 'str' object has no attribute 'data'."""
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(TypeError) as refused:
+        start_run(config)
+    assert str(refused.value) == (f"start_run(config=...): expected a ga_nas.config.run.RunConfig, got "
+                                  f"{type(config).__name__} {config!r}; {hint}")
+    assert list(tmp_path.iterdir()) == []  # no runs/ folder, nothing written

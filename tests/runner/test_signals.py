@@ -170,3 +170,122 @@ def test_sigkill_of_the_main_process_leaves_no_process_of_the_run(tmp_path, conf
     assert left == [], f"processes left 10 s after the kill: {left}"
     summary = resume_run(run_dir, backend="inline", handle_signals=False)  # and the run resumes
     assert summary.status == "finished"
+
+
+def _last_line(text):
+    lines = text.strip().splitlines()
+    return lines[-1] if lines else ""
+
+
+@pytest.mark.parametrize("delay_s", [0.3, 0.8])
+def test_sigterm_in_the_first_second_of_run_ends_with_a_message_and_status_130(tmp_path, config_path, delay_s):
+    """Before issue 24: status 143 and no word (the default action of SIGTERM while torch loaded)."""
+    run_dir = tmp_path / "run"
+    proc = _start(config_path, run_dir)
+    try:
+        time.sleep(delay_s)
+        os.killpg(proc.pid, signal.SIGTERM)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        _cleanup(proc)
+    assert "Traceback" not in err, err
+    if (run_dir / "run.json").exists():  # pragma: no cover - a machine quick enough to have started
+        assert proc.returncode == EXIT_STOPPED and f"ga-nas resume {run_dir}" in out
+        return
+    assert proc.returncode == 130, (proc.returncode, err)
+    assert _last_line(err).startswith("ga-nas: interrupted"), err
+    assert not run_dir.exists()
+
+
+def test_sigterm_in_the_first_second_of_resume_ends_with_a_message_and_changes_nothing(tmp_path, make_config):
+    run_dir = tmp_path / "run"
+    start_run(make_config(**{"runner.backend": "inline", "ga.generations": 1}), run_dir, handle_signals=False)
+    before = {p.name: p.read_bytes() for p in run_dir.iterdir() if p.is_file()}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "ga_nas.cli", "resume", str(run_dir), "--generations", "2", "-q"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+    )
+    try:
+        time.sleep(0.5)
+        os.killpg(proc.pid, signal.SIGTERM)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        _cleanup(proc)
+    assert proc.returncode == 130, (proc.returncode, err)
+    assert "Traceback" not in err and _last_line(err).startswith("ga-nas: "), err
+    assert "interrupted" in _last_line(err) or "aborted" in _last_line(err), err
+    assert {p.name: p.read_bytes() for p in run_dir.iterdir() if p.is_file()} == before
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_during_data_generation_ends_the_run_within_two_seconds(tmp_path, signum):
+    """configs/thesis_run1.yaml generates vehicle manoeuvres for tens of seconds; before issue 24
+    a Ctrl-C there waited for the generation to end (about 40 s), then exited 130."""
+    from testpaths import REPO_ROOT
+
+    run_dir = tmp_path / "run"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "ga_nas.cli", "run", str(REPO_ROOT / "configs" / "thesis_run1.yaml"),
+         "--run-dir", str(run_dir)],
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True,
+    )
+    try:
+        seen = []
+        for line in proc.stdout:  # plain lines: stdout is not a terminal
+            seen.append(line)
+            if line.startswith("generating data"):
+                break
+        else:  # pragma: no cover - only after a failure
+            pytest.fail(f"no 'generating data' line: {seen}")
+        time.sleep(1.0)
+        os.killpg(proc.pid, signum)
+        signalled = time.monotonic()
+        rest, _ = proc.communicate(timeout=60)
+        took = time.monotonic() - signalled
+    finally:
+        _cleanup(proc)
+    assert took < 2.0, f"{took:.1f} s after the signal"
+    assert proc.returncode == 130, rest
+    assert _last_line(rest) == "ga-nas: interrupted before the run started; nothing was written", rest
+    assert "stopping after the running evaluations" not in rest
+    assert not run_dir.exists()
+
+
+def _rss_mib(pid):
+    try:
+        return int(open(f"/proc/{pid}/statm").read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+    except OSError:
+        return 0.0
+
+
+@pytest.mark.multiprocess
+def test_sigkill_while_the_workers_start_takes_them_before_they_load_the_run(tmp_path, config_path):
+    """Before issue 24 a worker bound itself to the main process only after unpickling the run's
+    data and torch: orphans lived on for seconds and grew to 650 MB. Now the binding is the first
+    thing unpickled: a worker killed while it starts never loads torch."""
+    run_dir = tmp_path / "run"
+    proc = _start(config_path, run_dir)
+    try:
+        def workers():
+            found = []
+            for pid in _group(proc.pid):
+                try:
+                    if "popen_loky_posix" in open(f"/proc/{pid}/cmdline").read():
+                        found.append(pid)
+                except OSError:
+                    pass
+            return found
+
+        _wait_until(lambda: len(workers()) >= 1, proc, 120, "a worker process started")
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)
+        killed = time.monotonic()
+        peak = 0.0
+        while _group(proc.pid) and time.monotonic() - killed < 10:
+            peak = max(peak, sum(_rss_mib(pid) for pid in _group(proc.pid)))
+            time.sleep(0.02)
+        left = _group(proc.pid)
+    finally:
+        _cleanup(proc)
+    assert left == [], f"processes left 10 s after the kill: {left}"
+    assert peak < 200, f"the orphans grew to {peak:.0f} MiB (they loaded torch and the data)"

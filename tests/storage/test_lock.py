@@ -127,3 +127,24 @@ def test_a_lock_of_another_host_is_named_and_taken_over_only_when_asked(tmp_path
     assert len(told) == 1 and "taking the lock over" in told[0] and "old-container" in told[0]
     assert json.loads(rd.lock_path.read_text())["host"] == socket.gethostname()
     lock.release()
+
+
+def test_release_in_a_folder_that_became_unwritable_gives_the_lock_back_without_an_error(tmp_path, monkeypatch):
+    """Before issue 24 the unlink's PermissionError replaced the error that ended the run, so the
+    message named run.lock."""
+    from pathlib import Path
+
+    from ga_nas.storage.lock import RunLock
+
+    lock = RunLock(tmp_path / "run.lock")
+    lock.acquire()
+    real_unlink = Path.unlink
+
+    def refuse(self, *a, **k):
+        if self.name == "run.lock":
+            raise PermissionError(1, "Operation not permitted", str(self))
+        return real_unlink(self, *a, **k)
+
+    monkeypatch.setattr(Path, "unlink", refuse)
+    lock.release()  # no exception
+    assert not lock.held and not RunLock(tmp_path / "run.lock").is_locked()  # the flock went with the descriptor

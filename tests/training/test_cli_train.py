@@ -140,3 +140,21 @@ def test_cli_reads_a_config_file(cli, data_file, tmp_path):
     path.write_text("kind: adam\nmomentum: 0.9\n")
     code, _, err = cli("train", "--data", data_file(), "--inputs", "Fy", "--outputs", "mu", "--config", path)
     assert code == 2 and "adam.yaml" in err and "training.momentum: unknown key" in err
+
+
+@pytest.mark.parametrize("trainer", ["lm", "adam"])
+def test_a_network_the_memory_cannot_train_is_refused_before_it_allocates(cli, data_file, tmp_path, trainer):
+    """Before issue 24: ``--hidden 100000000`` allocated 6 GB in 20 s, without a warning."""
+    import resource
+
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # the peak of this process [KiB]
+    code, out, err = cli("train", "--data", data_file(), "--inputs", "Fy,Mz,Fz", "--outputs", "alpha,mu",
+                         "--hidden", "100000000", "--trainer", trainer, "--epochs", "1", "--save", tmp_path / "net")
+    grown = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before
+    assert code == 2, err
+    name = {"lm": "Levenberg-Marquardt", "adam": "Adam"}[trainer]
+    assert err.startswith("ga-nas: error: --hidden 100000000: the network 3-100000000(tanh)-2(linear) "
+                          "(600,000,002 parameters) needs at least "), err
+    assert f"GiB for one {name} training, more than this machine's" in err and err.count("\n") == 1
+    assert not (tmp_path / "net").exists()
+    assert grown < 500 * 1024, f"the peak memory grew by {grown / 1024:.0f} MiB"

@@ -13,7 +13,20 @@ from ga_nas.machine import apply_to_environ as _apply_kernel_pins
 _apply_kernel_pins()
 
 
-def __getattr__(name: str) -> str:
+#: The Python face (ga_nas/api.py): ``ga_nas.run``, ``ga_nas.open_run`` ..., loaded on first use.
+_PUBLIC = ("RunConfig", "OpenedRun", "load_config", "run", "resume", "open_run", "make_dataset", "load_model",
+           "load_estimator")
+
+
+def __getattr__(name: str):  # noqa: ANN202 - a name of the public face or the version
+    if name in _PUBLIC:
+        import importlib
+
+        # by name, not an import statement: the face sits at the top of the layers
+        # (pyproject.toml), and ``from ga_nas import __version__`` below must not reach it
+        value = getattr(importlib.import_module("ga_nas.api"), name)
+        globals()[name] = value
+        return value
     if name == "__version__":
         from importlib.metadata import PackageNotFoundError, version
 
@@ -26,4 +39,4 @@ def __getattr__(name: str) -> str:
     raise AttributeError(f"module 'ga_nas' has no attribute {name!r}")
 
 
-__all__ = ["__version__"]
+__all__ = ["__version__", *_PUBLIC]

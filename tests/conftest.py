@@ -55,3 +55,18 @@ def pytest_collection_modifyitems(config, items):
         relative = os.path.relpath(str(item.fspath), tests_dir).replace(os.sep, "/")
         if relative in ISA_MODULES:
             item.add_marker(pytest.mark.isa)
+
+
+@pytest.fixture(autouse=True)
+def _stop_signals_left_as_they_were():
+    """A test that leaves SIGINT or SIGTERM changed in the test process fails (the processes the
+    later tests start would inherit an ignored SIGTERM and run on when told to stop)."""
+    import signal
+
+    before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    yield
+    after = {s: signal.getsignal(s) for s in before}
+    for s, handler in before.items():
+        signal.signal(s, handler)
+    changed = [signal.Signals(s).name for s in before if after[s] is not before[s]]
+    assert not changed, f"the test left {', '.join(changed)} changed: {after}"

@@ -138,7 +138,7 @@ def test_a_full_disk_stops_the_run_cleanly_and_it_resumes_once_space_is_free(tmp
         if not (run_dir / "run.json").exists():  # the disk was full from the start: nothing left behind
             assert not run_dir.exists()
             return
-        status = run_status(run_dir)
+        status = run_status(run_dir).to_json()
         assert status["state"] == "resumable" and status["status"] != "running"
         assert not [p for p in run_dir.rglob("*.tmp")]  # no temporary file left
         _remount(mount, "size=16m")  # space is free again

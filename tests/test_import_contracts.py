@@ -22,3 +22,16 @@ def test_lint_imports_keeps_every_contract():
 
     n = len(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["importlinter"]["contracts"])
     assert n >= 6 and "0 broken" in out.stdout and f"{n} kept" in out.stdout
+
+
+def test_the_runner_contracts_cover_every_runner_module_but_the_pools():
+    """Issue 23, point 7: a new runner module is inside the contract "joblib and Dask only in the pool
+    modules" from the start (a module left out of both lists fails here)."""
+    import tomllib
+
+    contracts = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["importlinter"]["contracts"]
+    covered = {m for c in contracts if c["type"] == "forbidden" and "joblib" in c["forbidden_modules"]
+               for m in c["source_modules"] if m.startswith("ga_nas.runner")}
+    runner = ROOT / "ga_nas" / "runner"
+    modules = {"ga_nas.runner", *(f"ga_nas.runner.{p.stem}" for p in runner.glob("*.py") if p.stem != "__init__")}
+    assert modules - covered == {"ga_nas.runner.pool", "ga_nas.runner.dask_pool"}

@@ -19,7 +19,14 @@ def _interrupted_early(signum, frame):  # pragma: no cover - timing
     os._exit(130)
 
 
-if __name__ == "ga_nas.cli":
+def _is_the_command() -> bool:
+    """Whether this process is the ``ga-nas`` command (the console script, ``python -m ga_nas.cli``),
+    not a Python program that imports the CLI (whose signals are its own)."""
+    first = sys.argv[0] if sys.argv else ""
+    return first == "-m" or os.path.basename(first) in ("ga-nas", "ga-nas.exe")
+
+
+if __name__ == "ga_nas.cli" and _is_the_command():
     if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
         signal.signal(signal.SIGINT, _interrupted_early)
     # until ga_nas.cli.app.main installs its own; not in a worker process that re-imports the
@@ -44,7 +51,11 @@ def main(argv: Sequence[str] | None = None) -> None:
         sys.exit(130)
     if signal.getsignal(signal.SIGINT) is _interrupted_early:
         signal.signal(signal.SIGINT, signal.default_int_handler)  # from here: KeyboardInterrupt, handled by app.main
-    app_main(argv)
+    try:
+        app_main(argv)
+    finally:  # app.main restores what it found: the early guard, which is for the start only
+        if signal.getsignal(signal.SIGTERM) is _interrupted_early:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def __getattr__(name: str) -> Any:

@@ -6,13 +6,16 @@ import contextlib
 import json
 import shlex
 import sys
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from ga_nas.cli.app import app
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ga_nas.storage.pareto import ParetoMember
 
 #: Exit status of a run stopped by SIGINT/SIGTERM at a safe point (resumable); see docs/operations.md.
 EXIT_STOPPED = 3
@@ -124,31 +127,31 @@ def status_command(
     from ga_nas.runner import run_status
 
     status = run_status(run_dir)
-    for problem in [*status["damaged_checkpoints"], *status["damaged_records"]]:
+    for problem in [*status.damaged_checkpoints, *status.damaged_records]:
         typer.echo(f"warning: {problem} (not used; a resume moves it aside)", err=True)
-    for problem in status["journal_warnings"]:
+    for problem in status.journal_warnings:
         typer.echo(f"warning: {problem}", err=True)
     if as_json:
-        typer.echo(json.dumps(status, indent=2))
+        typer.echo(json.dumps(status.to_json(), indent=2))
         return
-    best = status.get("best") or {}
-    typer.echo(f"run        {status['run_dir']}  ({status['name']})")
-    typer.echo(f"state      {status['state']}" + (f" ({status['stop_reason']})" if status.get("stop_reason") else ""))
-    typer.echo(f"generation {status['generations_done']} of {status['generations']} done")
-    typer.echo(f"evaluated  {status['evaluations']} network(s), {status['failures']} failed")
-    if best:
-        typer.echo(f"best       {best['key']}  fitness {best['fitness']:.6f}  ({best['n_params']} parameters)")
-    _print_front(status.get("pareto"), status.get("objectives") or [])
-    if status["state"] == "resumable":
-        typer.echo(f"continue with: ga-nas resume {shlex.quote(str(status['run_dir']))}")
+    best = status.best
+    typer.echo(f"run        {status.run_dir}  ({status.name})")
+    typer.echo(f"state      {status.state}" + (f" ({status.stop_reason})" if status.stop_reason else ""))
+    typer.echo(f"generation {status.generations_done} of {status.generations} done")
+    typer.echo(f"evaluated  {status.evaluations} network(s), {status.failures} failed")
+    if best is not None:
+        typer.echo(f"best       {best.key}  fitness {best.fitness:.6f}  ({best.n_params} parameters)")
+    _print_front(status.pareto, status.objectives)
+    if status.state == "resumable":
+        typer.echo(f"continue with: ga-nas resume {shlex.quote(str(status.run_dir))}")
 
 
-def _print_front(front: list[dict[str, Any]] | None, objectives: list[str]) -> None:
+def _print_front(front: Sequence[ParetoMember] | None, objectives: Sequence[str]) -> None:
     if not front:
         return
     typer.echo(f"Pareto front ({len(front)} member(s), objectives {', '.join(objectives)}; "
                "export one with --member pareto:K):")
     typer.echo(f"  {'K':>3}  {'params':>6}  {'inputs':>6}  {'accuracy':>9}  {'fitness':>9}  {'gen':>3}  key")
     for m in front:
-        typer.echo(f"  {m['rank']:>3}  {m['n_params']:>6}  {m['n_inputs']:>6}  {m['accuracy']:>9.6f}  "
-                   f"{m['fitness']:>9.6f}  {m['generation']:>3}  {m['key']}")
+        typer.echo(f"  {m.rank:>3}  {m.n_params:>6}  {m.n_inputs:>6}  {m.accuracy:>9.6f}  "
+                   f"{m.fitness:>9.6f}  {m.generation:>3}  {m.key}")

@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import shlex
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from ga_nas.cli.app import app
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ga_nas.runner.status import RunStatusReport
 
 #: Exit status of a study stopped by SIGINT/SIGTERM (resumable), as a run's (docs/operations.md).
 EXIT_STOPPED = 3
@@ -23,10 +26,10 @@ class _Lines:
     def on_run_start(self, label: str, action: str, run_dir: Path, number: int, total: int) -> None:
         typer.echo(f"{label} ({number} of {total}): {action} {run_dir}")
 
-    def on_run_end(self, label: str, state: dict[str, Any]) -> None:
-        best = state.get("best") or {}
-        tail = f", best fitness {best['fitness']:.6f} {best['key']}" if best else ""
-        typer.echo(f"{label}: {state['state']} after {state['generations_done']} generation(s){tail}")
+    def on_run_end(self, label: str, state: RunStatusReport) -> None:
+        best = state.best
+        tail = f", best fitness {best.fitness:.6f} {best.key}" if best is not None else ""
+        typer.echo(f"{label}: {state.state} after {state.generations_done} generation(s){tail}")
 
     def on_generation(self, label: str, row: Any) -> None:
         if not self.quiet:

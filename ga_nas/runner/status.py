@@ -2,55 +2,109 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from ga_nas.errors import CheckpointError
-from ga_nas.storage.pareto import read_pareto
-from ga_nas.storage.reader import RunReader, missing_from_journal, typed_records
-from ga_nas.storage.records import EvalStatus, EvaluationRecord, best_record
+from ga_nas.storage.opened import OpenedRun, open_run
+from ga_nas.storage.pareto import ParetoMember, read_pareto
+from ga_nas.storage.reader import missing_from_journal, typed_records
+from ga_nas.storage.records import EvalStatus, EvaluationRecord, RunStatus, best_record
 from ga_nas.storage.run_info import RunState
 
+DEFAULT_OBJECTIVES = ("accuracy", "n_params")
 
-def run_status(run_dir: str | Path) -> dict[str, Any]:
+
+@dataclass(frozen=True)
+class RunStatusReport:
+    """What ``ga-nas status`` says of a run (:func:`run_status`); :meth:`to_json` is ``--json``.
+
+    Attributes:
+        run_dir, name: the folder and the run's name.
+        state: what can be done with it: ``running``, ``resumable`` or ``finished``.
+        status: the run's :class:`RunStatus` (a run killed while it ran reads as interrupted).
+        stop_reason: why it stopped (``generations``, ``target`` ...), if it did.
+        generations_done, generations: checkpointed generations, and those the config asks for
+            (``None`` where the configuration cannot be read).
+        evaluations, failures: journaled evaluations (with those only the checkpoint holds), failed ones.
+        best: the best record so far.
+        checkpoint: the newest checkpoint's file name.
+        damaged_checkpoints, damaged_records, journal_warnings: what a resume moves aside or writes back.
+        objectives: the GA's objectives.
+        pareto: the rows of ``pareto.csv`` (``None`` before the first generation ends).
+    """
+
+    run_dir: Path
+    name: str
+    state: str
+    status: RunStatus
+    stop_reason: str | None
+    generations_done: int
+    generations: int | None
+    evaluations: int
+    failures: int
+    best: EvaluationRecord | None
+    checkpoint: str | None
+    damaged_checkpoints: tuple[str, ...] = ()
+    damaged_records: tuple[str, ...] = ()
+    journal_warnings: tuple[str, ...] = ()
+    objectives: tuple[str, ...] = DEFAULT_OBJECTIVES
+    pareto: tuple[ParetoMember, ...] | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON document of ``ga-nas status --json`` (keys as before the type; ``best`` the
+        record's key, genome, fitness, accuracy, parameters and generation)."""
+        best = self.best.to_json() if self.best is not None else None
+        return {
+            "run_dir": str(self.run_dir), "name": self.name, "state": self.state, "status": self.status.value,
+            "stop_reason": self.stop_reason, "generations_done": self.generations_done,
+            "generations": self.generations, "evaluations": self.evaluations, "failures": self.failures,
+            "best": None if best is None else {
+                k: best[k] for k in ("key", "genome", "fitness", "accuracy", "n_params", "generation")},
+            "checkpoint": self.checkpoint, "damaged_checkpoints": list(self.damaged_checkpoints),
+            "damaged_records": list(self.damaged_records), "journal_warnings": list(self.journal_warnings),
+            "objectives": list(self.objectives),
+            "pareto": None if self.pareto is None else [m.to_json() for m in self.pareto],
+        }
+
+
+def run_status(run_dir: str | Path) -> RunStatusReport:
     """Generation, best so far, evaluations, and the state: ``running``, ``resumable`` or ``finished``.
 
-    Reads only, tolerantly; works on a run in progress (another process may be writing).
-    ``status`` is the run's :class:`ga_nas.storage.records.RunStatus` (a run killed while it ran
-    reads as interrupted), ``state`` what can be done with it.
+    Reads only, tolerantly (the run opened once, :func:`ga_nas.storage.opened.open_run`); works
+    on a run in progress (another process may be writing).
     """
-    reader = RunReader(run_dir)
-    rd = reader.rd
-    info = reader.info()
+    run = open_run(run_dir, strict=False)
+    rd, info = run.directory, run.info
     checkpoint, problems = rd.checkpoints().latest()
     records, journal_problems = rd.journal().read()
     status = info.run_status(live=rd.lock().is_locked())
     untyped: list[str] = []  # lines that pass the journal's checks but are not records of this version
     typed = typed_records(records, rd.journal_path, problems=untyped)
     lost, warnings = _lost_records(rd, checkpoint, typed)
-    best = best_record([*typed, *lost])
     n_failed = sum(1 for r in records if r.get("status") == EvalStatus.FAILED) + sum(not r.trained for r in lost)
-    config = dict(info.config or {})
-    return {
-        "run_dir": str(rd.path),
-        "name": info.name,
-        "state": status.state,
-        "status": status.value,
-        "stop_reason": info.stop_reason,
-        "generations_done": checkpoint.generation if checkpoint else 0,
-        "generations": config.get("ga", {}).get("generations"),
-        "evaluations": len(records) + len(lost),
-        "failures": n_failed,
-        "best": None if best is None else {
-            k: best.to_json()[k] for k in ("key", "genome", "fitness", "accuracy", "n_params", "generation")
-        },
-        "checkpoint": None if checkpoint is None else checkpoint.path.name,
-        "damaged_checkpoints": [str(p) for p in problems],
-        "damaged_records": [*(str(p) for p in journal_problems), *untyped],
-        "journal_warnings": warnings,
-        "objectives": config.get("ga", {}).get("objectives", ["accuracy", "n_params"]),
-        "pareto": _front(rd.pareto_path),
-    }
+    generations, objectives = _asked(run)
+    return RunStatusReport(
+        run_dir=rd.path, name=info.name, state=status.state, status=status, stop_reason=info.stop_reason,
+        generations_done=checkpoint.generation if checkpoint else 0, generations=generations,
+        evaluations=len(records) + len(lost), failures=n_failed, best=best_record([*typed, *lost]),
+        checkpoint=None if checkpoint is None else checkpoint.path.name,
+        damaged_checkpoints=tuple(str(p) for p in problems),
+        damaged_records=(*(str(p) for p in journal_problems), *untyped), journal_warnings=tuple(warnings),
+        objectives=objectives, pareto=_front(rd.pareto_path),
+    )
+
+
+def _asked(run: OpenedRun) -> tuple[int | None, tuple[str, ...]]:
+    """The generations and objectives of the run's configuration: the validated one, else what
+    run.json's copy says (a damaged run's status still shows them)."""
+    if run.config is not None:
+        return run.config.ga.generations, tuple(run.config.ga.objectives)
+    ga = dict(run.info.config or {}).get("ga") or {}
+    generations = ga.get("generations") if isinstance(ga.get("generations"), int) else None
+    objectives = ga.get("objectives")
+    return generations, tuple(objectives) if isinstance(objectives, list) else DEFAULT_OBJECTIVES
 
 
 def _lost_records(rd: Any, checkpoint: Any, journal: list[EvaluationRecord]) -> tuple[list[EvaluationRecord], list[str]]:
@@ -73,11 +127,11 @@ def _lost_records(rd: Any, checkpoint: Any, journal: list[EvaluationRecord]) -> 
     ]
 
 
-def _front(path: Path) -> list[dict[str, Any]] | None:
+def _front(path: Path) -> tuple[ParetoMember, ...] | None:
     """The rows of ``pareto.csv`` (``None`` before the first generation has finished)."""
     if not path.is_file():
         return None
     try:
-        return [m.to_json() for m in read_pareto(path)]
+        return tuple(read_pareto(path))
     except CheckpointError:
         return None

@@ -35,6 +35,7 @@ from ga_nas.config.run import RunConfig
 from ga_nas.errors import CheckpointError, GaNasError
 from ga_nas.runner import resume_run, run_status, start_run
 from ga_nas.runner.progress import Silent
+from ga_nas.runner.status import RunStatusReport
 from ga_nas.storage import RunDirectory
 from ga_nas.storage.history import GenerationRow
 from ga_nas.storage.identity import config_document
@@ -46,7 +47,7 @@ class StudyProgress(Protocol):
 
     def on_run_start(self, label: str, action: str, run_dir: Path, number: int, total: int) -> None: ...
 
-    def on_run_end(self, label: str, state: dict[str, Any]) -> None: ...
+    def on_run_end(self, label: str, state: RunStatusReport) -> None: ...
 
     def on_generation(self, label: str, row: GenerationRow) -> None: ...
 
@@ -59,7 +60,7 @@ class SilentStudy:
     def on_run_start(self, label: str, action: str, run_dir: Path, number: int, total: int) -> None:
         pass
 
-    def on_run_end(self, label: str, state: dict[str, Any]) -> None:
+    def on_run_end(self, label: str, state: RunStatusReport) -> None:
         pass
 
     def on_generation(self, label: str, row: GenerationRow) -> None:

@@ -47,7 +47,7 @@ def test_a_torn_tail_and_an_edited_line_of_checkpointed_generations_are_written_
     torn = lines[-1][: len(lines[-1]) // 2]  # a record cut short (a kill, a full disk, a copy)
     (split / "evaluations.jsonl").write_text("\n".join([*lines[:-1], torn]))
 
-    status = run_status(split)
+    status = run_status(split).to_json()
     assert status["evaluations"] == n  # the two lost records are counted from the checkpoint
     assert status["journal_warnings"] and "lacks 2 of the" in status["journal_warnings"][0]
 
@@ -64,8 +64,8 @@ def test_a_torn_tail_and_an_edited_line_of_checkpointed_generations_are_written_
     assert any("wrote back 2 record(s) of the checkpointed generations" in m for m in messages), messages
     assert _what(split) == _what(straight)  # every evaluation, as the straight run journaled it
     assert json.loads((split / "evaluations.jsonl.damaged").read_text())["fitness"] == 0.999  # kept aside
-    assert run_status(split)["evaluations"] == len(_lines(straight))
-    assert run_status(split)["journal_warnings"] == []
+    assert run_status(split).to_json()["evaluations"] == len(_lines(straight))
+    assert run_status(split).to_json()["journal_warnings"] == []
 
 
 def test_status_warns_on_an_emptied_journal_and_a_resume_rebuilds_it(runs, cli):

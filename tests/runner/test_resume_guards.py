@@ -95,12 +95,12 @@ def test_an_old_run_directory_without_checksums_still_resumes(finished, tmp_path
         doc = json.loads(path.read_text())
         doc.update(schema_version=1, sha256=payload_digest(doc["payload"]))
         path.write_text(json.dumps(doc))
-    status = run_status(run_dir)
+    status = run_status(run_dir).to_json()
     assert status["generations_done"] == 1 and status["damaged_records"] == [] and status["damaged_checkpoints"] == []
     resume_run(run_dir, handle_signals=False)
     assert history(run_dir) == history(finished)
     # the appended records carry checksums; the old ones are still accepted before them
-    assert run_status(run_dir)["damaged_records"] == []
+    assert run_status(run_dir).to_json()["damaged_records"] == []
 
 
 @pytest.mark.parametrize("kind", ["infrastructure", "member"])
@@ -137,7 +137,7 @@ def test_a_generation_whose_every_member_fails_for_one_reason_stops_the_run(tmp_
                                          r"raised RuntimeError: the scratch folder vanished; the run is stopped"):
         start_run(config, run_dir, trainer=AlwaysRaises(), handle_signals=False)
     assert not (run_dir / "evaluations.jsonl").exists()  # none journaled: a resume evaluates them
-    status = run_status(run_dir)
+    status = run_status(run_dir).to_json()
     assert status["state"] == "resumable" and status["status"] == "interrupted"
     summary = resume_run(run_dir, handle_signals=False)  # the cause is gone: the run goes on
     assert summary.status == "finished"

@@ -88,7 +88,7 @@ def test_an_old_run_reads_with_status_report_reader_and_ranking(name):
     assert snapshot.generations_done == 2
     info = json.loads((OLD / name / "run.json").read_text())
     assert snapshot.ranking()[0].key == info["best"]["key"]
-    status = run_status(OLD / name)
+    status = run_status(OLD / name).to_json()
     assert status["state"] == "finished" and status["best"]["key"] == info["best"]["key"]
     assert status["evaluations"] == len(Journal(OLD / name / "evaluations.jsonl").records())
 

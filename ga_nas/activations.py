@@ -1,6 +1,7 @@
 """The activation table: everything the package knows about each activation function, in one place.
 
-One :class:`Activation` per name of :data:`ga_nas.encoding.ACTIVATIONS` (thesis Eqs. 4.6-4.8):
+One :class:`Activation` per name of :data:`ga_nas.encoding.ACTIVATIONS` (thesis Eqs. 4.6, 4.7; see
+below for ``tanh`` and Eq. 4.8):
 its numpy forward (new array and in place), its torch forward (differentiable and in place),
 its derivative, its output range (for the Nguyen-Widrow initialisation of the next layer), its
 active input range and the target range of the output scaling when it is the output activation
@@ -10,9 +11,19 @@ on the name.
 Numpy only at import: the torch forms use tensor methods, so the torch-free estimator can use
 the table without importing torch.
 
-The derivatives are written in terms of the activation's *output* ``a`` (Eqs. 4.10, 4.11),
-which the trainers keep from the forward pass: ``logistic' = a (1 - a)``, ``tanh' = 1 - a^2``.
-The logistic function is computed everywhere as ``0.5 (1 + tanh(z / 2))`` (Eq. 4.9): it never
+``tanh`` is the hyperbolic tangent ``tanh(z) = (e^{2z} - 1) / (e^{2z} + 1)``, output range
+[-1, 1]. The thesis's Eq. 4.8 writes its "hyperbolic tangent function" as
+``h(x) = (e^x - 1) / (e^x + 1)``, which is ``tanh(x / 2)`` (the function its Eq. 4.9,
+``h = 2 l - 1``, relates to the logistic ``l``); the two differ only by the factor 2 in the
+argument, which the weights absorb, so a network of either has the same architectures and the
+same approximation power. The workbench keeps the standard ``tanh(z)`` (that of numpy, torch,
+ONNX and the C export) and documents the departure here and in docs/thesis_comparison.md.
+
+The derivatives are written in terms of the activation's *output* ``a``, which the trainers
+keep from the forward pass: ``logistic' = a (1 - a)`` (Eq. 4.10) and ``tanh' = 1 - a^2`` (of
+``tanh(z)``; the thesis's Eq. 4.11 prints ``h (1 - h)``, which is not the derivative of its
+Eq. 4.8: that is ``(1 - h^2) / 2``). The logistic function is computed everywhere as
+``0.5 (1 + tanh(z / 2))`` (Eq. 4.9 with Eq. 4.8's ``h = tanh(x / 2)``): it never
 overflows, and unlike ``torch.sigmoid`` (whose vectorised and scalar kernels differ in the last
 bit, so an element's value depends on where it falls in the tensor) it gives the same bits for a
 network trained alone or in a batch of restarts.

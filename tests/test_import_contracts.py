@@ -35,3 +35,20 @@ def test_the_runner_contracts_cover_every_runner_module_but_the_pools():
     runner = ROOT / "ga_nas" / "runner"
     modules = {"ga_nas.runner", *(f"ga_nas.runner.{p.stem}" for p in runner.glob("*.py") if p.stem != "__init__")}
     assert modules - covered == {"ga_nas.runner.pool", "ga_nas.runner.dask_pool"}
+
+
+def test_the_layers_drawn_in_docs_architecture_md_are_the_contract_s():
+    """docs/architecture.md's diagram names the layers of the contract, top to bottom, and nothing else."""
+    import re
+    import tomllib
+
+    contracts = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["importlinter"]["contracts"]
+    (layers,) = [c["layers"] for c in contracts if c["type"] == "layers"]
+    text = (ROOT / "docs" / "architecture.md").read_text(encoding="utf-8")
+    block = text.split("## Packages and the direction of imports", 1)[1].split("```", 2)[1]
+    drawn = []
+    for line in block.strip("\n").splitlines():
+        if line[:1].strip():  # a layer's line (continuations are indented)
+            names = re.match(r"^([a-z_]+(?: \| [a-z_]+)*)", line).group(1).split(" | ")
+            drawn.append({f"ga_nas.{n}" for n in names})
+    assert drawn == [{m.strip() for m in layer.split("|")} for layer in layers]

@@ -23,7 +23,7 @@ Extending: a new kind of part (for example vehicle manoeuvres) is a model derive
 :class:`PartBase` with its own ``kind``, added to :data:`Part`, plus a generator registered in
 :data:`ga_nas.datasets.make.PART_GENERATORS`. The tyre stays the top-level ``tyre`` section.
 
-The pieces a spec is built from have their own modules, re-exported here: the operating
+The pieces a spec is built from have their own modules (import them from there): the operating
 variables, distributions and grid values (:mod:`ga_nas.config.distributions`), the split specs
 (:mod:`ga_nas.config.splits`) and the tyre models (:mod:`ga_nas.config.tyres`). This module
 imports nothing of ga-nas but these and :mod:`ga_nas.config.base`.
@@ -49,7 +49,6 @@ from ga_nas.config.distributions import (
     MAX_ROWS,
     OPERATING_VARIABLES,
     Distribution,
-    Normal,
     Range,
     Support,
     Values,
@@ -57,15 +56,10 @@ from ga_nas.config.distributions import (
 )
 from ga_nas.config.splits import (
     DEFAULT_SPLIT,
-    SPLIT_LABELS,
-    ByValueSplit,
     ExistingSplit,
-    FixedSplit,
-    RandomSplit,
-    SplitLabel,
     SplitSpec,
 )
-from ga_nas.config.tyres import BrushTyreSpec, MagicFormulaTyreSpec, TyreSpec
+from ga_nas.config.tyres import TyreSpec
 
 _SUFFIX_FORMATS = {".parquet": "parquet", ".pq": "parquet", ".csv": "csv"}
 
@@ -301,34 +295,16 @@ class DatasetSpec(StrictModel):
 
 
 __all__ = [
-    "DEFAULT_SPLIT",
-    "MAX_ROWS",
-    "OPERATING_VARIABLES",
-    "SPLIT_LABELS",
     "Bias",
-    "BrushTyreSpec",
-    "ByValueSplit",
     "ColumnName",
     "DatasetSpec",
-    "Distribution",
-    "ExistingSplit",
-    "FixedSplit",
     "GaussianNoise",
     "GridPart",
-    "MagicFormulaTyreSpec",
     "Name",
-    "Normal",
     "OutputSpec",
     "Part",
     "PartBase",
     "RandomPart",
-    "RandomSplit",
-    "Range",
-    "SplitLabel",
-    "SplitSpec",
-    "Support",
     "SweepPart",
-    "TyreSpec",
-    "Values",
     "format_of_suffix",
 ]

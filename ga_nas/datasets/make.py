@@ -31,15 +31,9 @@ import pandas as pd
 
 from ga_nas.atomic import refuse_existing
 from ga_nas.columns import TYRE_COLUMNS
-from ga_nas.config.dataset import (
-    BrushTyreSpec,
-    DatasetSpec,
-    MagicFormulaTyreSpec,
-    PartBase,
-    TyreSpec,
-    format_of_suffix,
-)
+from ga_nas.config.dataset import DatasetSpec, PartBase, format_of_suffix
 from ga_nas.config.loading import apply_overrides, read_yaml, validate
+from ga_nas.config.tyres import BrushTyreSpec, MagicFormulaTyreSpec, TyreSpec
 from ga_nas.config.vehicle import ManoeuvreDatasetSpec
 from ga_nas.datasets.io import column_summary, fingerprint, json_text, write_atomic
 from ga_nas.datasets.noise import apply_measurement_errors, resolve_measurement_errors

@@ -19,15 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ga_nas.config.dataset import (
-    OPERATING_VARIABLES,
-    Distribution,
-    GridPart,
-    PartBase,
-    RandomPart,
-    SweepPart,
-    Values,
-)
+from ga_nas.config.dataset import GridPart, PartBase, RandomPart, SweepPart
+from ga_nas.config.distributions import OPERATING_VARIABLES, Distribution, Values
 from ga_nas.streams import generator
 
 

@@ -42,7 +42,7 @@ import numpy as np
 import pandas as pd
 
 from ga_nas.columns import TYRE_COLUMNS, unit_of
-from ga_nas.config.dataset import MAX_ROWS
+from ga_nas.config.distributions import MAX_ROWS
 from ga_nas.config.loading import validate
 from ga_nas.config.vehicle import (
     SUSPENSION_COLUMNS,

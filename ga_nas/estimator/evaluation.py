@@ -279,7 +279,7 @@ def sidecar_tyre(dataset: Any) -> Any:
     if spec:
         from pydantic import TypeAdapter, ValidationError
 
-        from ga_nas.config.dataset import TyreSpec
+        from ga_nas.config.tyres import TyreSpec
         from ga_nas.datasets.make import build_tyre
 
         try:

@@ -211,7 +211,8 @@ def export_member(
 
 def _mismatch_hint(snapshot: RunSnapshot) -> str:
     """Settings under which a bitwise reproduction is not to be expected."""
-    training = snapshot.config.get("training") or {}
+    typed = snapshot.run_config
+    training = typed.training.model_dump(mode="json") if typed is not None else snapshot.config.get("training") or {}
     hints = []
     if training.get("max_time_s") is not None:
         hints.append(f"training.max_time_s = {training['max_time_s']} stops training by the clock, which differs "

@@ -25,6 +25,8 @@ scales to 0, as output it unscales to its constant (see :mod:`ga_nas.models.scal
 own canonical form; :func:`save_network` writes them and every load checks them
 (:mod:`ga_nas.models.integrity`, which also says what a folder written before is not covered by).
 
+The schema is one pydantic model, :class:`ga_nas.models.document.ModelDocument`: the document is
+written through it and every load validates it (then checks it against the tensors).
 Loading never unpickles; every problem raises :class:`~ga_nas.errors.ModelFileError` naming
 the file and what is wrong.
 """
@@ -42,15 +44,14 @@ import numpy as np
 
 from ga_nas.atomic import atomic_write_bytes, refuse_existing
 from ga_nas.columns import unit_of
-from ga_nas.encoding import ACTIVATIONS, Architecture
+from ga_nas.encoding import Architecture
 from ga_nas.errors import GaNasError, ModelFileError, OutputExistsError, option
+from ga_nas.models.document import MODEL_WEIGHTS, SCHEMA_VERSION, ModelDocument, read_model_document
 from ga_nas.models.integrity import FILES_KEY, INTEGRITY_KEY, check_model_folder, sealed
 from ga_nas.models.network import Layer, Network
-from ga_nas.models.scaling import SCALING_KINDS, Scaler
+from ga_nas.models.scaling import Scaler
 
-SCHEMA_VERSION = 1
 MODEL_JSON = "model.json"
-MODEL_WEIGHTS = "model.safetensors"
 
 _CORE_KEYS = frozenset(
     {"schema_version", "inputs", "outputs", "scaling", "layers", "versions", "architecture", "weights_file", "n_params",
@@ -95,7 +96,8 @@ def network_to_json(network: Network, extra: Mapping[str, Any] | None = None) ->
         if key in _CORE_KEYS:
             raise ValueError(f"save_network: extra key {key!r} would overwrite a core key of model.json")
         doc[key] = _jsonable(value)
-    return doc
+    # through the one schema: what is written is what every loader reads (ga_nas.models.document)
+    return ModelDocument.model_validate(doc).to_json()
 
 
 def save_network(
@@ -217,83 +219,87 @@ def load_network_with_metadata(
     directory = Path(directory)
     json_path = directory / MODEL_JSON
     doc = _read_model_json(directory, json_path)
-    check = _Checker(json_path)
-    check.that(isinstance(doc, dict), "the top level must be a JSON object")
+    if not isinstance(doc, dict):
+        raise ModelFileError(f"{json_path}: the top level must be a JSON object")
     weights_name = doc.get("weights_file", MODEL_WEIGHTS)
-    check.that(isinstance(weights_name, str) and "/" not in weights_name and "\\" not in weights_name
-               and weights_name not in ("", ".", ".."),
-               f"weights_file {weights_name!r} must be a file name in the same folder")
+    if not isinstance(weights_name, str) or "/" in weights_name or "\\" in weights_name or weights_name in ("", ".", ".."):
+        raise ModelFileError(f"{json_path}: weights_file {weights_name!r} must be a file name in the same folder")
     blob = _read_bytes(directory / weights_name)
     tensors = _read_tensors(directory / weights_name, blob)
 
     def read(name: str) -> bytes | None:
         return blob if name == weights_name else _read_bytes(directory / name)
 
+    # the SHA-256s first, on the very bytes parsed: an edited file is named as edited
     check_model_folder(directory, doc, read, required=(weights_name,), warn=warn_unprotected)
-    version = doc.get("schema_version")
-    check.that("schema_version" in doc, "missing key 'schema_version'")
-    check.that(
-        version == SCHEMA_VERSION and not isinstance(version, bool),
-        f"schema_version {version!r} is not supported (this ga-nas reads {SCHEMA_VERSION})",
-    )
-    inputs = check.signal_list(doc, "inputs")
-    outputs = check.signal_list(doc, "outputs")
-    scaling = check.key(doc, "scaling", dict)
-    kind = check.key(scaling, "kind", str, where="scaling")
-    check.that(kind in SCALING_KINDS, f"scaling.kind {kind!r} is not one of {', '.join(SCALING_KINDS)}")
-    in_scaler = check.scaler(scaling, kind, "inputs", len(inputs))
-    out_kind = scaling.get("outputs_kind", kind)  # older files: the kind of the inputs
-    check.that(out_kind in SCALING_KINDS, f"scaling.outputs_kind {out_kind!r} is not one of {', '.join(SCALING_KINDS)}")
-    out_scaler = check.scaler(scaling, out_kind, "outputs", len(outputs))
-    layers = _layers(check, check.key(doc, "layers", list), tensors, len(inputs), weights_name)
-    n_in = layers[-1].weight.shape[0]
-    check.that(
-        n_in == len(outputs),
-        f"the last layer gives {n_in} outputs, but the outputs list has {len(outputs)}",
-    )
+    document = read_model_document(doc, json_path)
+    return _network(document, tensors, json_path), doc
+
+
+def _network(document: ModelDocument, tensors: Mapping[str, np.ndarray], json_path: Path) -> Network:
+    """The network ``document`` describes, its layers from ``tensors`` (checked against them)."""
+    scaling = document.scaling
+    in_scaler = _scaler(scaling.kind, scaling.inputs, "inputs", json_path)
+    out_scaler = _scaler(scaling.output_kind, scaling.outputs, "outputs", json_path)
+    layers = _layers(document, tensors, json_path)
+    n_out = layers[-1].weight.shape[0]
+    _that(n_out == len(document.outputs), json_path,
+          f"the last layer gives {n_out} outputs, but the outputs list has {len(document.outputs)}")
     try:
         arch = Architecture(
-            tuple(inputs),
-            tuple(outputs),
+            document.input_names, document.output_names,
             tuple(layer.weight.shape[0] for layer in layers[:-1]),
             tuple(layer.activation for layer in layers[:-1]),
             layers[-1].activation,
         )
     except GaNasError as exc:
         raise ModelFileError(f"{json_path}: {exc.raw_message}") from None
-    if "architecture" in doc:
+    if document.architecture is not None:
         try:
-            stated = Architecture.from_dict(doc["architecture"])
+            stated = Architecture.from_dict(document.architecture)
         except (GaNasError, TypeError, ValueError, AttributeError) as exc:
             raise ModelFileError(f"{json_path}: architecture: {exc}") from None
-        check.that(stated == arch, f"architecture {stated.describe()} does not match the layers ({arch.describe()})")
-    return Network(arch, in_scaler, out_scaler, tuple(layers)), doc
+        _that(stated == arch, json_path, f"architecture {stated.describe()} does not match the layers ({arch.describe()})")
+    return Network(arch, in_scaler, out_scaler, tuple(layers))
 
 
-def _layers(check: _Checker, layer_docs: list[Any], tensors: Mapping[str, np.ndarray], n_in: int,
-            weights_name: str) -> list[Layer]:
-    """The weight layers ``layers`` of model.json describes, ``n_in`` inputs to the first."""
-    check.that(len(layer_docs) >= 1, "layers: at least one layer is required")
+def _that(ok: bool, path: Path, message: str) -> None:
+    if not ok:
+        raise ModelFileError(f"{path}: {message}")
+
+
+def _scaler(kind: str, stats: Mapping[str, Any], group: str, path: Path) -> Scaler:
+    try:
+        return Scaler.stats_from_json(kind, stats)  # type: ignore[arg-type]
+    except ValueError as exc:
+        raise ModelFileError(f"{path}: scaling.{group}: {exc}") from None
+
+
+def _layers(document: ModelDocument, tensors: Mapping[str, np.ndarray], path: Path) -> list[Layer]:
+    """The weight layers of ``document``, each checked against the previous one's width."""
+    n_in = len(document.inputs)
     layers = []
-    for i, layer_doc in enumerate(layer_docs):
+    for i, entry in enumerate(document.layers):
         where = f"layers[{i}]"
-        check.that(isinstance(layer_doc, dict), f"{where} must be an object")
-        act = check.key(layer_doc, "activation", str, where=where)
-        check.that(act in ACTIVATIONS, f"{where}.activation {act!r} is not one of {', '.join(ACTIVATIONS)}")
-        w = check.tensor(tensors, layer_doc, "weight", where, weights_name)
-        b = check.tensor(tensors, layer_doc, "bias", where, weights_name)
-        check.that(w.ndim == 2, f"{where}: tensor {layer_doc['weight']!r} has shape {w.shape}, expected (out, in)")
-        check.that(
-            w.shape[1] == n_in,
-            f"{where}: weight shape {w.shape} takes {w.shape[1]} inputs, but the previous "
-            f"{'layer gives' if i else 'inputs list has'} {n_in}",
-        )
-        check.that(w.shape[0] >= 1, f"{where}: weight shape {w.shape} has no output")
-        check.that(b.shape == (w.shape[0],), f"{where}: bias shape {b.shape} does not match weight shape {w.shape}")
-        check.that(bool(np.all(np.isfinite(w)) and np.all(np.isfinite(b))), f"{where}: weights are not all finite")
-        layers.append(Layer(w, b, act))
+        w = _tensor(tensors, entry.weight, f"{where}.weight", document.weights_file, path)
+        b = _tensor(tensors, entry.bias, f"{where}.bias", document.weights_file, path)
+        _that(w.ndim == 2, path, f"{where}: tensor {entry.weight!r} has shape {w.shape}, expected (out, in)")
+        _that(w.shape[1] == n_in, path,
+              f"{where}: weight shape {w.shape} takes {w.shape[1]} inputs, but the previous "
+              f"{'layer gives' if i else 'inputs list has'} {n_in}")
+        _that(w.shape[0] >= 1, path, f"{where}: weight shape {w.shape} has no output")
+        _that(b.shape == (w.shape[0],), path, f"{where}: bias shape {b.shape} does not match weight shape {w.shape}")
+        _that(bool(np.all(np.isfinite(w)) and np.all(np.isfinite(b))), path, f"{where}: weights are not all finite")
+        layers.append(Layer(w, b, entry.activation))
         n_in = w.shape[0]
     return layers
+
+
+def _tensor(tensors: Mapping[str, np.ndarray], name: str, where: str, weights_name: str, path: Path) -> np.ndarray:
+    _that(name in tensors, path, f"{where}: tensor {name!r} is not in {weights_name}")
+    value = tensors[name]
+    _that(value.dtype.kind == "f", path, f"{where}: tensor {name!r} has dtype {value.dtype}, expected float")
+    return value.astype(np.float64)
 
 
 def _read_model_json(directory: Path, json_path: Path) -> Any:
@@ -335,60 +341,3 @@ def _read_tensors(path: Path, blob: bytes | None) -> dict[str, np.ndarray]:
         return safetensors_load(blob)
     except Exception as exc:  # safetensors raises its own error types for corrupt headers
         raise ModelFileError(f"{path}: not a valid safetensors file ({exc})") from None
-
-
-class _Checker:
-    """Raises :class:`ModelFileError` naming the file; small helpers for each part of the schema."""
-
-    def __init__(self, path: Path) -> None:
-        self.path = path
-
-    def that(self, ok: bool, message: str) -> None:
-        if not ok:
-            raise ModelFileError(f"{self.path}: {message}")
-
-    def key(self, doc: Mapping[str, Any], key: str, kind: type, where: str = "") -> Any:
-        name = f"{where}.{key}" if where else key
-        self.that(key in doc, f"missing key {name!r}")
-        value = doc[key]
-        self.that(isinstance(value, kind) and not isinstance(value, bool),
-                  f"{name} must be a {kind.__name__}, got {type(value).__name__}")
-        return value
-
-    def signal_list(self, doc: Mapping[str, Any], key: str) -> list[str]:
-        items = self.key(doc, key, list)
-        self.that(len(items) >= 1, f"{key}: at least one entry is required")
-        names = []
-        for i, item in enumerate(items):
-            self.that(isinstance(item, dict), f"{key}[{i}] must be an object with 'name' and 'unit'")
-            name = item.get("name")
-            self.that(isinstance(name, str) and name != "", f"{key}[{i}].name must be a non-empty string")
-            unit = item.get("unit", "")
-            self.that(isinstance(unit, str), f"{key}[{i}].unit must be a string")
-            names.append(name)
-        self.that(len(set(names)) == len(names), f"{key}: repeated name in {names}")
-        return names
-
-    def scaler(self, scaling: Mapping[str, Any], kind: str, group: str, n: int) -> Scaler:
-        stats = self.key(scaling, group, dict, where="scaling")
-        a, b = ("min", "max") if kind == "minmax" else ("mean", "std")
-        for stat in (a, b):
-            values = stats.get(stat)
-            self.that(isinstance(values, list), f"scaling.{group}.{stat} missing or not a list")
-            self.that(len(values) == n, f"scaling.{group}.{stat} has {len(values)} entries, the {group} list has {n}")
-            self.that(
-                all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in values),
-                f"scaling.{group}.{stat} must hold finite numbers",
-            )
-        try:
-            return Scaler.stats_from_json(kind, stats)  # type: ignore[arg-type]
-        except ValueError as exc:
-            raise ModelFileError(f"{self.path}: scaling.{group}: {exc}") from None
-
-    def tensor(self, tensors: Mapping[str, np.ndarray], layer_doc: Mapping[str, Any], key: str, where: str,
-               weights_name: str) -> np.ndarray:
-        name = self.key(layer_doc, key, str, where=where)
-        self.that(name in tensors, f"{where}.{key}: tensor {name!r} is not in {weights_name}")
-        value = tensors[name]
-        self.that(value.dtype.kind == "f", f"{where}.{key}: tensor {name!r} has dtype {value.dtype}, expected float")
-        return value.astype(np.float64)

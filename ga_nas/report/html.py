@@ -226,7 +226,7 @@ def _history_table(s: RunSnapshot) -> list[str]:
     out = ["<h2>Generations</h2>"]
     if not s.history:
         return [*out, "<p>No generation has finished yet.</p>"]
-    cache = ((s.config.get("fitness") or {}) if isinstance(s.config, Mapping) else {}).get("cache", True)
+    cache = s.fitness_cache
     out.append(
         "<p>Fitness cache on: a network is trained once per run and keeps that fitness.</p>" if cache else
         "<p>Fitness cache off (<code>fitness.cache: false</code>, thesis Sec. 4.3.6): every member of every "

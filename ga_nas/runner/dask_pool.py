@@ -132,6 +132,38 @@ def _one_line(exc: BaseException, limit: int = 200) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
+def _worker_kernels() -> dict[str, Any]:
+    """In a worker: what decides its kernels (:func:`ga_nas.machine.kernel_record`) and its CPU."""
+    from ga_nas.machine import cpu_info, kernel_record
+
+    return {**kernel_record(), "cpu": cpu_info().get("model")}
+
+
+def kernel_warnings(records: dict[str, dict[str, Any]]) -> list[str]:
+    """Warnings for the workers of an external cluster (address -> :func:`_worker_kernels`):
+    those started without the kernel pins, and a cluster of different CPU models."""
+    from ga_nas.machine import PINS
+
+    out = []
+    unpinned = sorted(a for a, r in records.items() if not r.get("pinned", True))
+    if unpinned:
+        missing = sorted({v for a in unpinned for v in records[a].get("missing", [])})
+        shown = ", ".join(unpinned[:3]) + (f" and {len(unpinned) - 3} more" if len(unpinned) > 3 else "")
+        out.append(
+            f"runner.scheduler: {len(unpinned)} of {len(records)} Dask worker(s) started without the kernel pins "
+            f"({shown}): on some CPUs a restart trained there in a batch differs in its last bits from the same "
+            f"restart alone; start the workers with {' '.join(f'{v}={PINS[v]}' for v in missing)} in their "
+            "environment (docs/operations.md, Machines)"
+        )
+    cpus = sorted({str(r.get("cpu")) for r in records.values()})
+    if len(cpus) > 1:
+        out.append(
+            f"runner.scheduler: the Dask workers have {len(cpus)} CPU models ({'; '.join(cpus)}): results agree "
+            "within the stated cross-machine tolerance, not necessarily bit for bit (docs/operations.md, Machines)"
+        )
+    return out
+
+
 def _touch(context: Any) -> None:
     return None
 
@@ -245,6 +277,17 @@ class DaskPool(SlotPool):
 
     def _n_slots(self) -> int:
         return self._n
+
+    def kernel_warnings(self) -> list[str]:
+        """For an external cluster, :func:`kernel_warnings` of its workers (a cluster this pool
+        started has this process's pins: :data:`~ga_nas.runner.slots.WORKER_ENV`)."""
+        if self._cluster is not None:
+            return []
+        try:
+            records = self._client.run(_worker_kernels)
+        except Exception as exc:  # a worker without ga-nas: the context check has said so already
+            return [f"runner.scheduler: the Dask workers' kernel pins could not be read ({_one_line(exc)})"]
+        return kernel_warnings(records)
 
     def _warm_up(self, patience_s: float = 300.0) -> None:
         """Bring the context to every worker before any task's time limit starts counting.

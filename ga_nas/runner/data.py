@@ -9,8 +9,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ga_nas.config.dataset import ByValueSplit
 from ga_nas.config.run import ColumnSplit, DataConfig
+from ga_nas.config.splits import ByValueSplit
 from ga_nas.errors import ConfigError, DataError
 
 

@@ -25,6 +25,7 @@ from typing import Any
 import yaml
 
 from ga_nas import __version__
+from ga_nas.atomic import atomic_write_text
 from ga_nas.config.run import RunConfig, resolve_run_paths
 from ga_nas.errors import CheckpointError, ConfigError, option
 from ga_nas.fitness.evaluate import EvaluationContext
@@ -40,7 +41,7 @@ from ga_nas.runner.reporting import load_data_reported, report_warnings
 from ga_nas.runner.session import Session
 from ga_nas.runner.setup import new_setup, setup_of
 from ga_nas.runner.signals import Aborted, StopFlag, maybe_stop_on_signals
-from ga_nas.storage import RunDirectory, atomic_write_text
+from ga_nas.storage import RunDirectory
 from ga_nas.storage.identity import config_document, config_hash
 from ga_nas.storage.opened import OpenedRun, open_run
 from ga_nas.storage.reader import missing_from_journal
@@ -50,17 +51,19 @@ from ga_nas.storage.run_info import RunInfo
 __all__ = ["Progress", "RunSummary", "default_run_dir", "resume_run", "start_run"]
 
 
-def _pool_factory(config: RunConfig, context: EvaluationContext) -> Callable[[], Any]:
+def _pool_factory(config: RunConfig, context: EvaluationContext, progress: Progress) -> Callable[[], Any]:
     runner = config.runner
 
     def make() -> Any:
         if runner.backend == "loky":
             return LokyPool(runner.workers, context, timeout_s=runner.eval_timeout_s, retries=runner.retries)
         if runner.backend == "dask":
-            return DaskPool(
+            pool = DaskPool(
                 context, address=runner.scheduler, n_workers=runner.workers,
                 timeout_s=runner.eval_timeout_s, retries=runner.retries, dashboard_address=runner.dashboard,
             )
+            report_warnings(progress, pool.kernel_warnings())
+            return pool
         return InlinePool(context, retries=runner.retries)
 
     return make
@@ -305,7 +308,7 @@ def _drive(session: Session, rd: RunDirectory, *, update_config: Mapping[str, An
             atomic_write_text(rd.config_path, yaml.safe_dump(doc, sort_keys=False))
         rd.update_info(status=RunStatus.RUNNING, pid=os.getpid())
         try:
-            summary = session.run(_pool_factory(session.config, session.setup.context))
+            summary = session.run(_pool_factory(session.config, session.setup.context, session.progress))
         except BaseException:
             with contextlib.suppress(OSError):  # a full disk: readers go by the lock, not this word
                 rd.update_info(status=RunStatus.INTERRUPTED, pid=None)

@@ -7,8 +7,9 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from typing import Any
 
+from ga_nas.atomic import atomic_write_json
 from ga_nas.runner.pareto import write_run_pareto
-from ga_nas.storage import RunDirectory, atomic_write_json
+from ga_nas.storage import RunDirectory
 from ga_nas.storage.history import GenerationRow, write_history
 from ga_nas.storage.populations import Population
 from ga_nas.storage.records import EvaluationRecord

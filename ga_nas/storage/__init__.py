@@ -1,7 +1,6 @@
 """Run directories and their typed data: records, history, run info and state, the journal,
-checkpoints, the reader. Plain data, atomic writes. A leaf package."""
+checkpoints, the reader. Plain data, written atomically (:mod:`ga_nas.atomic`, imported from there)."""
 
-from ga_nas.atomic import atomic_open, atomic_write_bytes, atomic_write_json, atomic_write_text
 from ga_nas.storage.checkpoint import Checkpoint, CheckpointStore, canonical_json, payload_digest
 from ga_nas.storage.history import HISTORY_COLUMNS, TIMING_COLUMNS, GenerationRow, GenerationStats
 from ga_nas.storage.journal import Journal, JournalProblem
@@ -26,10 +25,6 @@ __all__ = [
     "RunLock",
     "RunState",
     "RunStatus",
-    "atomic_open",
-    "atomic_write_bytes",
-    "atomic_write_json",
-    "atomic_write_text",
     "canonical_json",
     "payload_digest",
     "rank_key",

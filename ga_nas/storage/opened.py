@@ -60,7 +60,7 @@ class OpenedRun:
     @cached_property
     def snapshot(self) -> RunSnapshot:
         """The tolerant reading of the run's files, made once (the first time it is asked for)."""
-        return self.reader.snapshot()
+        return self.reader.snapshot(run_config=self.config)
 
 
 def open_run(run_dir: str | Path | RunDirectory, *, changes: Mapping[str, Any] | None = None,

@@ -30,6 +30,7 @@ from typing import Any
 
 import yaml
 
+from ga_nas.config.run import RunConfig
 from ga_nas.errors import CheckpointError
 from ga_nas.storage.checkpoint import Checkpoint
 from ga_nas.storage.history import GenerationRow, read_history
@@ -47,7 +48,11 @@ class RunSnapshot:
     Attributes:
         path: the run directory.
         info: ``run.json``.
-        config: the resolved run configuration as a mapping (``run.json``'s copy, else ``config.yaml``).
+        config: the resolved run configuration as a mapping (``run.json``'s copy, else ``config.yaml``):
+            the tolerant reading, which a damaged run still has.
+        run_config: the validated configuration (``None`` where it was not validated: a snapshot
+            made by the reader alone, or a configuration that does not validate); a snapshot of an
+            :class:`~ga_nas.storage.opened.OpenedRun` has it whenever the run's config validates.
         live: a process holds the run's lock right now (the run is being written).
         history: ``history.csv`` rows, one per finished generation.
         populations: one :class:`~ga_nas.storage.populations.Population` per finished generation.
@@ -62,6 +67,7 @@ class RunSnapshot:
     info: RunInfo
     config: dict[str, Any]
     live: bool
+    run_config: RunConfig | None = None
     history: list[GenerationRow] = field(default_factory=list)
     populations: list[Population] = field(default_factory=list)
     records: dict[str, EvaluationRecord] = field(default_factory=dict)
@@ -89,6 +95,8 @@ class RunSnapshot:
 
     @property
     def n_generations(self) -> int | None:
+        if self.run_config is not None:
+            return self.run_config.ga.generations
         value = self.config.get("ga", {}).get("generations")
         return value if isinstance(value, int) else None
 
@@ -99,15 +107,29 @@ class RunSnapshot:
 
     @property
     def candidate_inputs(self) -> list[str]:
+        if self.run_config is not None:
+            return list(self.run_config.data.inputs)
         return list(self.config.get("data", {}).get("inputs", []))
 
     @property
     def outputs(self) -> list[str]:
+        if self.run_config is not None:
+            return list(self.run_config.data.outputs)
         return list(self.config.get("data", {}).get("outputs", []))
 
     @property
     def objectives(self) -> list[str]:
+        if self.run_config is not None:
+            return list(self.run_config.ga.objectives)
         return list((self.config.get("ga") or {}).get("objectives") or ["accuracy", "n_params"])
+
+    @property
+    def fitness_cache(self) -> bool:
+        """``fitness.cache`` (a key's network trained once per run), ``True`` where unknown."""
+        if self.run_config is not None:
+            return self.run_config.fitness.cache
+        fitness = self.config.get("fitness")
+        return bool(fitness.get("cache", True)) if isinstance(fitness, Mapping) else True
 
     @property
     def final_population(self) -> list[PopulationMember] | None:
@@ -179,8 +201,9 @@ class RunReader:
         return ResumeState(checkpoint, state, self.journal_records(), list(damaged))
 
     # -- tolerant ----------------------------------------------------------------------------
-    def snapshot(self) -> RunSnapshot:
-        """The run as it is now (see the module docstring).
+    def snapshot(self, run_config: RunConfig | None = None) -> RunSnapshot:
+        """The run as it is now (see the module docstring); ``run_config``: the run's validated
+        configuration, where the caller has it (:class:`~ga_nas.storage.opened.OpenedRun`).
 
         Raises:
             CheckpointError: the folder is not a run directory (no readable ``run.json``).
@@ -221,7 +244,7 @@ class RunReader:
                 records.update(missing)
         best_keys = [k for k in payload.get("best_keys", []) if isinstance(k, str)]
         return RunSnapshot(
-            path=rd.path, info=info, config=config, live=rd.lock().is_locked(),
+            path=rd.path, info=info, config=config, live=rd.lock().is_locked(), run_config=run_config,
             history=read_history(rd.history_path, problems), populations=populations, records=records,
             best_keys=best_keys, weights=self._weights(problems),
             checkpoint_generation=checkpoint.generation if checkpoint is not None else None, problems=problems,

@@ -9,7 +9,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from ga_nas.config import validate
-from ga_nas.config.dataset import ByValueSplit, ExistingSplit, FixedSplit, RandomSplit
+from ga_nas.config.splits import ByValueSplit, ExistingSplit, FixedSplit, RandomSplit
 from ga_nas.datasets.splits import split_counts, split_labels, split_sizes
 from ga_nas.errors import ConfigError, DataError
 

@@ -7,15 +7,9 @@ import copy
 import pytest
 
 from ga_nas.config import validate
-from ga_nas.config.dataset import (
-    MAX_ROWS,
-    ByValueSplit,
-    DatasetSpec,
-    Distribution,
-    FixedSplit,
-    RandomSplit,
-    Values,
-)
+from ga_nas.config.dataset import DatasetSpec
+from ga_nas.config.distributions import MAX_ROWS, Distribution, Values
+from ga_nas.config.splits import ByValueSplit, FixedSplit, RandomSplit
 from ga_nas.errors import ConfigError
 
 BASE = {

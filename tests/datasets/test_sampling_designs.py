@@ -10,7 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ga_nas.config import validate
-from ga_nas.config.dataset import Distribution, GridPart, RandomPart, SweepPart, Values
+from ga_nas.config.dataset import GridPart, RandomPart, SweepPart
+from ga_nas.config.distributions import Distribution, Values
 from ga_nas.datasets.sampling import (
     axis_values,
     draw,

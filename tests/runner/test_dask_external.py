@@ -140,3 +140,42 @@ def test_a_cluster_that_cannot_load_the_context_is_named_at_once(external_cluste
     assert str(refused.value).startswith("runner.scheduler: the Dask cluster cannot load the run's data and evaluator (")
     assert "need ga-nas and the packages of this environment installed" in str(refused.value)
     assert time.monotonic() - started < 30  # before: every task cancelled and run again, for ever
+
+
+def test_the_kernel_warnings_name_unpinned_workers_and_mixed_cpus():
+    from ga_nas.runner.dask_pool import kernel_warnings
+
+    pinned = {"pinned": True, "missing": [], "cpu": "AMD EPYC"}
+    bare = {"pinned": False, "missing": ["MKL_CBWR"], "cpu": "AMD EPYC"}
+    assert kernel_warnings({"tcp://a": pinned, "tcp://b": pinned}) == []
+    (text,) = kernel_warnings({"tcp://a": pinned, "tcp://b": bare})
+    assert text.startswith("runner.scheduler: 1 of 2 Dask worker(s) started without the kernel pins (tcp://b)")
+    assert "MKL_CBWR=AVX2" in text
+    (mixed,) = kernel_warnings({"tcp://a": pinned, "tcp://b": {**pinned, "cpu": "Intel Xeon"}})
+    assert "2 CPU models (AMD EPYC; Intel Xeon)" in mixed
+
+
+@pytest.mark.multiprocess
+def test_an_external_worker_started_without_the_pins_is_named(tmp_path):
+    from ga_nas.machine import PINS, SET_BY_GA_NAS, wanted_pins
+
+    if not wanted_pins():
+        pytest.skip("no kernel pins on this CPU")
+    dask = str(Path(sys.executable).with_name("dask"))
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    bare = {k: v for k, v in os.environ.items() if k not in (*PINS, SET_BY_GA_NAS)}
+    procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env={**os.environ, **WORKER_ENV})]
+    try:
+        for env in ({**os.environ, **WORKER_ENV}, {**bare, **WORKER_ENV}):
+            procs.append(subprocess.Popen([dask, "worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard"],
+                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env, cwd=tmp_path))
+        _wait_for_workers(address, 2)
+        with DaskPool(2, address=address, timeout_s=60) as pool:
+            warnings = pool.kernel_warnings()
+    finally:
+        for proc in procs:
+            proc.kill()
+            proc.wait()
+    assert len(warnings) == 1 and "1 of 2 Dask worker(s) started without the kernel pins" in warnings[0], warnings

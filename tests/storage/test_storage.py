@@ -2,8 +2,9 @@ from __future__ import annotations
 
 import pytest
 
+from ga_nas.atomic import atomic_write_text
 from ga_nas.errors import CheckpointError
-from ga_nas.storage import CheckpointStore, Journal, RunDirectory, atomic_write_text
+from ga_nas.storage import CheckpointStore, Journal, RunDirectory
 
 
 def test_atomic_write_leaves_old_file_on_failure(tmp_path):
@@ -13,7 +14,7 @@ def test_atomic_write_leaves_old_file_on_failure(tmp_path):
     class Boom(Exception):
         pass
 
-    from ga_nas.storage import atomic_open
+    from ga_nas.atomic import atomic_open
 
     with pytest.raises(Boom), atomic_open(path) as fh:
         fh.write("new, half written")

@@ -49,6 +49,10 @@ _COLUMNS = [
     Column("kingpin_Fx", "N", "force at the gauged lower ball joint along the wheel carrier's x axis"),
     Column("kingpin_Fy", "N", "force at the gauged lower ball joint along the wheel carrier's y axis"),
     Column("link_force", "N", "axial force in the steering link (tension positive)"),
+    Column("wishbone_rate", "rad/s", "sway rate of this wheel's lower arm, d(wishbone)/dt (the travel-speed sensor)"),
+    # exact friction labels, kept beside inexact ones (a spec's labels section; ga_nas.datasets.labels)
+    Column("mu_exact", "-", "the exact mu where the mu column holds an inexact (measured) label"),
+    Column("mu_u_exact", "-", "the exact mu_u where the mu_u column holds an inexact (measured) label"),
     # load-normalised signals (thesis Eq. 3.26), derived from the measured ones on demand
     Column("Fx_Fz", "-", "Fx / Fz, the load-normalised longitudinal force"),
     Column("Fy_Fz", "-", "Fy / Fz, the load-normalised side force (Eq. 3.26a)"),

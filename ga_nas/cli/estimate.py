@@ -78,6 +78,10 @@ def evaluate(
     as_json: Annotated[bool, typer.Option("--json", help="Print the report as one JSON object.")] = False,
     out: Annotated[Path | None, typer.Option("--out", "-o", help="Folder for metrics.csv (friction: also accuracy.csv, accuracy.png and, for time series, one timeseries_<manoeuvre>.png each).")] = None,
     force: Annotated[bool, typer.Option("--force", help="Overwrite existing files in --out.")] = False,
+    labels: Annotated[
+        str, typer.Option("--labels", help="Score against the measured labels (as in the data) or the exact ones "
+                                           "(the <label>_exact columns of data made with a labels section).")
+    ] = "measured",
 ) -> None:
     """Accuracy of any network: RMSE, MAE and R2 per output and split; for a friction model also by utilised friction (Pasterkamp Fig. 5.33).
 
@@ -88,7 +92,7 @@ def evaluate(
 
     report = evaluate_model_files(
         model, data, baseline=baseline, tyre=tyre, split=split, filter=_filter_option(filter_text, no_filter),
-        series=series_spec(series), n_bins=bins, out=out, force=force,
+        series=series_spec(series), n_bins=bins, out=out, force=force, labels=labels,
     )
     if as_json:
         typer.echo(json.dumps(report, allow_nan=False))

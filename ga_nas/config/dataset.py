@@ -212,6 +212,40 @@ class Bias(StrictModel):
 
 ColumnName = Annotated[str, Field(min_length=1, max_length=100)]
 
+#: The friction labels a ``labels`` section may make inexact.
+LABEL_ERROR_COLUMNS: tuple[str, ...] = ("mu", "mu_u")
+
+
+class LabelError(StrictModel):
+    """A friction label as a car has it: inexact (Pasterkamp Sec. 5.4.5: the road's friction was
+    "approximately 0.4 and 0.8 ... only approximate values can be given").
+
+    ``measured = exact + offset + N(0, std^2)``: ``offset`` drawn uniformly from
+    [-offset, +offset] once per group of rows (``per: surface``, each road friction level;
+    ``per: manoeuvre``, each manoeuvre), the noise once per row; both in the label's unit. The
+    exact value is kept as column ``<label>_exact`` (:mod:`ga_nas.datasets.labels`).
+    """
+
+    offset: FiniteFloat = Field(
+        0.0, ge=0, le=1,
+        description="half-width of the uniform offset, drawn once per group (the label's unit; at most 1)",
+    )
+    std: FiniteFloat = Field(0.0, ge=0, description="standard deviation of the noise, drawn per row (the label's unit)")
+    per: Literal["surface", "manoeuvre"] = Field(
+        "surface", description="the groups that share an offset: surface (road friction level) or manoeuvre"
+    )
+
+
+def label_columns(value: dict[str, Any]) -> dict[str, Any]:
+    """Field validator of a ``labels`` section: only the friction labels."""
+    unknown = sorted(set(value) - set(LABEL_ERROR_COLUMNS))
+    if unknown:
+        raise ValueError(
+            f"labels on {', '.join(unknown)}: not a friction label (allowed: {', '.join(LABEL_ERROR_COLUMNS)}); "
+            "the errors of a measured signal go under noise and bias"
+        )
+    return value
+
 
 class OutputSpec(StrictModel):
     """Where ``dataset make`` writes: ``path`` (default ``datasets/<name>.<format>``, relative to
@@ -243,6 +277,17 @@ class OutputSpec(StrictModel):
         return f"datasets/{name}.{fmt}", fmt
 
 
+def without_later_defaults(data: Any, later: dict[str, Any]) -> Any:
+    """``data`` (a spec's dump) without the keys of ``later`` that hold the value given there:
+    keys added after data were made, left out at their default so that the spec recorded in an
+    older dataset's sidecar stays the spec recorded today."""
+    if isinstance(data, dict):
+        for key, default in later.items():
+            if key in data and data[key] == default:
+                del data[key]
+    return data
+
+
 def format_of_suffix(path: str | PurePath) -> str:
     """``parquet`` or ``csv`` by the file suffix; ``ValueError`` for any other suffix."""
     suffix = PurePath(path).suffix.lower()
@@ -267,8 +312,22 @@ class DatasetSpec(StrictModel):
     parts: Annotated[list[Part], Field(min_length=1)]
     noise: dict[ColumnName, GaussianNoise] = {}
     bias: dict[ColumnName, Bias] = {}
+    labels: dict[ColumnName, LabelError] = Field(
+        default_factory=dict,
+        description="inexact friction labels (mu, mu_u), the exact values kept as <label>_exact; "
+        "per: surface is per friction level of the designs",
+    )
     split: SplitSpec = DEFAULT_SPLIT
     output: OutputSpec = OutputSpec()
+
+    @field_validator("labels")
+    @classmethod
+    def _label_columns(cls, value: dict[str, Any]) -> dict[str, Any]:
+        return label_columns(value)
+
+    @model_serializer(mode="wrap")
+    def _later_keys(self, handler: Any) -> Any:
+        return without_later_defaults(handler(self), {"labels": {}})
 
     @field_validator("split")
     @classmethod
@@ -305,6 +364,7 @@ __all__ = [
     "MAX_ROWS",
     "OPERATING_VARIABLES",
     "SPLIT_LABELS",
+    "LABEL_ERROR_COLUMNS",
     "Bias",
     "BrushTyreSpec",
     "ByValueSplit",
@@ -315,6 +375,7 @@ __all__ = [
     "FixedSplit",
     "GaussianNoise",
     "GridPart",
+    "LabelError",
     "MagicFormulaTyreSpec",
     "Name",
     "Normal",
@@ -331,4 +392,6 @@ __all__ = [
     "TyreSpec",
     "Values",
     "format_of_suffix",
+    "label_columns",
+    "without_later_defaults",
 ]

@@ -13,10 +13,19 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_serializer, model_validator
 
 from ga_nas.config.base import StrictModel
-from ga_nas.config.dataset import Bias, GaussianNoise, Name, OutputSpec
+from ga_nas.config.dataset import (
+    LABEL_ERROR_COLUMNS,
+    Bias,
+    GaussianNoise,
+    LabelError,
+    Name,
+    OutputSpec,
+    label_columns,
+    without_later_defaults,
+)
 
 #: The wheels, in the thesis's order (1..4: left front, right front, left rear, right rear).
 WHEELS: tuple[str, ...] = ("FL", "FR", "RL", "RR")
@@ -26,11 +35,15 @@ WHEELS: tuple[str, ...] = ("FL", "FR", "RL", "RR")
 SUSPENSION_COLUMNS: tuple[str, ...] = (
     "steer_wheel", "wishbone", "wishbone_other", "kingpin_Fx", "kingpin_Fy", "link_force",
 )
+#: Optional suspension signal of a spec with ``suspension: true`` and ``wishbone_rate: true``:
+#: the wishbone's sway rate d(wishbone)/dt [rad/s] of each front wheel (the travel-speed
+#: signal of the thesis's car), a candidate input like the six.
+WISHBONE_RATE = "wishbone_rate"
 #: Columns that can carry measurement noise and bias: what a test vehicle's sensors measure.
 #: (``wishbone_other`` is the other wheel's ``wishbone`` sensor and carries its errors.)
 NOISY_COLUMNS: tuple[str, ...] = (
     "alpha", "gamma", "Fz", "Fx", "Fy", "Mz", "speed", "yaw_rate", "ay", "steer",
-    "steer_wheel", "wishbone", "kingpin_Fx", "kingpin_Fy", "link_force",
+    "steer_wheel", "wishbone", "kingpin_Fx", "kingpin_Fy", "link_force", WISHBONE_RATE,
 )
 #: Of these, the signals of the vehicle (one sensor, the same for all four wheels' rows).
 VEHICLE_SIGNALS: tuple[str, ...] = ("speed", "yaw_rate", "ay", "steer")
@@ -277,6 +290,12 @@ def _measured_columns(value: dict[str, Any], section: str) -> dict[str, Any]:
             f"{section} on wishbone_other: it is the other front wheel's wishbone sensor and carries that "
             f"sensor's errors; give them under {section}.wishbone"
         )
+    labels = sorted(set(value) & set(LABEL_ERROR_COLUMNS))
+    if labels:
+        raise ValueError(
+            f"{section} on {', '.join(labels)}: not a measured signal but a friction label; make it inexact "
+            f"under labels.{labels[0]} (offset, std, per)"
+        )
     unknown = sorted(set(value) - set(NOISY_COLUMNS))
     if unknown:
         raise ValueError(
@@ -334,12 +353,35 @@ class ManoeuvreDatasetSpec(StrictModel):
         description="add the front suspension's sensor signals (SUSPENSION_COLUMNS; the vehicle file needs a "
         "suspension section); wheels must then be front wheels",
     )
+    camber: Literal["roll", "kinematic"] = Field(
+        "roll",
+        description="the front tyres' camber: roll (static + roll camber coefficient x roll + caster x steer, "
+        "Eqs. 5.8-5.9) or kinematic (the suspension model's camber at the wheel's wishbone angle and steer; "
+        "the vehicle file needs a suspension section). roll: the data of the runs made before the option",
+    )
+    wishbone_rate: bool = Field(
+        False, description="with suspension: true, add wishbone_rate, the wishbone's sway rate [rad/s] of each front wheel",
+    )
     manoeuvres: list[Manoeuvre] = Field(min_length=1)
     noise: dict[str, GaussianNoise] = Field(default_factory=dict)
     bias: dict[str, Bias] = Field(default_factory=dict)
     sensor_bias: dict[str, SensorBias] = Field(default_factory=dict)
+    labels: dict[str, LabelError] = Field(
+        default_factory=dict,
+        description="inexact friction labels (mu, mu_u), the exact values kept as <label>_exact; per: surface "
+        "is per road friction level, per: manoeuvre per manoeuvre",
+    )
     validation: Validation = Validation()
     output: OutputSpec = OutputSpec()
+
+    @model_serializer(mode="wrap")
+    def _later_keys(self, handler: Any) -> Any:
+        return without_later_defaults(handler(self), {"camber": "roll", "wishbone_rate": False, "labels": {}})
+
+    @field_validator("labels")
+    @classmethod
+    def _label_columns(cls, value: dict[str, Any]) -> dict[str, Any]:
+        return label_columns(value)
 
     @field_validator("noise")
     @classmethod
@@ -374,9 +416,15 @@ class ManoeuvreDatasetSpec(StrictModel):
                 )
         else:
             for section in ("noise", "bias", "sensor_bias"):
-                named = sorted(c for c in getattr(self, section) if c in SUSPENSION_COLUMNS)
+                named = sorted(c for c in getattr(self, section) if c in (*SUSPENSION_COLUMNS, WISHBONE_RATE))
                 if named:
                     raise ValueError(f"{section} on {', '.join(named)}: a suspension signal; set suspension: true")
+            if self.wishbone_rate:
+                raise ValueError("wishbone_rate: true is a suspension signal; set suspension: true")
+        if not self.wishbone_rate:
+            named = [s for s in ("noise", "bias", "sensor_bias") if WISHBONE_RATE in getattr(self, s)]
+            if named:
+                raise ValueError(f"{named[0]} on {WISHBONE_RATE}: the data has no such column; set wishbone_rate: true")
         return self
 
     @model_validator(mode="after")
@@ -406,6 +454,7 @@ __all__ = [
     "SUSPENSION_VEHICLE_SIGNALS",
     "VEHICLE_SIGNALS",
     "WHEELS",
+    "WISHBONE_RATE",
     "ConstantSteer",
     "FrictionMap",
     "LaneChange",

@@ -264,7 +264,7 @@ def _used_columns(frame: pd.DataFrame, columns: Sequence[str] | None) -> list[st
     return used
 
 
-def read_dataset(path: str | Path, *, columns: Sequence[str] | None = None) -> Dataset:
+def read_dataset(path: str | Path, *, columns: Sequence[str] | None = None, labels: str = "measured") -> Dataset:
     """Read and validate a dataset file.
 
     Parameters
@@ -273,6 +273,10 @@ def read_dataset(path: str | Path, *, columns: Sequence[str] | None = None) -> D
     columns: the columns the caller will use. Each must be present; each (other than the
         label columns ``split``, ``manoeuvre``, ``wheel``) must be numeric and finite. Without
         ``columns``, every numeric column and every column ga-nas knows as numeric is checked.
+
+    labels: ``measured`` (the labels as they are) or ``exact`` (each ``<label>_exact`` column in
+        place of its label, :func:`ga_nas.datasets.labels.with_labels`; the fingerprint stays
+        that of the file's rows).
 
     A ``split`` column, if present, may hold only train, val and test. Errors are
     :class:`DataError` naming the file, the column, the count of bad values and the first bad
@@ -304,7 +308,12 @@ def read_dataset(path: str | Path, *, columns: Sequence[str] | None = None) -> D
     if "split" in frame.columns:
         frame["split"] = check_split_column(frame["split"], source=str(path))
     frame = frame.reset_index(drop=True)
-    return Dataset(path=path, frame=frame, sidecar=read_sidecar(path), fingerprint=fingerprint(frame))
+    digest = fingerprint(frame)
+    if labels != "measured":
+        from ga_nas.datasets.labels import with_labels
+
+        frame = with_labels(frame, labels, source=str(path))
+    return Dataset(path=path, frame=frame, sidecar=read_sidecar(path), fingerprint=digest)
 
 
 # --------------------------------------------------------------------------- summaries

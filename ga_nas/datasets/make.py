@@ -12,7 +12,9 @@ Order of work (each step draws from its own named stream below the spec's ``seed
 2. splits on the *clean* data (a by-value split on ``Fz`` must see the design loads, not noisy
    measurements): a part's own ``split`` from ``derive(seed, SPLIT, p)``, the top-level
    ``split`` over all remaining rows together from ``derive(seed, SPLIT)``;
-3. noise and bias on the named columns from ``derive(seed, NOISE, column)``.
+3. noise and bias on the named columns from ``derive(seed, NOISE, column)``;
+4. inexact friction labels (``labels``, :mod:`ga_nas.datasets.labels`): the exact values kept as
+   ``<label>_exact`` before ``split``, what was drawn in the sidecar's ``label_errors``.
 
 Columns: ``alpha kappa gamma Fz Fx Fy Mz mu mu_u trail friction`` (float64, units in
 :mod:`ga_nas.columns`), then ``split``. Rows: the parts in spec order.
@@ -42,6 +44,7 @@ from ga_nas.config.dataset import (
 from ga_nas.config.loading import apply_overrides, read_yaml, validate
 from ga_nas.config.vehicle import ManoeuvreDatasetSpec
 from ga_nas.datasets.io import column_summary, fingerprint, json_text, write_atomic
+from ga_nas.datasets.labels import apply_label_errors
 from ga_nas.datasets.noise import apply_measurement_errors, resolve_measurement_errors
 from ga_nas.datasets.sampling import operating_points
 from ga_nas.datasets.sidecar import DatasetSidecar, TyreDatasetSidecar, provenance, sidecar_path
@@ -235,6 +238,7 @@ def make_dataset(
     errors = resolve_measurement_errors(clean, spec.noise, spec.bias, source=source)
     frame = apply_measurement_errors(clean, errors, derive(spec.seed, NOISE))
     frame["split"] = pd.Series(labels, dtype=object)
+    frame, label_errors = apply_label_errors(frame, spec.labels, spec.seed, source=source)
     parts_record = [
         {
             "name": name,
@@ -256,6 +260,7 @@ def make_dataset(
         measurement_errors={name: e.as_dict() for name, e in errors.items()},
         columns=column_summary(frame),
         fingerprint=fingerprint(frame),
+        extra={"label_errors": label_errors} if label_errors else {},
     )
     return frame, sidecar
 

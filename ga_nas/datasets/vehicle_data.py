@@ -49,10 +49,12 @@ from ga_nas.config.vehicle import (
     SUSPENSION_VEHICLE_SIGNALS,
     VEHICLE_SIGNALS,
     WHEELS,
+    WISHBONE_RATE,
     LaneChange,
     ManoeuvreDatasetSpec,
 )
 from ga_nas.datasets.io import column_summary, fingerprint
+from ga_nas.datasets.labels import apply_label_errors
 from ga_nas.datasets.noise import apply_measurement_errors, resolve_measurement_errors
 from ga_nas.datasets.sidecar import ManoeuvreDatasetSidecar, provenance
 from ga_nas.datasets.splits import split_sizes
@@ -90,7 +92,7 @@ def build_model(spec: ManoeuvreDatasetSpec, *, base_dir: Path | None = None) -> 
     residuals = spec.tyre.residuals if spec.tyre.residuals is not None else params.tyre.residuals
     utilisation = spec.tyre.utilisation if spec.tyre.utilisation is not None else params.tyre.utilisation
     tyre = load_tyre(params.tyre.file, residuals=residuals, utilisation=utilisation)
-    return TwoTrackModel(params, tyre, load_iterations=spec.load_iterations)
+    return TwoTrackModel(params, tyre, load_iterations=spec.load_iterations, camber=spec.camber)
 
 
 def make_manoeuvre_dataset(
@@ -127,6 +129,9 @@ def make_manoeuvre_dataset(
             raise _prefixed(exc, source) from exc
     labels = _split_labels(spec, run.trajectories)
     frame, errors, sensor_offsets = _measured(spec, clean, vehicle, labels, source)
+    frame, label_errors = apply_label_errors(
+        frame, spec.labels, spec.seed, surface=_surfaces(spec, frame, model.mu_reference), source=source
+    )
 
     records = _manoeuvre_records(spec, run.trajectories, labels, run.amplitudes, len(spec.wheels))
     describe = getattr(model.tyre, "describe", None)
@@ -154,6 +159,7 @@ def make_manoeuvre_dataset(
         sensor_bias=sensor_offsets,
         columns=column_summary(frame),
         fingerprint=fingerprint(frame),
+        extra={"label_errors": label_errors} if label_errors else {},
     )
     return frame, sidecar
 
@@ -218,7 +224,7 @@ def _measured(
 
     keep = frame["wheel"].isin(spec.wheels).to_numpy()
     frame = frame.loc[keep].reset_index(drop=True)
-    return frame[list(manoeuvre_columns(spec.suspension))], errors, sensor_offsets
+    return frame[list(manoeuvre_columns(spec.suspension, wishbone_rate=spec.wishbone_rate))], errors, sensor_offsets
 
 
 # --------------------------------------------------------------------------- layout
@@ -242,11 +248,32 @@ def _long_frame(spec: ManoeuvreDatasetSpec, trajectories: Sequence[Trajectory]) 
     return pd.DataFrame(columns), vehicle
 
 
-def manoeuvre_columns(suspension: bool = False) -> tuple[str, ...]:
-    """The columns of a manoeuvre dataset, in order (with the suspension signals before ``split``)."""
+def manoeuvre_columns(suspension: bool = False, *, wishbone_rate: bool = False) -> tuple[str, ...]:
+    """The columns of a manoeuvre dataset, in order (with the suspension signals, and
+    ``wishbone_rate`` if asked for, before ``split``; the exact labels of a ``labels`` section
+    come after them, :mod:`ga_nas.datasets.labels`)."""
     if not suspension:
         return MANOEUVRE_COLUMNS
-    return (*MANOEUVRE_COLUMNS[:-1], *SUSPENSION_COLUMNS, MANOEUVRE_COLUMNS[-1])
+    return (*MANOEUVRE_COLUMNS[:-1], *suspension_columns(wishbone_rate), MANOEUVRE_COLUMNS[-1])
+
+
+def suspension_columns(wishbone_rate: bool = False) -> tuple[str, ...]:
+    """The suspension signals of a spec: :data:`SUSPENSION_COLUMNS`, and ``wishbone_rate`` if asked for."""
+    return (*SUSPENSION_COLUMNS, WISHBONE_RATE) if wishbone_rate else SUSPENSION_COLUMNS
+
+
+def _surfaces(spec: ManoeuvreDatasetSpec, frame: pd.DataFrame, mu_reference: float) -> np.ndarray:
+    """The road friction level of every row: the level of its manoeuvre's road nearest to the
+    road's mu under the wheel (``friction`` times the tyre's reference mu; in a transition
+    between two surfaces, the nearer)."""
+    out = np.empty(len(frame))
+    road = frame["friction"].to_numpy(dtype=np.float64) * mu_reference
+    names = frame["manoeuvre"].to_numpy()
+    for m in spec.manoeuvres:
+        rows = names == m.name
+        levels = np.asarray(compile_friction(m.friction).levels, dtype=np.float64)
+        out[rows] = levels[np.abs(road[rows, None] - levels[None, :]).argmin(axis=1)]
+    return out
 
 
 def _add_suspension_signals(
@@ -260,7 +287,7 @@ def _add_suspension_signals(
     """The clean suspension signals into the four-wheel table (NaN on the rear rows, which are
     dropped: the spec's wheels are front wheels) and ``steer_wheel`` into the vehicle table."""
     n_w = len(WHEELS)
-    per_wheel = {name: [] for name in SUSPENSION_COLUMNS if name not in ("steer_wheel", "wishbone_other")}
+    per_wheel = {name: [] for name in suspension_columns(spec.wishbone_rate) if name not in ("steer_wheel", "wishbone_other")}
     steer_wheel = []
     front = [WHEELS.index("FL"), WHEELS.index("FR")]
     for tr, m in zip(trajectories, spec.manoeuvres, strict=True):
@@ -272,6 +299,8 @@ def _add_suspension_signals(
             )
         except GaNasError as exc:
             raise _prefixed(exc, f"manoeuvre {m.name!r}") from exc
+        if spec.wishbone_rate:
+            signals[WISHBONE_RATE] = np.gradient(signals["wishbone"], tr.t, axis=0)
         for name, parts in per_wheel.items():
             full = np.full((tr.n_samples, n_w), np.nan)
             full[:, front] = signals[name]

@@ -161,12 +161,14 @@ def evaluate_files(
     n_bins: int = 10,
     out: str | os.PathLike[str] | None = None,
     force: bool = False,
+    labels: str = "measured",
 ) -> dict[str, Any]:
     """The accuracy report of the estimator at ``model`` on ``data`` (JSON-ready).
 
     ``baseline``: ``"lookup"`` (a look-up table built from ``tyre`` -- a .tir spec such as
     ``builtin:tvd3`` -- or from the tyre named in the data's sidecar) or the path of a saved
-    estimator; its table goes under ``"baseline"``. ``out``: a folder to write
+    estimator; its table goes under ``"baseline"``. ``labels``: score against the ``measured``
+    labels or the ``exact`` ones (:func:`ga_nas.datasets.labels.with_labels`). ``out``: a folder to write
     ``accuracy.csv`` (every table, an ``estimator`` column naming each) and ``accuracy.png``
     into, and for time series (columns ``t`` and ``manoeuvre``) one figure per manoeuvre of the
     estimator's estimates (:mod:`ga_nas.estimator.timeseries`, Figs. 5.19-5.22); existing files
@@ -182,7 +184,7 @@ def evaluate_files(
 
     estimator = load_estimator(model)
     needed = [*estimator.required_columns, "alpha", "mu"]
-    dataset = read_dataset(data, columns=list(dict.fromkeys(needed)))
+    dataset = read_dataset(data, columns=list(dict.fromkeys(needed)), labels=labels)
     name = str(dataset.path)
     splits = split_of(estimator, dataset)
     frame = splits.frame

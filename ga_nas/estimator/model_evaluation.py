@@ -67,8 +67,10 @@ def evaluate_model_files(
     n_bins: int = 10,
     out: str | os.PathLike[str] | None = None,
     force: bool = False,
+    labels: str = "measured",
 ) -> dict[str, Any]:
-    """The report of ``ga-nas evaluate`` (JSON-ready).
+    """The report of ``ga-nas evaluate`` (JSON-ready); ``labels``: ``measured`` or ``exact``
+    (:func:`ga_nas.datasets.labels.with_labels`).
 
     ``model``: a network folder, or a look-up table (``.npz``, friction only). The rows' split is
     the data's ``split`` column, or, for the data of the model's own run (recognised by its
@@ -96,7 +98,7 @@ def evaluate_model_files(
     if not model_path.is_dir():  # a look-up table: the friction report only
         return {"kind": "friction", **evaluate_files(
             model, data, baseline=baseline, tyre=tyre, split=split, filter=filter, series=series,
-            n_bins=n_bins, out=out, force=force)}
+            n_bins=n_bins, out=out, force=force, labels=labels)}
 
     network, doc = load_model(model_path)
     friction = is_friction_model(network, doc)
@@ -110,7 +112,7 @@ def evaluate_model_files(
     from ga_nas.prediction.selection import select_split
 
     arch = network.architecture
-    dataset = read_dataset(data, columns=list(dict.fromkeys([*base_columns(arch.inputs), *arch.outputs])))
+    dataset = read_dataset(data, columns=list(dict.fromkeys([*base_columns(arch.inputs), *arch.outputs])), labels=labels)
     splits = with_run_split(dataset.frame, dataset.fingerprint, model_path, doc, str(dataset.path))
     select_split(splits.frame, split, str(dataset.path), note=splits.note)  # a split the data lacks: refused
     evaluation = evaluate_outputs(network, splits.frame, model=str(model), data_name=str(dataset.path))
@@ -118,7 +120,7 @@ def evaluate_model_files(
         with _said_once():
             report = {"kind": "friction", **evaluate_files(
                 model, data, baseline=baseline, tyre=tyre, split=split, filter=filter, series=series,
-                n_bins=n_bins, out=out, force=force)}
+                n_bins=n_bins, out=out, force=force, labels=labels)}
     else:
         report = {"kind": "network", "model": str(model), "data": str(dataset.path),
                   "data_fingerprint": dataset.fingerprint, "splits": splits.describe(),

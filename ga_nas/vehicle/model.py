@@ -41,7 +41,16 @@ contact point's speed and ``l_rel = l_ref (Fz / F_ref) ** p``; the tyre sees alp
 
 s_i = +1 left, -1 right; ``eps_axle`` is the roll camber coefficient (thesis: gamma = gamma_b
 + phi with the camber to the body gamma_b = (eps - 1) phi); positive caster leans both steered
-wheels towards the inside of the turn.
+wheels towards the inside of the turn. With ``camber="kinematic"`` the front wheels' camber is
+instead that of the suspension kinematics (:meth:`ga_nas.vehicle.suspension.SuspensionGeometry.camber`)
+at the wheel's wishbone angle theta_i and the steer delta, plus the body's roll::
+
+    gamma_i = s_i camber(theta_i, s_i delta, static_camber) + phi
+    theta_i = theta_from_travel(-s_i (d_f / 2) phi - (Fz_i - Fz_static) / k_tyre)
+
+the same theta_i as the ``wishbone`` signal (:func:`ga_nas.vehicle.suspension.suspension_signals`),
+from the loads of each pass of the load iteration below (so the camber is that at the loads
+the tyre forces are computed with). The rear wheels keep Eqs. 5.8-5.9.
 
 **Loads (5.10-5.11)**: the static axle loads b m g / L and a m g / L, shared equally, plus the
 load transfer of each axle from the moments about its roll centre (Fz_left = Fz_s/2 + dFz,
@@ -90,6 +99,7 @@ import numpy as np
 from ga_nas.errors import ConfigError, DataError
 from ga_nas.vehicle.friction import FrictionField
 from ga_nas.vehicle.parameters import VehicleParameters
+from ga_nas.vehicle.suspension import SuspensionGeometry
 from ga_nas.vehicle.tyres import SIDE, SteadyStateTyre, evaluate_wheels, nominal_load
 
 #: Indices into the state vector.
@@ -140,6 +150,7 @@ class _WheelInputs(NamedTuple):
     sin_psi: np.ndarray
     mu_road: np.ndarray
     friction: np.ndarray
+    steer: np.ndarray
 
 
 class _Loads(NamedTuple):
@@ -157,6 +168,7 @@ class _Loads(NamedTuple):
     kappa_used: np.ndarray
     load_residual: np.ndarray
     drive_residual: np.ndarray
+    gamma: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -181,11 +193,19 @@ class TwoTrackModel:
         params: the vehicle.
         tyre: any :class:`~ga_nas.vehicle.tyres.SteadyStateTyre` (a left-hand tyre; mirrored on the right).
         load_iterations: fixed-point passes per stage for the loads and the drive slip.
+        camber: ``roll`` (Eqs. 5.8-5.9) or ``kinematic`` (the front wheels' camber from the
+            suspension kinematics; the vehicle needs a suspension section), see the module docstring.
     """
 
-    def __init__(self, params: VehicleParameters, tyre: SteadyStateTyre, *, load_iterations: int = 1):
+    def __init__(
+        self, params: VehicleParameters, tyre: SteadyStateTyre, *, load_iterations: int = 1, camber: str = "roll"
+    ):
         if load_iterations < 1:
             raise ConfigError(f"load_iterations must be at least 1, got {load_iterations}")
+        if camber not in ("roll", "kinematic"):
+            raise ConfigError(f"camber must be roll or kinematic, got {camber!r}")
+        self.camber = camber
+        self.geometry = SuspensionGeometry.of_vehicle(params) if camber == "kinematic" else None
         self.params = params
         self.tyre = tyre
         self.load_iterations = int(load_iterations)
@@ -349,7 +369,7 @@ class TwoTrackModel:
         next_guess[:, :2] = loads.dfz
         next_guess[:, WHEEL_SLIP] = loads.kappa
         output = StageOutput(
-            Fz=loads.Fz, Fx=loads.Fx, Fy=loads.Fy, Mz=loads.Mz, gamma=wheels.gamma, kappa=loads.kappa_used,
+            Fz=loads.Fz, Fx=loads.Fx, Fy=loads.Fy, Mz=loads.Mz, gamma=loads.gamma, kappa=loads.kappa_used,
             friction=wheels.friction, mu_road=wheels.mu_road, ay=loads.ay, yaw_acceleration=loads.yaw_acc,
             load_residual=loads.load_residual, drive_residual=loads.drive_residual,
             lift_off=loads.Fz_raw.min(axis=1) < LIFT_OFF_LOAD,
@@ -384,7 +404,22 @@ class TwoTrackModel:
             Y_contact = state[:, POS_Y, None] + self.x_w * sp + self.y_w * cp
             mu_road = friction_field(X_contact, Y_contact)
         friction = mu_road * self.inv_mu_reference
-        return _WheelInputs(cos_d, sin_d, alpha_kinematic, contact_speed, gamma, cos_psi, sin_psi, mu_road, friction)
+        return _WheelInputs(cos_d, sin_d, alpha_kinematic, contact_speed, gamma, cos_psi, sin_psi, mu_road, friction,
+                            terms.steer)
+
+    def kinematic_camber(self, roll: np.ndarray, steer: np.ndarray, Fz: np.ndarray, gamma: np.ndarray) -> np.ndarray:
+        """``gamma`` (n, 4) with the front wheels' camber from the suspension kinematics at the
+        roll ``roll`` (n,), the steer ``steer`` (n,) and the loads ``Fz`` (n, 4) (module docstring)."""
+        geometry = self.geometry
+        p = geometry.params
+        side = self.side[:2]
+        roll = np.asarray(roll, float)[:, None]
+        travel = -side * (self.params.front.track / 2) * roll - (Fz[:, :2] - self.Fz_static[:2]) / p.tyre_vertical_stiffness
+        theta = geometry.theta_from_travel(travel)
+        delta = np.asarray(steer, float)[:, None] * side
+        out = gamma.copy()
+        out[:, :2] = side * geometry.camber(theta, delta, self.params.front.static_camber) + roll
+        return out
 
     def _solve_loads(
         self, state: np.ndarray, Vx: np.ndarray, wheels: _WheelInputs, roll_terms: np.ndarray, guess: np.ndarray
@@ -400,10 +435,13 @@ class TwoTrackModel:
 
         dfz = guess[:, :2]
         kappa = guess[:, WHEEL_SLIP]
+        gamma = wheels.gamma
         for _ in range(self.load_iterations):
             Fz_raw = self.Fz_static + self.side * dfz[:, self._axle_of_wheel]
             Fz = np.maximum(Fz_raw, LIFT_OFF_LOAD)
-            forces = evaluate_wheels(self.tyre, state[:, SLIP], Fz, wheels.gamma, kappa, wheels.friction)
+            if self.geometry is not None:
+                gamma = self.kinematic_camber(state[:, ROLL], wheels.steer, Fz, wheels.gamma)
+            forces = evaluate_wheels(self.tyre, state[:, SLIP], Fz, gamma, kappa, wheels.friction)
             Fx, Fy, Mz = forces["Fx"], forces["Fy"], forces["Mz"]
             X = Fx * cos_d - Fy * sin_d
             Y = Fx * sin_d + Fy * cos_d
@@ -421,7 +459,7 @@ class TwoTrackModel:
             kappa_used = kappa
             dfz = dfz_new
             kappa = kappa + (wheel_drive[:, None] - Fx) * self.driven_gain
-        return _Loads(Fz_raw, Fz, Fx, Fy, Mz, ay, yaw_acc, dfz, kappa, kappa_used, load_residual, drive_residual)
+        return _Loads(Fz_raw, Fz, Fx, Fy, Mz, ay, yaw_acc, dfz, kappa, kappa_used, load_residual, drive_residual, gamma)
 
     def _derivative(
         self, state: np.ndarray, Vx: np.ndarray, wheels: _WheelInputs, loads: _Loads, roll_terms: np.ndarray

@@ -202,6 +202,34 @@ class SuspensionGeometry:
         return Pose(B=B, U=np.broadcast_to(self.U0, B.shape).copy(), axis=axis, C=C, W=W, K=K, link=link,
                     P=carried(self.P0), heading=heading, carrier_x=R[:, :, 0], carrier_y=R[:, :, 1])
 
+    def camber(self, theta: np.ndarray, delta: np.ndarray, static_camber: float = 0.0) -> np.ndarray:
+        """The left wheel's camber to the road [rad], ISO-W (positive: the top of the wheel leans
+        to the right, inboard), at wishbone angles ``theta`` and steering angles ``delta``.
+
+        ``static_camber`` (automotive sign, negative: top inboard) tilts the spin axis in the
+        carrier, ``(0, cos g0, sin g0)`` with ``g0 = -static_camber`` in the design position; the
+        carrier then turns as in :meth:`pose` (to the steering axis through U and the new B, then
+        by delta about it), and the camber is ``asin`` of the spin axis's vertical component.
+        The two rotations are applied to the one vector (Rodrigues), as :meth:`pose` applies
+        them to the carrier's axes. The right wheel: ``-camber(theta, -delta)``, the mirror image.
+        """
+        theta = np.asarray(theta, float)
+        delta = np.asarray(delta, float)
+        ang = self.theta0 + theta
+        B = np.stack([np.broadcast_to(self.A[0], ang.shape), self.A[1] + self.L_w * np.cos(ang),
+                      self.A[2] + self.L_w * np.sin(ang)], axis=-1)
+        axis = _normalise(self.U0 - B)
+        g0 = -float(static_camber)
+        v = np.array([0.0, np.cos(g0), np.sin(g0)])
+        # the smallest rotation e0 -> axis: v cos + k x v + k (k . v) / (1 + cos), k = e0 x axis
+        k = np.cross(self.e0, axis)
+        cos = axis @ self.e0
+        v1 = cos[..., None] * v + np.cross(k, v) + k * ((k @ v) / (1.0 + cos))[..., None]
+        c, s = np.cos(delta)[..., None], np.sin(delta)[..., None]
+        along = (axis * v1).sum(axis=-1, keepdims=True)
+        v2 = v1 * c + np.cross(axis, v1) * s + axis * along * (1.0 - c)
+        return np.arcsin(np.clip(v2[..., 2], -1.0, 1.0))
+
     def theta_from_travel(self, travel: np.ndarray) -> np.ndarray:
         """The wishbone angle [rad] at which the wheel centre has risen by ``travel`` [m]."""
         travel = np.asarray(travel, float)

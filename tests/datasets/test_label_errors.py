@@ -134,3 +134,14 @@ def test_a_spec_without_labels_records_no_labels_key():
     assert "labels" not in spec.model_dump(mode="json")
     _, sidecar = _tyre()
     assert "label_errors" not in sidecar.to_json() and "labels" not in sidecar.spec
+
+
+def test_read_dataset_takes_the_exact_labels_and_keeps_the_files_fingerprint(tmp_path):
+    from ga_nas.datasets.io import read_dataset
+
+    frame, _ = _tyre({"mu": {"offset": 0.1}})
+    path = tmp_path / "d.parquet"
+    frame.to_parquet(path, index=False)
+    measured, exact = read_dataset(path), read_dataset(path, labels="exact")
+    assert exact.fingerprint == measured.fingerprint
+    assert exact.frame["mu"].equals(frame["mu_exact"]) and measured.frame["mu"].equals(frame["mu"])

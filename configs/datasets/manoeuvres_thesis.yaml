@@ -25,6 +25,9 @@ tyre: {residuals: thesis, utilisation: lateral}   # Sec. 3.3.3 residuals; mu_u =
 rate: 100                         # Hz: RK4 step and sample rate (the runs keep every 10th: 10 Hz)
 wheels: [FR]                      # the thesis instrumented the right front wheel only
 suspension: true
+camber: roll                      # the tyre's camber from the roll camber coefficient (Eqs. 5.8-5.9), as the runs
+                                  # of docs/thesis_comparison.md; kinematic: the suspension kinematics' camber
+                                  # (issue 19; what it changes: docs/thesis_comparison.md, "Issue 19")
 
 manoeuvres:
   # ---- the thesis's test set (Sec. 5.4.4, Figs. 5.19-5.22)

@@ -11,12 +11,27 @@ columns ``alpha kappa gamma Fz Fx Fy Mz mu mu_u trail friction`` (each wheel's I
 as seen from the car, see :mod:`ga_nas.vehicle.tyres`; ``alpha`` is the relaxed slip
 angle the tyre works with, ``friction`` its LMUY factor, ``mu`` the actual peak muy at the
 wheel's load and camber), the vehicle signals ``speed yaw_rate ay steer`` (the same on the
-four rows of a time step) and ``split``. Units: :mod:`ga_nas.columns`.
+four rows of a time step) and ``split``. Units: :mod:`ga_nas.columns`. With ``suspension: true``
+the six suspension signals come before ``split`` (and ``wishbone_rate``, the time derivative of
+``wishbone`` by central differences at the sample rate, one-sided at a manoeuvre's ends, with
+``wishbone_rate: true``); with a ``labels`` section the exact labels ``<label>_exact`` follow them.
+
+**Camber**: ``camber: roll`` (the default, the data of every run made before the option) gives
+the front tyres Eqs. 5.8-5.9's camber; ``camber: kinematic`` the suspension kinematics' camber at
+the wheel's wishbone angle and steer plus the body's roll (:mod:`ga_nas.vehicle.model`), so that
+the tyre, the ``gamma`` column and the suspension signals are one mechanism. The default stays
+``roll`` because a run records its data's digest and a resume regenerates the data from the
+spec it recorded: a spec without the key must give the data it gave.
 
 **Splits**: each manoeuvre's ``split`` (the thesis's test set, Sec. 5.4.5, is a slalom on
 high and on low friction, a frequency sweep on low friction and lane changes between a high-
 and a low-friction lane), then ``validation.fraction`` of each training manoeuvre's time, in
 seeded blocks of ``validation.block`` seconds, becomes ``val``.
+
+**Inexact labels** (``labels``, :mod:`ga_nas.datasets.labels`): after the measurement errors,
+one offset per surface (the manoeuvre's road friction level nearest the road's mu under the
+wheel) or per manoeuvre, on the rows kept: the offsets are named by the surface or manoeuvre (the
+same whichever wheels are kept), the per-row noise is drawn over the rows kept.
 
 **Measurement errors** (on the clean data, labels untouched unless named): ``noise`` and
 ``bias`` as in every dataset spec (:mod:`ga_nas.datasets.noise`; the vehicle signals get one

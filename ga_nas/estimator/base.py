@@ -38,7 +38,15 @@ import pandas as pd
 from ga_nas.columns import COLUMNS, DERIVED, base_columns
 from ga_nas.columns import derive as derive_signal
 from ga_nas.errors import DataError
-from ga_nas.estimator.derive import candidates, derive_one, finish, last_where
+from ga_nas.estimator.derive import (
+    FORCE_SIGNALS,
+    candidates,
+    derive_one,
+    finish,
+    last_where,
+    missing_force_message,
+    reads_forces,
+)
 from ga_nas.estimator.filtering import MovingAverageFilter, filter_batch
 from ga_nas.estimator.settings import FilterSettings, ReliabilitySettings
 
@@ -47,8 +55,9 @@ ESTIMATE_COLUMNS: tuple[str, ...] = ("alpha_hat", "mu_u_hat", "mu_hat", "reliabl
 FILTER_COLUMNS: tuple[str, ...] = ("mu_filtered", "accepted")
 #: Label columns that define independent series when ``series="auto"``.
 SERIES_COLUMNS: tuple[str, ...] = ("manoeuvre", "wheel")
-#: Signals the derivation reads besides the estimator's inputs (Fx is 0 where absent).
-DERIVATION_SIGNALS: tuple[str, ...] = ("Fy", "Fz")
+#: Signals the derivation reads besides the estimator's inputs where the estimator lacks ``mu``
+#: or ``mu_u`` (Fx is 0 where absent); an estimator that gives both reads none.
+DERIVATION_SIGNALS: tuple[str, ...] = FORCE_SIGNALS
 
 
 class Estimate(NamedTuple):
@@ -73,6 +82,9 @@ class BaseFrictionEstimator(ABC):
     them), ``gives`` (a subset of ``alpha, mu, mu_u`` with ``alpha`` and at least one of the
     others) and ``source`` (a path or name for messages), and implement :meth:`raw_estimates`;
     :meth:`raw_estimate_one` may be overridden with a faster path that returns the same numbers.
+    An estimator that estimates forces itself (two networks in series) names them in
+    ``provides`` and returns them from :meth:`raw_estimates` under those names: they stand in
+    for the measured ones in the derivation and the reliability test.
     """
 
     inputs: tuple[str, ...]
@@ -83,6 +95,9 @@ class BaseFrictionEstimator(ABC):
     #: (Eq. 3.22, ``mu_u = Fy / (mu Fz)``, ``Fx`` is not used) or ``resultant`` (``hypot(Fx, Fy)``).
     #: It must be the definition the estimator was made with; subclasses set it.
     utilisation: str = "lateral"
+    #: Force signals (of :data:`~ga_nas.estimator.derive.FORCE_SIGNALS` and ``Fx``) the estimator
+    #: estimates itself; they are not read from the data.
+    provides: tuple[str, ...] = ()
 
     def __init__(self, *, reliability: ReliabilitySettings | None = None) -> None:
         self.reliability = reliability or ReliabilitySettings()
@@ -115,10 +130,36 @@ class BaseFrictionEstimator(ABC):
     # ------------------------------------------------------------------ signals
 
     @property
+    def force_signals(self) -> tuple[str, ...]:
+        """The force signals the derivation of ``mu`` or ``mu_u`` reads from the data: ``Fy``
+        and ``Fz`` where the estimator lacks ``mu`` or ``mu_u`` (``Fx`` too where present, for the
+        ``resultant`` utilisation), none where it gives both or estimates them itself."""
+        if not reads_forces(self.gives):
+            return ()
+        return tuple(s for s in FORCE_SIGNALS if s not in self.provides)
+
+    @property
     def required_columns(self) -> tuple[str, ...]:
         """The columns a frame (or sample) must have: the inputs (the measured signals a derived
-        input such as ``Fy_Fz`` is computed from), then ``Fy`` and ``Fz``."""
-        return tuple(dict.fromkeys((*base_columns(self.inputs), *DERIVATION_SIGNALS)))
+        input such as ``Fy_Fz`` is computed from), then :attr:`force_signals`."""
+        return tuple(dict.fromkeys((*base_columns(self.inputs), *self.force_signals)))
+
+    def missing_columns_message(self, columns: Sequence[str], data_name: str, *, what: str = "column") -> str | None:
+        """Why data with ``columns`` cannot be estimated from (``None`` if it can): the missing
+        signals, and for force signals why the estimator needs them. ``what``: ``column`` (a
+        frame) or ``signal`` (one sample)."""
+        missing = [c for c in self.required_columns if c not in columns]
+        if not missing:
+            return None
+        forces = [c for c in missing if c in self.force_signals and c not in base_columns(self.inputs)]
+        why = f"; {missing_force_message(self.gives, forces)}" if forces else ""
+        holder = "data" if what == "column" else "sample"
+        return (f"{data_name}: missing {what}{'s' if len(missing) > 1 else ''} {', '.join(map(repr, missing))} "
+                f"that the estimator {self.source} needs (it reads {', '.join(self.required_columns)}){why}; "
+                f"the {holder} has {', '.join(map(str, columns)) or 'none'}")
+
+    def _reads_fx(self, columns: Sequence[str]) -> bool:
+        return bool(self.force_signals) and "Fx" not in self.provides and "Fx" in columns
 
     def _signals(self, frame: pd.DataFrame, data_name: str) -> dict[str, np.ndarray]:
         signals = self._measured(frame, data_name)
@@ -131,14 +172,10 @@ class BaseFrictionEstimator(ABC):
         return signals
 
     def _measured(self, frame: pd.DataFrame, data_name: str) -> dict[str, np.ndarray]:
-        missing = [c for c in self.required_columns if c not in frame.columns]
-        if missing:
-            raise DataError(
-                f"{data_name}: missing column{'s' if len(missing) > 1 else ''} {', '.join(map(repr, missing))} "
-                f"that the estimator {self.source} needs (it reads {', '.join(self.required_columns)}); "
-                f"the data has {', '.join(map(str, frame.columns))}"
-            )
-        names = list(dict.fromkeys([*self.required_columns, *(["Fx"] if "Fx" in frame.columns else [])]))
+        problem = self.missing_columns_message(list(frame.columns), data_name)
+        if problem:
+            raise DataError(problem)
+        names = list(dict.fromkeys([*self.required_columns, *(["Fx"] if self._reads_fx(frame.columns) else [])]))
         signals: dict[str, np.ndarray] = {}
         for name in names:
             col = frame[name]
@@ -153,8 +190,6 @@ class BaseFrictionEstimator(ABC):
                     f"first at row {row}: {arr[row]}"
                 )
             signals[name] = np.ascontiguousarray(arr)
-        if "Fx" not in signals:
-            signals["Fx"] = np.zeros(len(frame))
         return signals
 
     # ------------------------------------------------------------------ batch
@@ -193,9 +228,14 @@ class BaseFrictionEstimator(ABC):
     ) -> dict[str, np.ndarray]:
         raw = self.raw_estimates([signals[name] for name in self.inputs])
         valid = raw.pop("valid", None)
-        # lateral (Eq. 3.22): the planar force is Fy alone (sqrt(Fy * Fy) == |Fy| exactly)
-        Fx = signals["Fx"] if self.utilisation == "resultant" else np.zeros_like(signals["Fy"])
-        cand = candidates(raw, Fx, signals["Fy"], signals["Fz"], self.reliability, valid)
+        forces = {**signals, **{name: raw.pop(name) for name in self.provides}}
+        Fx = Fy = Fz = None
+        if reads_forces(self.gives):
+            Fy, Fz = forces["Fy"], forces["Fz"]
+            # lateral (Eq. 3.22): the planar force is Fy alone (sqrt(Fy * Fy) == |Fy| exactly)
+            resultant = self.utilisation == "resultant" and "Fx" in forces
+            Fx = forces["Fx"] if resultant else np.zeros_like(Fy)
+        cand = candidates(raw, Fx, Fy, Fz, self.reliability, valid)
         fallback = last_where(cand.reliable, cand.mu, self.reliability.initial_mu, codes)
         out = finish(cand, fallback)
         if filter is not None:
@@ -225,6 +265,7 @@ class EstimateStream:
         self._limits = estimator.reliability
         self._required = estimator.required_columns
         self._last_reliable_mu = self._limits.initial_mu
+        self._forces = reads_forces(estimator.gives)
 
     def reset(self) -> None:
         """Start a new series: forget the last reliable value and empty the filter."""
@@ -236,25 +277,14 @@ class EstimateStream:
         """Estimate one sample: a mapping of signal names to values (SI units) holding at least
         ``estimator.required_columns``; ``Fx`` is 0 if absent. Raises :class:`DataError` for a
         missing or non-finite signal."""
-        try:
-            values = [
-                float(sample[name]) if name not in DERIVED else _derive_one(name, sample) for name in self._inputs
-            ]
-            Fy = float(sample["Fy"])
-            Fz = float(sample["Fz"])
-            Fx = float(sample.get("Fx", 0.0)) if self.estimator.utilisation == "resultant" else 0.0
-        except KeyError as exc:
-            raise DataError(
-                f"sample: missing signal {exc.args[0]!r} (the estimator {self.estimator.source} reads "
-                f"{', '.join(self._required)})"
-            ) from None
-        except (TypeError, ValueError):
-            bad = {k: sample.get(k) for k in (*self._required, "Fx") if k in sample}
-            raise DataError(f"sample: signals must be numbers; got {bad}") from None
-        for name, v in zip(("Fx", "Fy", "Fz", *self._inputs), (Fx, Fy, Fz, *values), strict=True):
-            if not math.isfinite(v):
-                raise DataError(f"sample: signal {name!r} must be finite; got {v}")
+        values, measured = self._read(sample)
         raw, valid = self.estimator.raw_estimate_one(values)
+        forces = {**measured, **{name: raw.pop(name) for name in self.estimator.provides}}
+        Fx = Fy = Fz = None
+        if self._forces:
+            Fy, Fz = forces["Fy"], forces["Fz"]
+            resultant = self.estimator.utilisation == "resultant"
+            Fx = forces.get("Fx", 0.0) if resultant else 0.0
         alpha_hat, mu_u_hat, mu_hat, reliable = derive_one(
             raw, Fx, Fy, Fz, self._limits, self._last_reliable_mu, valid
         )
@@ -264,6 +294,25 @@ class EstimateStream:
             return Estimate(alpha_hat, mu_u_hat, mu_hat, reliable, mu_hat, False)
         mu_filtered, accepted = self.filter.update(mu_hat, mu_u_hat, reliable)
         return Estimate(alpha_hat, mu_u_hat, mu_hat, reliable, mu_filtered, accepted)
+
+    def _read(self, sample: Mapping[str, float]) -> tuple[list[float], dict[str, float]]:
+        """The inputs' values and the measured force signals of one sample, checked."""
+        est = self.estimator
+        force_names = [*est.force_signals, *(["Fx"] if self._forces and est._reads_fx(list(sample)) else [])]
+        try:
+            values = [float(sample[name]) if name not in DERIVED else _derive_one(name, sample) for name in self._inputs]
+            measured = {name: float(sample[name]) for name in force_names}
+        except KeyError as exc:
+            problem = est.missing_columns_message(list(sample), "sample", what="signal")
+            raise DataError(problem or f"sample: missing signal {exc.args[0]!r} (the estimator {est.source} "
+                                       f"reads {', '.join(self._required)})") from None
+        except (TypeError, ValueError):
+            bad = {k: sample.get(k) for k in (*self._required, "Fx") if k in sample}
+            raise DataError(f"sample: signals must be numbers; got {bad}") from None
+        for name, v in (*measured.items(), *zip(self._inputs, values, strict=True)):
+            if not math.isfinite(v):
+                raise DataError(f"sample: signal {name!r} must be finite; got {v}")
+        return values, measured
 
 
 def _derive_one(name: str, sample: Mapping[str, float]) -> float:

@@ -47,6 +47,35 @@ def load_estimator(path: str | os.PathLike[str], *, reliability: ReliabilitySett
 
 
 
+def read_for(estimator: BaseFrictionEstimator, data: str | os.PathLike[str], extra: tuple[str, ...] = ()) -> Any:
+    """``data`` read for ``estimator`` (its :attr:`~BaseFrictionEstimator.required_columns` and
+    ``extra``): a file that lacks a signal the estimator needs is refused first, with the
+    estimator's reason (:meth:`~BaseFrictionEstimator.missing_columns_message`)."""
+    from ga_nas.datasets.io import read_dataset
+
+    columns = header_of(Path(data))
+    if columns is not None:
+        problem = estimator.missing_columns_message(columns, str(data))
+        if problem:
+            raise DataError(problem)
+    return read_dataset(data, columns=list(dict.fromkeys([*estimator.required_columns, *extra])))
+
+
+def header_of(path: Path) -> list[str] | None:
+    """The column names of a CSV or Parquet file (``None`` where they cannot be read: then
+    :func:`~ga_nas.datasets.io.read_dataset` says why)."""
+    try:
+        if path.suffix.lower() == ".csv":
+            return [str(c) for c in pd.read_csv(path, nrows=0, encoding="utf-8-sig").columns]
+        if path.suffix.lower() in (".parquet", ".pq"):
+            import pyarrow.parquet as pq
+
+            return [str(c) for c in pq.read_schema(path).names]
+    except Exception:  # noqa: BLE001 - read_dataset reports a broken file
+        return None
+    return None
+
+
 def split_of(estimator: BaseFrictionEstimator, dataset: Any) -> Any:
     """The split of ``dataset``'s rows for ``estimator`` (:func:`ga_nas.models.data_split.with_run_split`:
     the data's column, or the run's split that the network's model folder records)."""
@@ -129,12 +158,12 @@ def estimate_file(
     """Estimate every row of ``data`` with the estimator at ``model`` and write the data's
     columns followed by the estimates (:data:`ESTIMATE_COLUMNS`, with a filter also
     :data:`FILTER_COLUMNS`) to ``out`` (``.csv`` or ``.parquet``)."""
-    from ga_nas.datasets.io import format_of, frame_writer, read_dataset, write_atomic
+    from ga_nas.datasets.io import format_of, frame_writer, write_atomic
 
     out = Path(out)
     fmt = check_output_file(out, force, format_of)
     estimator = load_estimator(model)
-    dataset = read_dataset(data, columns=list(estimator.required_columns))
+    dataset = read_for(estimator, data)
     frame = split_of(estimator, dataset).frame  # with the run's split column, for the run's own data
     added = [*ESTIMATE_COLUMNS, *(FILTER_COLUMNS if filter is not None else ())]
     clash = [c for c in added if c in frame.columns]
@@ -172,8 +201,6 @@ def evaluate_files(
     estimator's estimates (:mod:`ga_nas.estimator.timeseries`, Figs. 5.19-5.22); existing files
     are refused unless ``force``.
     """
-    from ga_nas.datasets.io import read_dataset
-
     targets = _accuracy_targets(out, force)
     if baseline is not None and baseline != "lookup" and not Path(baseline).exists():
         raise ConfigError(f"{option('baseline')} {baseline!r}: give 'lookup' or the path of a saved estimator")
@@ -181,8 +208,7 @@ def evaluate_files(
         raise ConfigError(f"{option('tyre')} goes with {option('baseline')} lookup")
 
     estimator = load_estimator(model)
-    needed = [*estimator.required_columns, "alpha", "mu"]
-    dataset = read_dataset(data, columns=list(dict.fromkeys(needed)))
+    dataset = read_for(estimator, data, ("alpha", "mu"))
     name = str(dataset.path)
     splits = split_of(estimator, dataset)
     frame = splits.frame
@@ -317,7 +343,9 @@ __all__ = [
     "estimate_file",
     "evaluate_estimator",
     "evaluate_files",
+    "header_of",
     "load_estimator",
+    "read_for",
     "sidecar_tyre",
     "split_of",
 ]

@@ -105,6 +105,8 @@ def evaluate_model_files(
             f"{option('baseline')} and {option('tyre')} are for friction models (outputs alpha and mu or mu_u); {model_path} gives "
             f"{', '.join(network.architecture.outputs)}"
         )
+    if friction:  # a signal the estimator needs and the data lacks: refused, with the reason, before any work
+        _check_friction_signals(network, doc, model_path, data)
     from ga_nas.columns import base_columns
     from ga_nas.models.data_split import with_run_split
     from ga_nas.prediction.selection import select_split
@@ -128,6 +130,21 @@ def evaluate_model_files(
         written = write_evaluation_files(evaluation, folder)
         report["files"] = [*report.get("files", []), *map(str, written)]
     return report
+
+
+def _check_friction_signals(network: Any, doc: Mapping[str, Any], model_path: Path, data: str | os.PathLike[str]) -> None:
+    from ga_nas.errors import DataError
+    from ga_nas.estimator.evaluation import header_of
+    from ga_nas.estimator.network import FrictionEstimator
+    from ga_nas.models import MODEL_JSON
+
+    columns = header_of(Path(data))
+    if columns is None:
+        return
+    estimator = FrictionEstimator(network, source=str(model_path / MODEL_JSON), metadata=doc)
+    problem = estimator.missing_columns_message(columns, str(data))
+    if problem:
+        raise DataError(problem)
 
 
 __all__ = ["evaluate_model_files", "is_friction_model"]

@@ -17,15 +17,32 @@ class ReliabilitySettings(StrictModel):
     """When an estimate of the friction coefficient counts as reliable, and what replaces it
     where it cannot be computed.
 
+    Which test reads which signal depends on what the estimator gives
+    (:mod:`ga_nas.estimator.derive`):
+
+    - finiteness of the raw estimates (alpha, mu and/or mu_u): every estimator;
+    - ``min_mu`` / ``max_mu`` on ``mu_hat`` (estimated, or derived from ``mu_u``): every estimator;
+    - ``min_abs_mu_u`` on ``|mu_u_hat|`` (estimated, or derived from ``mu``): every estimator;
+    - ``min_force_ratio`` on ``|F| / Fz`` and ``min_load`` on ``Fz``: only an estimator that lacks
+      ``mu`` or ``mu_u`` and so reads ``F`` and ``Fz`` (measured, or estimated by a first
+      network in series).
+
     A row is **reliable** when every raw estimate is finite and
 
     - ``|mu_u_hat| >= min_abs_mu_u`` (below it the tyre works almost in adhesion and the
       friction coefficient is not observable; deriving ``mu = |F| / (|mu_u| Fz)`` divides by
       almost zero),
-    - ``|F| / Fz >= min_force_ratio`` with ``|F| = sqrt(Fx^2 + Fy^2)`` (no planar force, no
-      information),
-    - ``Fz >= min_load`` [N] (a lifted wheel),
-    - ``min_mu <= mu_hat <= max_mu`` (a value outside is not a friction coefficient).
+    - ``min_mu <= mu_hat <= max_mu`` (a value outside is not a friction coefficient),
+
+    and, where the estimator derives ``mu`` from ``mu_u`` (or ``mu_u`` from ``mu``) and therefore
+    reads the planar force ``|F| = sqrt(Fx^2 + Fy^2)`` (``Fx = 0`` for the ``lateral``
+    utilisation or where absent) and the load ``Fz``,
+
+    - ``|F| / Fz >= min_force_ratio`` (no planar force, no information),
+    - ``Fz >= min_load`` [N] (a lifted wheel).
+
+    An estimator that gives both ``mu`` and ``mu_u`` (a car's network: six suspension signals
+    in, alpha, mu_u and mu out) reads no force at all: its tests use only its own estimates.
 
     Where ``mu_hat`` is derived (the estimator gives ``mu_u``) and the row is not reliable, or
     where ``mu_hat`` is not finite or outside ``[min_mu, max_mu]``, ``mu_hat`` is replaced by the

@@ -250,8 +250,13 @@ def quantities(plan: EstimatorPlan, values: Mapping[str, np.ndarray]) -> dict[st
     float64 numpy, as the generated code defines them."""
     f = plan.friction
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        force_ratio = np.sqrt(sum(values[c] * values[c] for c in f.force)) / np.maximum(values[f.load], f.min_load)
-        sign = np.where(values[f.sign_of] < 0, -1.0, 1.0)
+        n = len(values[f.alpha])
+        if f.force and f.load is not None and f.sign_of is not None:
+            load = values[f.load]
+            force_ratio = np.sqrt(sum(values[c] * values[c] for c in f.force)) / np.maximum(load, f.min_load)
+            sign = np.where(values[f.sign_of] < 0, -1.0, 1.0)
+        else:
+            load, force_ratio, sign = np.zeros(n), np.zeros(n), np.ones(n)
         if f.mu is not None:
             mu = values[f.mu]
         else:
@@ -263,7 +268,7 @@ def quantities(plan: EstimatorPlan, values: Mapping[str, np.ndarray]) -> dict[st
             usable = np.isfinite(mu) & (mu > 0)
             abs_mu_u = np.where(usable, np.abs(sign * force_ratio / np.where(usable, mu, 1.0)), 0.0)
     return {"alpha": values[f.alpha], "mu": mu, "abs_mu_u": abs_mu_u, "force_ratio": force_ratio,
-            "load": values[f.load]}
+            "load": load}
 
 
 def _filtered_error(frame: pd.DataFrame, python: Mapping[str, Any], c: Mapping[str, np.ndarray]) -> dict[str, dict[str, float]]:

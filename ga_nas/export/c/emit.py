@@ -107,15 +107,12 @@ def estimate_function(plan: EstimatorPlan, precision: Precision, name: str) -> l
 def friction_lines(friction: FrictionPlan, precision: Precision, name: str) -> tuple[list[str], list[str]]:
     """Declarations and code from the values to ``out->alpha_hat, mu_u_hat, mu_hat, reliable``."""
     real, lit, m = f"{name}_real", precision.literal, precision.math
-    decl = [f"    {real} {v};" for v in ("force_ratio", "sign", "mu", "abs_mu_u", "mu_hat", "mu_u_hat")]
+    names = ("force_ratio", "sign") if friction.force else ()
+    decl = [f"    {real} {v};" for v in (*names, "mu", "abs_mu_u", "mu_hat", "mu_u_hat")]
     decl += ["    int reliable;", "    int replace;"]
     alpha = f"v_{friction.alpha}"
-    squares = " + ".join(f"(v_{f} * v_{f})" for f in friction.force)
-    load, sign_of = f"v_{friction.load}", f"v_{friction.sign_of}"
-    code = [
-        f"    force_ratio = {m('sqrt')}({squares}) / (({load} > {lit(friction.min_load)}) ? {load} : {lit(friction.min_load)});",
-        f"    sign = ({sign_of} < {lit(0.0)}) ? {lit(-1.0)} : {lit(1.0)};",
-    ]
+    load = f"v_{friction.load}"
+    code = _force_lines(friction, precision)
     huge = "HUGE_VALF" if precision.single else "HUGE_VAL"
     if friction.mu is not None:
         code.append(f"    mu = v_{friction.mu};")
@@ -135,7 +132,7 @@ def friction_lines(friction: FrictionPlan, precision: Precision, name: str) -> t
     else:
         code += _flag("replace", "reliable != 0", negate=True)
     code.append("    mu_hat = (replace != 0) ? s->last_mu : mu;")
-    derived = "(sign * force_ratio) / mu_hat"
+    derived = "(sign * force_ratio) / mu_hat" if friction.force else lit(0.0)
     if friction.mu_u is not None:
         code.append(f"    mu_u_hat = (isfinite(v_{friction.mu_u}) != 0) ? v_{friction.mu_u} : ({derived});")
     else:
@@ -150,6 +147,19 @@ def friction_lines(friction: FrictionPlan, precision: Precision, name: str) -> t
         "    }",
     ]
     return decl, code
+
+
+def _force_lines(friction: FrictionPlan, precision: Precision) -> list[str]:
+    """``force_ratio`` and ``sign`` from the planar force and the load (none where no force is read)."""
+    lit, m = precision.literal, precision.math
+    if not friction.force:
+        return []
+    squares = " + ".join(f"(v_{f} * v_{f})" for f in friction.force)
+    load, sign_of = f"v_{friction.load}", f"v_{friction.sign_of}"
+    return [
+        f"    force_ratio = {m('sqrt')}({squares}) / (({load} > {lit(friction.min_load)}) ? {load} : {lit(friction.min_load)});",
+        f"    sign = ({sign_of} < {lit(0.0)}) ? {lit(-1.0)} : {lit(1.0)};",
+    ]
 
 
 def _flag(variable: str, condition: str, *, negate: bool = False) -> list[str]:

@@ -138,7 +138,8 @@ def documentation(
 def friction_doc(plan: EstimatorPlan) -> list[str]:
     f = plan.friction
     force = " + ".join(f"{c}^2" for c in f.force)
-    lines = [f"|F| = sqrt({force}); force_ratio = |F| / max({f.load}, {f.min_load!r}).",
+    lines = [f"|F| = sqrt({force}); force_ratio = |F| / max({f.load}, {f.min_load!r})." if f.force
+             else "No force is read: the network gives mu and mu_u (a non-finite mu_u becomes 0).",
              f"mu: the network's {f.mu}." if f.mu else f"mu = force_ratio / |{f.mu_u}| (the network's {f.mu_u}).",
              f"|mu_u|: |the network's {f.mu_u}|." if f.mu_u
              else f"|mu_u| = |sgn({f.sign_of}) force_ratio / mu|.",

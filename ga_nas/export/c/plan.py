@@ -117,7 +117,9 @@ class FrictionPlan:
 
     ``mu`` / ``mu_u``: the values holding the network's ``mu`` / ``mu_u`` (``None``: derived).
     ``force``: the planar force's components (``("Fy",)`` lateral, ``("Fx", "Fy")``
-    resultant); ``sign_of``: the value whose sign ``mu_u`` carries; ``load``: ``Fz``.
+    resultant); ``sign_of``: the value whose sign ``mu_u`` carries; ``load``: ``Fz``. A network
+    that gives both ``mu`` and ``mu_u`` reads no force: ``force`` is empty, ``sign_of`` and
+    ``load`` are ``None``, and no test reads a force.
     ``finite``: quantities that must be finite for a reliable row (``alpha``, ``mu``, ``abs_mu_u``).
     ``replace``: ``unreliable`` (``mu_hat`` is the last reliable value wherever the row is not
     reliable) or ``invalid_mu`` (only where ``mu`` is not finite or fails a test on ``mu``).
@@ -127,8 +129,8 @@ class FrictionPlan:
     mu: str | None
     mu_u: str | None
     force: tuple[str, ...]
-    sign_of: str
-    load: str
+    sign_of: str | None
+    load: str | None
     min_load: float
     tests: tuple[Test, ...]
     finite: tuple[str, ...]
@@ -184,20 +186,22 @@ def describe_estimator(
     ratios = tuple(Ratio(name, *DERIVED[name]) for name in estimator.inputs if name in DERIVED)
     network = network_plan(estimator.forward_pass, estimator.network, name="net")
     gives = set(estimator.gives)
+    forces = bool(estimator.force_signals)
     tests = (
         Test("mu", ">=", float(limits.min_mu), "min_mu"),
         Test("mu", "<=", float(limits.max_mu), "max_mu"),
         Test("abs_mu_u", ">=", float(limits.min_abs_mu_u), "min_abs_mu_u"),
-        Test("force_ratio", ">=", float(limits.min_force_ratio), "min_force_ratio"),
-        Test("load", ">=", float(limits.min_load), "min_load"),
     )
+    if forces:
+        tests += (Test("force_ratio", ">=", float(limits.min_force_ratio), "min_force_ratio"),
+                  Test("load", ">=", float(limits.min_load), "min_load"))
     friction = FrictionPlan(
         alpha="alpha",
         mu="mu" if "mu" in gives else None,
         mu_u="mu_u" if "mu_u" in gives else None,
-        force=("Fx", "Fy") if estimator.utilisation == "resultant" else ("Fy",),
-        sign_of="Fy",
-        load="Fz",
+        force=(("Fx", "Fy") if estimator.utilisation == "resultant" else ("Fy",)) if forces else (),
+        sign_of="Fy" if forces else None,
+        load="Fz" if forces else None,
         min_load=float(limits.min_load),
         tests=tests,
         finite=("alpha", "mu", "abs_mu_u"),
@@ -222,7 +226,7 @@ def _step_signals(estimator: Any) -> tuple[str, ...]:
     """The measured signals of one sample, in the order ``stream().update`` needs them (its
     ``required_columns``), and ``Fx`` where the planar force is the resultant."""
     names = list(estimator.required_columns)
-    if estimator.utilisation == "resultant" and "Fx" not in names:
+    if estimator.force_signals and estimator.utilisation == "resultant" and "Fx" not in names:
         names.append("Fx")
     return tuple(names)
 

@@ -93,6 +93,7 @@ def test_a_small_thesis_run_and_its_evaluation_draw_the_time_series(tmp_path, mo
     assert figures == ["timeseries_slalom_high.png", "timeseries_slalom_low.png"]
     for name in figures:
         assert (tmp_path / "evaluation" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    _the_winner_runs_on_the_six_signals_alone(cli, tmp_path, report)
     # a second evaluation into the same folder is refused (the figures too), and writes nothing
     for name in ("accuracy.csv", "accuracy.png", "metrics.csv"):
         (tmp_path / "evaluation" / name).unlink()
@@ -100,6 +101,27 @@ def test_a_small_thesis_run_and_its_evaluation_draw_the_time_series(tmp_path, mo
     code, _, err = cli("evaluate", "runs/small/export", "datasets/thesis_small.parquet", "--out", "evaluation")
     assert code == 2 and "timeseries_slalom_high.png" in err and "already exist" in err
     assert {p.name: p.stat().st_mtime_ns for p in (tmp_path / "evaluation").iterdir()} == before
+
+
+def _the_winner_runs_on_the_six_signals_alone(cli, tmp_path, report):
+    """Issue 19: the car's data -- the six suspension signals and the labels, no tyre force --
+    is enough for the exported winner (it gives mu: its reliability reads its own estimates)."""
+    import numpy as np
+    import pandas as pd
+
+    frame = pd.read_parquet(tmp_path / "datasets" / "thesis_small.parquet")
+    labels = [c for c in ("t", "manoeuvre", "wheel", "split", "alpha", "mu_u", "mu") if c in frame.columns]
+    frame[[*SIX, *labels]].to_parquet(tmp_path / "car.parquet", index=False)
+    code, out, err = cli("evaluate", "runs/small/export", "car.parquet", "--json", "--series", "manoeuvre,wheel")
+    assert code == 0, err
+    car = json.loads(out)
+    # the same rows, the same estimates: the measured forces never entered
+    assert car["rows"] == report["rows"] and car["reliable"] == report["reliable"]
+    for key in ("mu_mean", "mu_filtered_mean", "mu_u_mean", "alpha_mean"):
+        assert np.isfinite(car["overall"][key]) and car["overall"][key] == report["overall"][key], key
+    code, _, err = cli("estimate", "runs/small/export", "car.parquet", "--out", "car_estimates.csv")
+    assert code == 0, err
+    assert np.isfinite(pd.read_csv(tmp_path / "car_estimates.csv")["mu_filtered"]).all()
 
 
 @pytest.mark.slow

@@ -185,6 +185,30 @@ def _format_report(report: dict[str, Any]) -> str:
     return _format_friction_report(report)
 
 
+def _format_lag(lag: dict[str, Any]) -> list[str]:
+    """The filter's lag per change of surface and its steady-state error per surface."""
+    tols = [f"{t:g}" for t in lag["tolerances"]]
+    rows = [["series", "change", "t [s]", *(f"lag {t} [s]" for t in tols)]]
+    for seg in lag["segments"]:
+        if seg["kind"] != "change":
+            continue
+        lags = [seg["lag"][t]["s"] if seg["lag"][t]["s"] is not None else seg["lag"][t]["samples"] for t in tols]
+        rows.append([str(seg["series"]), f"{seg['from']:.3f} -> {seg['to']:.3f}", _fmt(seg["t"], 1.0, 2),
+                     *("not settled" if v is None else f"{v:g}" for v in lags)])
+    lines = [f"the filter's lag (until mu filtered stays within {' / '.join(tols)} of the true mu; surface: "
+             f"{lag['surface_column']}):"]
+    if len(rows) > 1:
+        widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+        lines += ["  ".join(c.rjust(w) if i else c.ljust(w) for i, (c, w) in enumerate(zip(r, widths, strict=True)))
+                  for r in rows]
+    else:
+        lines.append("  no change of surface in these rows")
+    lines += [f"steady-state mean |mu filtered - mu| on surface {s['surface']:.3f}: "
+              f"{_fmt(s['mu_filtered_mean_abs_error'])} ({s['rows']:,} rows, {s['unsettled']} unsettled segments)"
+              for s in lag["steady_state"]]
+    return lines
+
+
 def _format_friction_report(report: dict[str, Any]) -> str:
     est = report["estimator"]
     lines = [
@@ -194,6 +218,8 @@ def _format_friction_report(report: dict[str, Any]) -> str:
         f"mean absolute errors by true |mu_u| ({report['note']}):",
         *_format_table(report),
     ]
+    if report.get("lag"):
+        lines += ["", *_format_lag(report["lag"])]
     if "baseline" in report:
         base = report["baseline"]
         lines += ["", f"baseline {base['label']} ({base['estimator']['source']}): {base['reliable']:,} reliable", *_format_table(base)]

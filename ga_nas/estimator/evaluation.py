@@ -100,8 +100,13 @@ class Evaluation:
     filter: FilterSettings | None
     estimates: pd.DataFrame
     table: AccuracyTable
+    #: the filter's lag and steady-state error per surface (:func:`ga_nas.estimator.lag.filter_lag`)
+    lag: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
+        from ga_nas.estimator.lag import lag_summary
+
+        lag = {} if self.lag is None else {"lag": {**self.lag, "summary": lag_summary(self.lag)}}
         return {
             "label": self.label,
             "estimator": self.estimator.describe(),
@@ -110,6 +115,7 @@ class Evaluation:
             "reliable": int(self.estimates["reliable"].sum()),
             "filter": None if self.filter is None else self.filter.model_dump(),
             **self.table.to_dict(),
+            **lag,
         }
 
 
@@ -125,11 +131,19 @@ def evaluate_estimator(
     label: str = "estimator",
 ) -> Evaluation:
     """Estimate the rows of ``split`` (the filter runs over those rows only, series by series,
-    so that no estimate of another split leaks in) and tabulate the accuracy by utilisation."""
+    so that no estimate of another split leaks in) and tabulate the accuracy by utilisation;
+    with a filter and a surface column, also the filter's lag (:mod:`ga_nas.estimator.lag`)."""
+    from ga_nas.estimator.base import series_codes
+    from ga_nas.estimator.lag import filter_lag, series_names
+
     rows = select_split(frame, split, data_name)
     estimates = estimator.predict(rows, filter=filter, series=series, data_name=data_name)
     table = accuracy_by_utilisation(rows, estimates, n_bins=n_bins, data_name=data_name)
-    return Evaluation(label, estimator, split, filter, estimates, table)
+    lag = None
+    if filter is not None:
+        codes = series_codes(rows, series, data_name)
+        lag = filter_lag(rows, estimates, codes, names=series_names(rows, codes))
+    return Evaluation(label, estimator, split, filter, estimates, table, lag)
 
 
 # --------------------------------------------------------------------------- files

@@ -118,7 +118,8 @@ def filter_lag(
             "series": names[code] if names is not None else code,
             "kind": "change" if code in previous else "start",
             "from": previous.get(code), "to": level, "rows": len(rows),
-            "t": None if t is None else float(t[rows[0]]), "lag": {},
+            "t": None if t is None else float(t[rows[0]]),
+            "duration_s": None if t is None else float(t[rows[-1]] - t[rows[0]]), "lag": {},
         }
         for tol in tolerances:
             k = settle_index(error[rows], tol)

@@ -13,8 +13,15 @@ from ga_nas.cli.app import app
 
 @app.command("export")
 def export_command(
-    source: Annotated[Path, typer.Argument(help="run directory, or an exported model folder (for --format c)")],
+    source: Annotated[Path | None, typer.Argument(help="run directory, or an exported model folder (for --format c)")] = None,
+    *,
     out: Annotated[Path, typer.Option("--out", help="folder to write the export into")],
+    chain: Annotated[
+        tuple[Path, Path] | None,
+        typer.Option("--chain", metavar="FIRST SECOND", help="two exported model folders in series (Fig. 5.17): "
+                                                             "FIRST's outputs feed SECOND, a friction model; "
+                                                             "writes one chain folder (chain.json, first/, second/, model.onnx)"),
+    ] = None,
     member: Annotated[
         str, typer.Option("--member", help="best, a rank (1 = best; ranks whose weights are kept), a canonical key, "
                                     "pareto:K (K-th of the front from the smallest) or pareto:max_params=N")
@@ -46,9 +53,13 @@ def export_command(
     force: Annotated[bool, typer.Option("--force", help="replace an export already in --out")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
-    """Export one network of a run: model.json + model.safetensors (+ TorchScript, ONNX, C), history, plots; or the C of a model folder."""
+    """Export one network of a run: model.json + model.safetensors (+ TorchScript, ONNX, C), history, plots; or the C of a model folder; or, with --chain FIRST SECOND, two model folders in series as one chain folder."""
     from ga_nas.export import run_export
     from ga_nas.export.command import DEFAULT_FILTER
+
+    if chain is not None or source is None:
+        _export_chain(source, chain, out, force=force, as_json=as_json)
+        return
 
     filter_value = DEFAULT_FILTER if filter_text is None and not no_filter else _filter_option(filter_text, no_filter)
     outcome = run_export(source, out, member=member, formats=formats, retrain=retrain, force=force,
@@ -64,6 +75,25 @@ def export_command(
         from ga_nas.cli.c_export import print_c_export
 
         print_c_export(outcome.c)
+
+
+def _export_chain(source: Path | None, chain: tuple[Path, Path] | None, out: Path, *, force: bool, as_json: bool) -> None:
+    from ga_nas.errors import ConfigError
+
+    if chain is None:
+        raise ConfigError("give a SOURCE (a run directory or a model folder), or --chain FIRST SECOND")
+    if source is not None:
+        raise ConfigError(f"--chain takes the two model folders; give no SOURCE (got {source})")
+    from ga_nas.export.chain import save_chain
+
+    est = save_chain(chain[0], chain[1], out, force=force)
+    if as_json:
+        typer.echo(json.dumps({"chain": str(out), **est.describe()}, allow_nan=False))
+        return
+    first = est.first.architecture
+    typer.echo(f"wrote {out}: {', '.join(est.inputs)} -> [{first.describe()}] -> {', '.join(first.outputs)} "
+               f"-> [{est.second.network.architecture.describe()}] -> {', '.join(est.gives)}"
+               f"{' (model.onnx: one graph)' if (out / 'model.onnx').exists() else ''}")
 
 
 def _filter_option(filter_text: str | None, no_filter: bool) -> Any:

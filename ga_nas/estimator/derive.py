@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ga_nas.errors import option
 from ga_nas.estimator.settings import ReliabilitySettings
 
 #: The quantities an estimator may give (model outputs), by name.
@@ -49,7 +50,7 @@ def missing_force_message(gives: Sequence[str], missing: Sequence[str]) -> str:
         why = "it gives mu, not mu_u, and derives mu_u = sgn(Fy) |F| / (mu Fz)"
     names = ", ".join(map(repr, missing))
     return (f"{why} from the planar force and the load, so it needs {names}, measured or estimated "
-            "(e.g. by a suspension network in series, `ga-nas export --chain`)")
+            f"(e.g. by a suspension network in series: ga-nas export {option('chain')} FIRST SECOND)")
 
 
 @dataclass(frozen=True)

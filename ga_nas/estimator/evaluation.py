@@ -30,11 +30,15 @@ ACCURACY_PNG = "accuracy.png"
 
 def load_estimator(path: str | os.PathLike[str], *, reliability: ReliabilitySettings | None = None) -> BaseFrictionEstimator:
     """A model folder (``model.json`` + weights) -> :class:`~ga_nas.estimator.FrictionEstimator`;
+    a chain folder (``chain.json``, ``ga-nas export`` with the option ``chain``) -> :class:`~ga_nas.estimator.chain.ChainedEstimator`;
     a ``.npz`` file -> :class:`~ga_nas.estimator.LookupTableEstimator`."""
+    from ga_nas.estimator.chain import ChainedEstimator, is_chain
     from ga_nas.estimator.lookup import LookupTableEstimator
     from ga_nas.estimator.network import FrictionEstimator
 
     path = Path(path)
+    if is_chain(path):
+        return ChainedEstimator.load(path, reliability=reliability)
     if path.is_dir():
         return FrictionEstimator.load(path, reliability=reliability)
     if path.suffix.lower() == ".npz":

@@ -93,7 +93,9 @@ def evaluate_model_files(
             raise ConfigError(f"{option('out')} {folder}: exists and is not a folder")
         refuse_existing(evaluation_files(folder), force=force)
 
-    if not model_path.is_dir():  # a look-up table: the friction report only
+    from ga_nas.estimator.chain import is_chain
+
+    if not model_path.is_dir() or is_chain(model_path):  # a look-up table or a chain: the friction report only
         return {"kind": "friction", **evaluate_files(
             model, data, baseline=baseline, tyre=tyre, split=split, filter=filter, series=series,
             n_bins=n_bins, out=out, force=force)}

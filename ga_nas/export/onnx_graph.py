@@ -39,18 +39,18 @@ def require_onnx() -> tuple[Any, Any]:
     return onnx, onnxruntime
 
 
-def onnx_bytes(network: Network, metadata: Mapping[str, str], *, doc_string: str = "") -> bytes:
-    """The ONNX model of ``network`` (raw inputs -> outputs in original units) as bytes."""
-    onnx, _ = require_onnx()
-    from onnx import TensorProto, helper, numpy_helper
+def mlp_nodes(network: Network, source: str, target: str, prefix: str = "") -> tuple[list[Any], list[Any]]:
+    """``(nodes, initializers)`` of ``network`` with its scaling, from the tensor ``source`` (raw
+    inputs, ``(n, n_inputs)``) to ``target`` (outputs in original units); every other name starts
+    with ``prefix`` (so that two networks fit into one graph)."""
+    from onnx import helper, numpy_helper
 
-    arch = network.architecture
     initializers = []
     nodes = []
 
     def constant(name: str, value: np.ndarray) -> str:
-        initializers.append(numpy_helper.from_array(np.ascontiguousarray(value, dtype=np.float64), name))
-        return name
+        initializers.append(numpy_helper.from_array(np.ascontiguousarray(value, dtype=np.float64), prefix + name))
+        return prefix + name
 
     in_gain, in_bias = network.input_scaler.affine()
     out = network.output_scaler
@@ -63,16 +63,16 @@ def onnx_bytes(network: Network, metadata: Mapping[str, str], *, doc_string: str
             constants[value] = constant(f"c{len(constants)}", np.array(value))
         return constants[value]
 
-    nodes.append(helper.make_node("Mul", [INPUT_NAME, constant("in_gain", in_gain)], ["scaled_gain"]))
-    nodes.append(helper.make_node("Add", ["scaled_gain", constant("in_bias", in_bias)], ["a0"]))
-    current = "a0"
+    nodes.append(helper.make_node("Mul", [source, constant("in_gain", in_gain)], [prefix + "scaled_gain"]))
+    nodes.append(helper.make_node("Add", [prefix + "scaled_gain", constant("in_bias", in_bias)], [prefix + "a0"]))
+    current = prefix + "a0"
     for i, layer in enumerate(network.layers):
-        z = f"z{i + 1}"
+        z = f"{prefix}z{i + 1}"
         nodes.append(helper.make_node(
             "Gemm", [current, constant(f"layers.{i}.weight", layer.weight), constant(f"layers.{i}.bias", layer.bias)],
-            [z], transB=1, name=f"layer{i}",
+            [z], transB=1, name=f"{prefix}layer{i}",
         ))
-        a = f"a{i + 1}"
+        a = f"{prefix}a{i + 1}"
         steps = activation(layer.activation).steps  # the activation table's elementwise steps
         names = [z] + [f"{z}_s{j}" for j in range(1, len(steps))] + [a]
         if not steps:
@@ -84,16 +84,18 @@ def onnx_bytes(network: Network, metadata: Mapping[str, str], *, doc_string: str
                 kind = {"mul": "Mul", "add": "Add"}[op]
                 nodes.append(helper.make_node(kind, [names[j], scalar(float(value))], [names[j + 1]]))
         current = a
-    nodes.append(helper.make_node("Mul", [current, constant("out_gain", out_gain)], ["unscaled_gain"]))
-    nodes.append(helper.make_node("Add", ["unscaled_gain", constant("out_bias", out_bias)], [OUTPUT_NAME]))
+    nodes.append(helper.make_node("Mul", [current, constant("out_gain", out_gain)], [prefix + "unscaled_gain"]))
+    nodes.append(helper.make_node("Add", [prefix + "unscaled_gain", constant("out_bias", out_bias)], [target]))
+    return nodes, initializers
 
-    graph = helper.make_graph(
-        nodes,
-        "ga_nas_mlp",
-        [helper.make_tensor_value_info(INPUT_NAME, TensorProto.DOUBLE, ["n", len(arch.inputs)])],
-        [helper.make_tensor_value_info(OUTPUT_NAME, TensorProto.DOUBLE, ["n", len(arch.outputs)])],
-        initializers,
-    )
+
+def finish_model(nodes: list[Any], initializers: list[Any], inputs: list[Any], outputs: list[Any],
+                 metadata: Mapping[str, str], *, doc_string: str = "", name: str = "ga_nas_mlp") -> bytes:
+    """The checked ONNX model of a graph (opset :data:`OPSET`) as bytes."""
+    onnx, _ = require_onnx()
+    from onnx import helper
+
+    graph = helper.make_graph(nodes, name, inputs, outputs, initializers)
     model = helper.make_model(
         graph, opset_imports=[helper.make_opsetid("", OPSET)], producer_name="ga-nas", doc_string=doc_string,
     )
@@ -101,6 +103,21 @@ def onnx_bytes(network: Network, metadata: Mapping[str, str], *, doc_string: str
     helper.set_model_props(model, {str(k): str(v) for k, v in metadata.items()})
     onnx.checker.check_model(model, full_check=True)
     return model.SerializeToString()
+
+
+def onnx_bytes(network: Network, metadata: Mapping[str, str], *, doc_string: str = "") -> bytes:
+    """The ONNX model of ``network`` (raw inputs -> outputs in original units) as bytes."""
+    require_onnx()
+    from onnx import TensorProto, helper
+
+    arch = network.architecture
+    nodes, initializers = mlp_nodes(network, INPUT_NAME, OUTPUT_NAME)
+    return finish_model(
+        nodes, initializers,
+        [helper.make_tensor_value_info(INPUT_NAME, TensorProto.DOUBLE, ["n", len(arch.inputs)])],
+        [helper.make_tensor_value_info(OUTPUT_NAME, TensorProto.DOUBLE, ["n", len(arch.outputs)])],
+        metadata, doc_string=doc_string,
+    )
 
 
 def run_onnx(data: bytes, x: np.ndarray) -> np.ndarray:

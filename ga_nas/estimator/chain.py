@@ -75,6 +75,20 @@ class ChainedEstimator(BaseFrictionEstimator):
         self.metadata: dict[str, Any] = {}
         self._mlp1 = LeanMLP.from_network(first)
         self._outputs1 = tuple(arch1.outputs)
+        self._mlp2 = second.forward_pass
+        self._gives2 = tuple(second.gives)
+        self._provided = tuple((name, self._outputs1.index(name)) for name in self.provides)
+        self._plan = tuple(self._source(name) for name in second.inputs)
+
+    def _source(self, name: str) -> tuple[Any, ...]:
+        """Where one sample's value of the second network's input ``name`` comes from:
+        ``(0, i)`` the i-th measured input, ``(1, j)`` the j-th estimate, ``(2, a, b)`` the ratio."""
+        if name in DERIVED:
+            numerator, load = DERIVED[name]
+            return (2, self._source(numerator), self._source(load))
+        if name in self._outputs1:
+            return (1, self._outputs1.index(name))
+        return (0, self.inputs.index(name))
 
     @classmethod
     def load(cls, folder: str | os.PathLike[str], *, reliability: ReliabilitySettings | None = None) -> ChainedEstimator:
@@ -118,12 +132,21 @@ class ChainedEstimator(BaseFrictionEstimator):
         return {**raw, **{name: estimated[name] for name in self.provides}}
 
     def raw_estimate_one(self, values: Sequence[float]) -> tuple[dict[str, float], bool]:
-        known: dict[str, Any] = dict(zip(self.inputs, values, strict=True))
         y1 = self._mlp1.forward_one(values)
-        estimated = {name: float(y1[i]) for i, name in enumerate(self._outputs1)}
-        known.update(estimated)
-        raw, valid = self.second.raw_estimate_one(self._second_inputs(known))
-        return {**raw, **{name: estimated[name] for name in self.provides}}, valid
+        sources = (values, y1)
+        x2 = []
+        for where in self._plan:  # the same IEEE operations as _second_inputs
+            if where[0] == 2:
+                (i, a), (j, b) = where[1], where[2]
+                num, den = float(sources[i][a]), float(sources[j][b])
+                x2.append(num / den if den > 0 else float("nan"))
+            else:
+                x2.append(float(sources[where[0]][where[1]]))
+        y2 = self._mlp2.forward_one(x2)
+        raw = {name: y2[k] for k, name in enumerate(self._gives2)}
+        for name, j in self._provided:
+            raw[name] = float(y1[j])
+        return raw, True
 
     def describe(self) -> dict[str, Any]:
         arch1 = self.first.architecture

@@ -107,6 +107,12 @@ def run_export(
     if Path(source).is_file():
         raise ConfigError(f"{source}: a file, not a run directory or a model folder (a look-up table is not a "
                           "network: only networks are exported)")
+    from ga_nas.estimator.chain import is_chain
+
+    if is_chain(source):
+        raise ConfigError(f"{source}: a chain of two networks (chain.json), already exported: its ONNX graph is "
+                          f"model.onnx in the folder; the C export of a chain is not available (export "
+                          f"{option('formats')} c of each part, first/ and second/)")
     if is_model_folder(source):
         extra = [f for f in network_formats if f != "safetensors"]
         if extra or options is None:

@@ -47,6 +47,9 @@ def load_model(path: str | os.PathLike[str]) -> tuple[Any, dict[str, Any]]:
     from ga_nas.errors import ModelFileError
     from ga_nas.models import MODEL_JSON, load_network_with_metadata
 
+    if (Path(path) / "chain.json").is_file() and not (Path(path) / MODEL_JSON).exists():
+        raise ModelFileError(f"{path}: a chain of two networks (chain.json), not one network; estimate with it "
+                             "(ga-nas estimate, ga-nas evaluate), or predict with each part (first/, second/)")
     network, doc = load_network_with_metadata(path)
     for group in ("inputs", "outputs"):
         for i, item in enumerate(doc[group]):

@@ -164,3 +164,12 @@ def test_cli_refuses_a_chain_that_cannot_be_made_and_writes_nothing(cli, tmp_pat
     lines = [line for line in err.splitlines() if line.strip()]
     assert code == 2 and len(lines) == 1 and lines[0].startswith("ga-nas: error:") and "'Fz'" in lines[0]
     assert not (tmp_path / "chain").exists()
+
+
+def test_a_chain_folder_is_not_taken_for_one_network(cli, chain_dir, tmp_path):
+    data = tmp_path / "car.parquet"
+    car_frame().to_parquet(data, index=False)
+    code, _, err = cli("predict", chain_dir, data, "--out", tmp_path / "p.csv")
+    assert code == 2 and "a chain of two networks" in err and not (tmp_path / "p.csv").exists()
+    code, _, err = cli("export", chain_dir, "--out", tmp_path / "c", "--format", "c")
+    assert code == 2 and "the C export of a chain is not available" in err and not (tmp_path / "c").exists()

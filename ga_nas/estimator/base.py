@@ -12,7 +12,7 @@ Outputs (:meth:`~BaseFrictionEstimator.predict`, one row per input row, same ind
 column       unit   meaning
 ============ ====== =============================================================================
 alpha_hat    rad    estimated side slip angle
-mu_u_hat     \\-     estimated utilised friction (sign of ``Fy``)
+mu_u_hat     \\-     estimated utilised friction (where derived: the sign of ``Fy``)
 mu_hat       \\-     estimated friction coefficient (a fallback where not reliable, see below)
 reliable     bool   the row passes :class:`~ga_nas.estimator.settings.ReliabilitySettings`
 mu_filtered  \\-     with a filter: the weighted moving average of Sec. 5.4.4

@@ -76,7 +76,12 @@ class FilterSettings(StrictModel):
     ``|mu_u_hat| > threshold`` (strictly), otherwise the buffer -- and the filtered value --
     stay as they are ("it is probably better to keep a reliable old estimate than replace it
     by an unreliable new estimate"). Before anything is accepted the filtered value is
-    ``initial``.
+    ``initial`` (1.0: the start value; the buffer starts empty, so the first accepted estimate
+    replaces it at once).
+
+    The defaults (``length`` 20, ``threshold`` 0.3, the thesis's) are on the accuracy-lag front
+    of the thesis manoeuvres' training set (``bench/filter_sweep.py``; docs/thesis_comparison.md,
+    "The filter's lag"); ``ga-nas evaluate`` reports the lag per change of surface.
     """
 
     length: Annotated[int, Field(ge=1, le=100_000)] = 20

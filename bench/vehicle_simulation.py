@@ -25,6 +25,7 @@ sys.path.insert(0, str(ROOT))
 
 from ga_nas.config import load_config  # noqa: E402
 from ga_nas.config.vehicle import ManoeuvreDatasetSpec, UniformFriction  # noqa: E402
+from ga_nas.datasets.vehicle_data import make_manoeuvre_dataset  # noqa: E402
 from ga_nas.tyres import BrushTyre  # noqa: E402
 from ga_nas.vehicle import (  # noqa: E402
     ManoeuvreInput,
@@ -32,7 +33,6 @@ from ga_nas.vehicle import (  # noqa: E402
     compile_friction,
     load_tyre,
     load_vehicle,
-    make_manoeuvre_dataset,
     simulate,
 )
 

@@ -36,7 +36,7 @@ PathLike = str | os.PathLike[str]
 
 
 def _override_items(overrides: Mapping[str, Any] | Iterable[str]) -> list[str]:
-    """``{"ga.generations": 2}`` or ``["ga.generations=2"]`` as the CLI's ``--set`` items."""
+    """``{"ga.generations": 2}`` or ``["ga.generations=2"]`` as the KEY=VALUE items of the command line."""
     if isinstance(overrides, Mapping):
         import json
 
@@ -48,7 +48,7 @@ def _override_items(overrides: Mapping[str, Any] | Iterable[str]) -> list[str]:
 
 def load_config(path: PathLike, overrides: Mapping[str, Any] | Iterable[str] = ()) -> RunConfig:
     """The validated run configuration of the YAML file ``path`` (as ``ga-nas run`` reads it),
-    with ``overrides`` applied (dotted keys: ``{"ga.generations": 2}``, or ``--set`` items)."""
+    with ``overrides`` applied (dotted keys: ``{"ga.generations": 2}``, or KEY=VALUE strings)."""
     if not isinstance(path, str | os.PathLike):
         raise TypeError(f"load_config(path=...): expected a file path, got {type(path).__name__}")
     return _load_config(path, RunConfig, _override_items(overrides))

@@ -30,11 +30,15 @@ ACCURACY_PNG = "accuracy.png"
 
 def load_estimator(path: str | os.PathLike[str], *, reliability: ReliabilitySettings | None = None) -> BaseFrictionEstimator:
     """A model folder (``model.json`` + weights) -> :class:`~ga_nas.estimator.FrictionEstimator`;
+    a chain folder (``chain.json``, ``ga-nas export`` with the option ``chain``) -> :class:`~ga_nas.estimator.chain.ChainedEstimator`;
     a ``.npz`` file -> :class:`~ga_nas.estimator.LookupTableEstimator`."""
+    from ga_nas.estimator.chain import ChainedEstimator, is_chain
     from ga_nas.estimator.lookup import LookupTableEstimator
     from ga_nas.estimator.network import FrictionEstimator
 
     path = Path(path)
+    if is_chain(path):
+        return ChainedEstimator.load(path, reliability=reliability)
     if path.is_dir():
         return FrictionEstimator.load(path, reliability=reliability)
     if path.suffix.lower() == ".npz":
@@ -45,6 +49,37 @@ def load_estimator(path: str | os.PathLike[str], *, reliability: ReliabilitySett
         f"{path}: neither a model folder (model.json + model.safetensors) nor a look-up table (.npz)"
     )
 
+
+
+def read_for(estimator: BaseFrictionEstimator, data: str | os.PathLike[str], extra: tuple[str, ...] = (),
+             *, labels: str = "measured") -> Any:
+    """``data`` read for ``estimator`` (its :attr:`~BaseFrictionEstimator.required_columns` and
+    ``extra``): a file that lacks a signal the estimator needs is refused first, with the
+    estimator's reason (:meth:`~BaseFrictionEstimator.missing_columns_message`). ``labels``:
+    as for :func:`~ga_nas.datasets.io.read_dataset` (``measured`` or ``exact``)."""
+    from ga_nas.datasets.io import read_dataset
+
+    columns = header_of(Path(data))
+    if columns is not None:
+        problem = estimator.missing_columns_message(columns, str(data))
+        if problem:
+            raise DataError(problem)
+    return read_dataset(data, columns=list(dict.fromkeys([*estimator.required_columns, *extra])), labels=labels)
+
+
+def header_of(path: Path) -> list[str] | None:
+    """The column names of a CSV or Parquet file (``None`` where they cannot be read: then
+    :func:`~ga_nas.datasets.io.read_dataset` says why)."""
+    try:
+        if path.suffix.lower() == ".csv":
+            return [str(c) for c in pd.read_csv(path, nrows=0, encoding="utf-8-sig").columns]
+        if path.suffix.lower() in (".parquet", ".pq"):
+            import pyarrow.parquet as pq
+
+            return [str(c) for c in pq.read_schema(path).names]
+    except Exception:  # noqa: BLE001 - read_dataset reports a broken file
+        return None
+    return None
 
 
 def split_of(estimator: BaseFrictionEstimator, dataset: Any) -> Any:
@@ -71,8 +106,13 @@ class Evaluation:
     filter: FilterSettings | None
     estimates: pd.DataFrame
     table: AccuracyTable
+    #: the filter's lag and steady-state error per surface (:func:`ga_nas.estimator.lag.filter_lag`)
+    lag: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
+        from ga_nas.estimator.lag import lag_summary
+
+        lag = {} if self.lag is None else {"lag": {**self.lag, "summary": lag_summary(self.lag)}}
         return {
             "label": self.label,
             "estimator": self.estimator.describe(),
@@ -81,6 +121,7 @@ class Evaluation:
             "reliable": int(self.estimates["reliable"].sum()),
             "filter": None if self.filter is None else self.filter.model_dump(),
             **self.table.to_dict(),
+            **lag,
         }
 
 
@@ -96,11 +137,19 @@ def evaluate_estimator(
     label: str = "estimator",
 ) -> Evaluation:
     """Estimate the rows of ``split`` (the filter runs over those rows only, series by series,
-    so that no estimate of another split leaks in) and tabulate the accuracy by utilisation."""
+    so that no estimate of another split leaks in) and tabulate the accuracy by utilisation;
+    with a filter and a surface column, also the filter's lag (:mod:`ga_nas.estimator.lag`)."""
+    from ga_nas.estimator.base import series_codes
+    from ga_nas.estimator.lag import filter_lag, series_names
+
     rows = select_split(frame, split, data_name)
     estimates = estimator.predict(rows, filter=filter, series=series, data_name=data_name)
     table = accuracy_by_utilisation(rows, estimates, n_bins=n_bins, data_name=data_name)
-    return Evaluation(label, estimator, split, filter, estimates, table)
+    lag = None
+    if filter is not None:
+        codes = series_codes(rows, series, data_name)
+        lag = filter_lag(rows, estimates, codes, names=series_names(rows, codes))
+    return Evaluation(label, estimator, split, filter, estimates, table, lag)
 
 
 # --------------------------------------------------------------------------- files
@@ -129,12 +178,12 @@ def estimate_file(
     """Estimate every row of ``data`` with the estimator at ``model`` and write the data's
     columns followed by the estimates (:data:`ESTIMATE_COLUMNS`, with a filter also
     :data:`FILTER_COLUMNS`) to ``out`` (``.csv`` or ``.parquet``)."""
-    from ga_nas.datasets.io import format_of, frame_writer, read_dataset, write_atomic
+    from ga_nas.datasets.io import format_of, frame_writer, write_atomic
 
     out = Path(out)
     fmt = check_output_file(out, force, format_of)
     estimator = load_estimator(model)
-    dataset = read_dataset(data, columns=list(estimator.required_columns))
+    dataset = read_for(estimator, data)
     frame = split_of(estimator, dataset).frame  # with the run's split column, for the run's own data
     added = [*ESTIMATE_COLUMNS, *(FILTER_COLUMNS if filter is not None else ())]
     clash = [c for c in added if c in frame.columns]
@@ -174,8 +223,6 @@ def evaluate_files(
     estimator's estimates (:mod:`ga_nas.estimator.timeseries`, Figs. 5.19-5.22); existing files
     are refused unless ``force``.
     """
-    from ga_nas.datasets.io import read_dataset
-
     targets = _accuracy_targets(out, force)
     if baseline is not None and baseline != "lookup" and not Path(baseline).exists():
         raise ConfigError(f"{option('baseline')} {baseline!r}: give 'lookup' or the path of a saved estimator")
@@ -183,8 +230,7 @@ def evaluate_files(
         raise ConfigError(f"{option('tyre')} goes with {option('baseline')} lookup")
 
     estimator = load_estimator(model)
-    needed = [*estimator.required_columns, "alpha", "mu"]
-    dataset = read_dataset(data, columns=list(dict.fromkeys(needed)), labels=labels)
+    dataset = read_for(estimator, data, ("alpha", "mu"), labels=labels)
     name = str(dataset.path)
     splits = split_of(estimator, dataset)
     frame = splits.frame
@@ -319,7 +365,9 @@ __all__ = [
     "estimate_file",
     "evaluate_estimator",
     "evaluate_files",
+    "header_of",
     "load_estimator",
+    "read_for",
     "sidecar_tyre",
     "split_of",
 ]

@@ -95,7 +95,9 @@ def evaluate_model_files(
             raise ConfigError(f"{option('out')} {folder}: exists and is not a folder")
         refuse_existing(evaluation_files(folder), force=force)
 
-    if not model_path.is_dir():  # a look-up table: the friction report only
+    from ga_nas.estimator.chain import is_chain
+
+    if not model_path.is_dir() or is_chain(model_path):  # a look-up table or a chain: the friction report only
         return {"kind": "friction", **evaluate_files(
             model, data, baseline=baseline, tyre=tyre, split=split, filter=filter, series=series,
             n_bins=n_bins, out=out, force=force, labels=labels)}
@@ -107,6 +109,8 @@ def evaluate_model_files(
             f"{option('baseline')} and {option('tyre')} are for friction models (outputs alpha and mu or mu_u); {model_path} gives "
             f"{', '.join(network.architecture.outputs)}"
         )
+    if friction:  # a signal the estimator needs and the data lacks: refused, with the reason, before any work
+        _check_friction_signals(network, doc, model_path, data)
     from ga_nas.columns import base_columns
     from ga_nas.models.data_split import with_run_split
     from ga_nas.prediction.selection import select_split
@@ -130,6 +134,21 @@ def evaluate_model_files(
         written = write_evaluation_files(evaluation, folder)
         report["files"] = [*report.get("files", []), *map(str, written)]
     return report
+
+
+def _check_friction_signals(network: Any, doc: Mapping[str, Any], model_path: Path, data: str | os.PathLike[str]) -> None:
+    from ga_nas.errors import DataError
+    from ga_nas.estimator.evaluation import header_of
+    from ga_nas.estimator.network import FrictionEstimator
+    from ga_nas.models import MODEL_JSON
+
+    columns = header_of(Path(data))
+    if columns is None:
+        return
+    estimator = FrictionEstimator(network, source=str(model_path / MODEL_JSON), metadata=doc)
+    problem = estimator.missing_columns_message(columns, str(data))
+    if problem:
+        raise DataError(problem)
 
 
 __all__ = ["evaluate_model_files", "is_friction_model"]

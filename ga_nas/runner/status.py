@@ -18,7 +18,7 @@ DEFAULT_OBJECTIVES = ("accuracy", "n_params")
 
 @dataclass(frozen=True)
 class RunStatusReport:
-    """What ``ga-nas status`` says of a run (:func:`run_status`); :meth:`to_json` is ``--json``.
+    """What ``ga-nas status`` says of a run (:func:`run_status`); :meth:`to_json` is its JSON form.
 
     Attributes:
         run_dir, name: the folder and the run's name.
@@ -53,7 +53,7 @@ class RunStatusReport:
     pareto: tuple[ParetoMember, ...] | None = None
 
     def to_json(self) -> dict[str, Any]:
-        """The JSON document of ``ga-nas status --json`` (keys as before the type; ``best`` the
+        """The JSON document of the JSON form of ``ga-nas status`` (keys as before the type; ``best`` the
         record's key, genome, fitness, accuracy, parameters and generation)."""
         best = self.best.to_json() if self.best is not None else None
         return {

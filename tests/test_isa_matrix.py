@@ -25,6 +25,7 @@ from testpaths import REPO_ROOT
 
 from ga_nas.machine import CROSS_MACHINE_RTOL, PINS
 from ga_nas.storage.journal import Journal
+from ga_nas.storage.records import HOW_FIELDS
 from ga_nas.testing.documents import differences
 
 pytestmark = [
@@ -87,7 +88,7 @@ def _config(tmp_path: Path) -> Path:
 
 
 def _records(run_dir: Path) -> list[dict]:
-    how = ("worker", "wall_time_s", "time_s", "train_time_s", "sha256")
+    how = (*HOW_FIELDS, "sha256")
     what = [{k: v for k, v in r.items() if k not in how} for r in Journal(run_dir / "evaluations.jsonl").records()]
     return sorted(what, key=lambda r: (r["generation"], r["key"]))
 

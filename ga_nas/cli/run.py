@@ -136,6 +136,8 @@ def status_command(
     typer.echo(f"state      {status['state']}" + (f" ({status['stop_reason']})" if status.get("stop_reason") else ""))
     typer.echo(f"generation {status['generations_done']} of {status['generations']} done")
     typer.echo(f"evaluated  {status['evaluations']} network(s), {status['failures']} failed")
+    budget = f" of the budget {status['max_epochs']}" if status.get("max_epochs") else ""
+    typer.echo(f"compute    {status['epochs']} epoch(s){budget}, {status['cpu_time_s']:.1f} CPU s")
     if best:
         typer.echo(f"best       {best['key']}  fitness {best['fitness']:.6f}  ({best['n_params']} parameters)")
     _print_front(status.get("pareto"), status.get("objectives") or [])

@@ -7,7 +7,7 @@ The schema is a contract with the run files (keys may be added, never renamed)::
     fitness: {accuracy: inverse_nrmse, INI: 0.0, HNI1: 0.05, HNI2: 0.1}
     ga: {population: 20, generations: 20, selection: {kind: tournament, size: 3}, elitism: 1,
          hall_of_fame: 10, crossover: {kind: one_point, prob: 0.8}, mutation: {bit_prob: 0.05},
-         immigrants: 0.1, stop: {fitness_goal: null, stagnation: null}}
+         immigrants: 0.1, stop: {fitness_goal: null, stagnation: null, max_epochs: null}}
 
 The defaults are the first GA run of thesis Sec. 5.4.5 (population 20, 20 generations, at most
 16 and 8 hidden nodes, INI = 0, HNI1 = 0.05, HNI2 = 0.1). The candidate inputs and outputs come
@@ -236,6 +236,10 @@ class StopConfig(StrictModel):
     )
     stagnation: int | None = Field(
         None, ge=1, description="stop after this many generations without improvement of the best"
+    )
+    max_epochs: int | None = Field(
+        None, ge=1, description="stop at the end of the first generation at which the epochs trained in the run "
+        "(every training's restarts together) reach this budget",
     )
 
 

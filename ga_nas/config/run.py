@@ -256,4 +256,5 @@ RESUMABLE_CHANGES: tuple[str, ...] = (
 #: out while it holds this value, so the runs written before the key existed keep resuming.
 LATER_KEYS: dict[str, Any] = {
     "encoding.activation_codes": "spread",
+    "ga.stop.max_epochs": None,
 }

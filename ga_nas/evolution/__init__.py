@@ -6,7 +6,8 @@
 - :func:`evolve`: a simple in-process driver; :class:`Callback`: the per-generation hook.
 - operators: selection (:class:`Tournament`, :class:`Roulette`, :class:`LinearRanking`),
   crossover (:class:`OnePoint`, :class:`TwoPoint`, :class:`Uniform`), mutation (:class:`BitFlip`).
-- terminations: :class:`MaxGenerations`, :class:`FitnessGoal`, :class:`Stagnation`.
+- terminations: :class:`MaxGenerations`, :class:`FitnessGoal`, :class:`Stagnation`; the runner's
+  :class:`EpochBudget` (``ga.stop.max_epochs``).
 - seeding: :func:`evaluation_seed`, the per-generation streams, the DEAP ``random`` guard.
 """
 
@@ -38,6 +39,7 @@ from ga_nas.evolution.selection import (
 )
 from ga_nas.evolution.state import STATE_SCHEMA
 from ga_nas.evolution.termination import (
+    EpochBudget,
     FitnessGoal,
     MaxGenerations,
     Stagnation,
@@ -46,6 +48,7 @@ from ga_nas.evolution.termination import (
 )
 
 __all__ = [
+    "EpochBudget",
     "CROSSOVERS",
     "MUTATIONS",
     "SELECTIONS",

@@ -12,6 +12,7 @@ from typing import Protocol, runtime_checkable
 
 from ga_nas.config.ga import GaConfig
 from ga_nas.evolution.history import GenerationRecord
+from ga_nas.storage.history import GenerationStats, epochs_spent
 
 
 @runtime_checkable
@@ -56,6 +57,26 @@ class Stagnation:
             return None
         improved = history[-1].best_fitness_so_far > history[-1 - self.n].best_fitness_so_far
         return None if improved else "stagnation"
+
+
+class EpochBudget:
+    """Stop at a budget in compute (``ga.stop.max_epochs``): at the end of the first generation
+    at which the epochs trained in the run so far (every training's restarts together, as
+    history.csv's ``epochs`` counts them; a cache hit trains none) reach ``max_epochs``.
+
+    The rule is exact and checked only at generation ends: a generation that starts below the
+    budget is trained whole, so the run spends at least ``max_epochs`` and at most one generation
+    more; it never stops below the budget. It reads the runner's counts (``GenerationStats``), not
+    the GA's history, so the runner asks it (after each generation and after a resume) and tells
+    the GA with :meth:`GeneticAlgorithm.stop`."""
+
+    def __init__(self, max_epochs: int) -> None:
+        if max_epochs < 1:
+            raise ValueError(f"max_epochs must be >= 1, got {max_epochs}")
+        self.max_epochs = int(max_epochs)
+
+    def reason(self, stats: Sequence[GenerationStats]) -> str | None:
+        return "max_epochs" if stats and epochs_spent(stats) >= self.max_epochs else None
 
 
 def terminations_from_config(config: GaConfig) -> tuple[Termination, ...]:

@@ -81,12 +81,21 @@ def _trainer(context: EvaluationContext) -> Any:
     return cached
 
 
+def epochs_spent(result: Any) -> int:
+    """The epochs a training ran, all its restarts together (``TrainResult.restarts``); a
+    trainer that reports no restarts ran its ``epochs``."""
+    restarts = getattr(result, "restarts", None)
+    return sum(int(r.epochs) for r in restarts) if restarts else int(result.epochs)
+
+
 def evaluate_member(task: EvaluationTask, context: EvaluationContext) -> EvaluationResult:
     """Train ``task``'s network on ``context.data`` with ``task.seed`` and score it."""
     start = time.perf_counter()
     arch = Architecture.from_dict(task.architecture)
     data = context.data.select_inputs(arch.inputs)
+    cpu_start = time.process_time()
     result = _trainer(context).train(arch, data, seed=task.seed)
+    cpu_time_s = time.process_time() - cpu_start
     errors = {
         split: (None if errs is None else {name: float(v) for name, v in errs.rmse.items()})
         for split, errs in result.errors.items()
@@ -115,5 +124,7 @@ def evaluate_member(task: EvaluationTask, context: EvaluationContext) -> Evaluat
         stop_reason=result.stop_reason,
         train_time_s=float(result.train_time_s),
         time_s=time.perf_counter() - start,
+        epochs_spent=epochs_spent(result),
+        cpu_time_s=cpu_time_s,
     )
     return EvaluationResult(record=record, network=result.network if finite else None)

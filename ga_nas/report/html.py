@@ -86,6 +86,7 @@ def _summary(s: RunSnapshot) -> list[str]:
         ("networks evaluated", f"{len(s.records)} ({s.count('ok')} ok, {s.count('diverged')} diverged, "
                                f"{s.count('failed')} failed)"),
         ("networks kept (weights/)", str(len(s.weights))),
+        ("compute", _compute_text(s)),
     ]
     if best is not None:
         arch = best.architecture
@@ -105,6 +106,17 @@ def _summary(s: RunSnapshot) -> list[str]:
     out += [f"<tr><th>{escape(k)}</th><td>{v}</td></tr>" for k, v in rows]
     out.append("</table>")
     return out
+
+
+def _compute_text(s: RunSnapshot) -> str:
+    """The epochs and CPU seconds of the finished generations (history.csv), and the budget."""
+    epochs = sum(g.epochs or 0 for g in s.history)
+    cpu = sum(g.cpu_time_s or 0.0 for g in s.history)
+    stop = ((s.config.get("ga") or {}).get("stop") or {}) if isinstance(s.config, Mapping) else {}
+    budget = f" of the budget ga.stop.max_epochs = {stop['max_epochs']}" if stop.get("max_epochs") else ""
+    unrecorded = sum(g.epochs is None for g in s.history)
+    note = f" ({unrecorded} generation(s) written before the compute was recorded)" if unrecorded else ""
+    return escape(f"{epochs} epochs{budget}, {cpu:.1f} CPU s{note}")
 
 
 def _rows_text(rows: Any) -> str:
@@ -238,7 +250,7 @@ def _history_table(s: RunSnapshot) -> list[str]:
         ("min_fitness", "min", 5), ("std_fitness", "std", 4), ("best_fitness_so_far", "best so far", 5),
         ("unique_fraction", "unique", 3), ("mean_hamming", "mean Hamming", 3), ("n_new_keys", "new networks", None),
         ("cache_hits", "cached", None), ("trainings", "trainings", None), ("failures", "failed", None),
-        ("time_s", "time [s]", 3),
+        ("time_s", "time [s]", 3), ("epochs", "epochs", None), ("cpu_time_s", "CPU [s]", 3),
     ]
     out.append("<table><tr>" + "".join(f"<th>{escape(h)}</th>" for _, h, _ in columns) + "<th>best member</th></tr>")
     for generation in s.history:

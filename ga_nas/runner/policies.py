@@ -59,11 +59,22 @@ class Trainer(Protocol):
 
 @dataclass(frozen=True)
 class Counts:
-    """A generation's figures that do not depend on interruptions (history.csv)."""
+    """A generation's figures that do not depend on interruptions (history.csv); ``epochs`` and
+    ``cpu_time_s``: the compute of its trainings (:func:`compute_of`; CPU seconds measure the
+    machine)."""
 
     cache_hits: int
     failures: int
     trainings: int
+    epochs: int = 0
+    cpu_time_s: float = 0.0
+
+
+def compute_of(trained: list[EvaluationRecord]) -> dict[str, Any]:
+    """The epochs and CPU seconds of the trainings ``trained`` together (a record that did not
+    record them counts none)."""
+    return {"epochs": sum(r.epochs_spent or 0 for r in trained),
+            "cpu_time_s": round(sum(r.cpu_time_s or 0.0 for r in trained), 6)}
 
 
 class EvaluationPolicy(ABC):
@@ -132,9 +143,10 @@ class EvaluateNewKeys(EvaluationPolicy):
 
     def counts(self, batch: Batch, ga_row: Mapping[str, Any], done: Evaluations) -> Counts:
         keys = {m.key for m in batch.members}
-        new = [k for k in keys if (r := done.records.get(k)) is not None and r.generation == batch.generation]
+        new = [k for k in sorted(keys) if (r := done.records.get(k)) is not None and r.generation == batch.generation]
         return Counts(cache_hits=ga_row["n_requested"] - ga_row["n_new_keys"],
-                      failures=sum(not done.records[k].trained for k in new), trainings=ga_row["n_new_keys"])
+                      failures=sum(not done.records[k].trained for k in new), trainings=ga_row["n_new_keys"],
+                      **compute_of([done.records[k] for k in new]))
 
 
 class TrainEveryMember(EvaluationPolicy):
@@ -188,7 +200,8 @@ class TrainEveryMember(EvaluationPolicy):
 
     def counts(self, batch: Batch, ga_row: Mapping[str, Any], done: Evaluations) -> Counts:
         trained = [done.trainings[t] for t in self.member_trainings(batch)]
-        return Counts(cache_hits=0, failures=sum(not r.trained for r in trained), trainings=len(trained))
+        return Counts(cache_hits=0, failures=sum(not r.trained for r in trained), trainings=len(trained),
+                      **compute_of(trained))
 
 
 def policy_from_config(config: Any) -> EvaluationPolicy:
@@ -196,5 +209,5 @@ def policy_from_config(config: Any) -> EvaluationPolicy:
     return (EvaluateNewKeys if config.fitness.cache else TrainEveryMember)(config.seed)
 
 
-__all__ = ["Counts", "EvaluateNewKeys", "EvaluationPolicy", "Evaluations", "Scores", "TrainEveryMember", "Trainer",
+__all__ = ["Counts", "compute_of", "EvaluateNewKeys", "EvaluationPolicy", "Evaluations", "Scores", "TrainEveryMember", "Trainer",
            "policy_from_config"]

@@ -27,7 +27,7 @@ from typing import Any
 
 from ga_nas.encoding import Architecture
 from ga_nas.errors import GaNasError
-from ga_nas.evolution import Batch, GeneticAlgorithm
+from ga_nas.evolution import Batch, EpochBudget, GeneticAlgorithm
 from ga_nas.fitness.evaluate import EvaluationTask, evaluate_member
 from ga_nas.runner.policies import EvaluationPolicy, Evaluations, policy_from_config
 from ga_nas.runner.progress import Progress, RunSummary, Silent
@@ -68,6 +68,8 @@ class Session:
         self.stats: list[GenerationStats] = []
         self.stop = stop if stop is not None else StopFlag()
         self.ga: GeneticAlgorithm | None = None
+        max_epochs = self.config.ga.stop.max_epochs
+        self.budget = EpochBudget(max_epochs) if max_epochs is not None else None
 
     @property
     def records(self) -> dict[str, EvaluationRecord]:
@@ -90,6 +92,7 @@ class Session:
         self.weights.best_keys = list(state.best_keys)
         self.populations = [Population.from_json(p, where="the checkpoint") for p in state.populations]
         self.stats = list(state.stats)
+        self._stop_at_budget()  # a run that had reached its epoch budget stays finished
         return self.absorb_journal(journal)
 
     def absorb_journal(self, journal: Iterable[EvaluationRecord]) -> int:
@@ -156,13 +159,23 @@ class Session:
         stats = GenerationStats(
             generation=batch.generation, cache_hits=counts.cache_hits, failures=counts.failures,
             time_s=round(time.perf_counter() - started, 3), trainings=counts.trainings,
+            epochs=counts.epochs, cpu_time_s=counts.cpu_time_s,
         )
         self.stats.append(stats)
+        self._stop_at_budget()
         front = self.files.tables(self.history_rows(), self.populations, self.records.values())
         if self.config.ga.multiobjective:
             self.weights.keep_only({*self.weights.best_keys, *(m.key for m in front)})
         self.files.checkpoint(self.ga.generation, self.state())
         self.progress.on_generation_end(GenerationRow.join(ga_row, stats))
+
+    def _stop_at_budget(self) -> None:
+        """End the run when the epochs trained so far reach ``ga.stop.max_epochs`` (the rule of
+        :class:`~ga_nas.evolution.EpochBudget`; a run already ended keeps its reason)."""
+        assert self.ga is not None
+        reason = self.budget.reason(self.stats) if self.budget is not None else None
+        if reason is not None and not self.ga.done:
+            self.ga.stop(reason)
 
     def history_rows(self) -> list[GenerationRow]:
         assert self.ga is not None

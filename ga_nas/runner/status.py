@@ -31,6 +31,7 @@ def run_status(run_dir: str | Path) -> dict[str, Any]:
     best = best_record([*typed, *lost])
     n_failed = sum(1 for r in records if r.get("status") == EvalStatus.FAILED) + sum(not r.trained for r in lost)
     config = dict(info.config or {})
+    every = [*typed, *lost]
     return {
         "run_dir": str(rd.path),
         "name": info.name,
@@ -41,6 +42,10 @@ def run_status(run_dir: str | Path) -> dict[str, Any]:
         "generations": config.get("ga", {}).get("generations"),
         "evaluations": len(records) + len(lost),
         "failures": n_failed,
+        # the compute of every training journaled (records written before issue 22 count none)
+        "epochs": sum(r.epochs_spent or 0 for r in every),
+        "cpu_time_s": round(sum(r.cpu_time_s or 0.0 for r in every), 3),
+        "max_epochs": ((config.get("ga") or {}).get("stop") or {}).get("max_epochs"),
         "best": None if best is None else {
             k: best.to_json()[k] for k in ("key", "genome", "fitness", "accuracy", "n_params", "generation")
         },

@@ -7,7 +7,10 @@ configuration and seed alone, so a resumed run's history equals an uninterrupted
 (:data:`TIMING_COLUMNS` aside). Floats are written with ``repr`` (they read back bit for bit).
 
 The file's layout is version :data:`HISTORY_VERSION` of the run directory (``run.json``'s
-``schema_version``); a reader meets only the columns below, in this order.
+``schema_version``); a reader meets only the columns below, in this order. The compute columns
+(issue 22: ``epochs``, the epochs the generation's trainings ran, all restarts, cache hits none;
+``cpu_time_s``, their CPU seconds) came later: a file or checkpoint written before them reads
+them as ``None`` (an empty cell).
 """
 
 from __future__ import annotations
@@ -26,31 +29,43 @@ HISTORY_VERSION = 1
 HISTORY_COLUMNS = (
     "generation", "max_fitness", "mean_fitness", "min_fitness", "std_fitness", "best_key", "best_genome",
     "best_fitness_so_far", "unique_fraction", "mean_hamming", "n_members", "n_requested", "n_new_keys",
-    "cache_hits", "failures", "trainings", "time_s",
+    "cache_hits", "failures", "trainings", "time_s", "epochs", "cpu_time_s",
 )
 #: History columns that measure the machine, not the search; left out of reproducibility checks.
-TIMING_COLUMNS = ("time_s",)
+TIMING_COLUMNS = ("time_s", "cpu_time_s")
+#: Columns added after run directories had been written (``None`` where a file lacks them).
+LATER_COLUMNS = ("epochs", "cpu_time_s")
 
 _TEXT = frozenset({"best_key", "best_genome"})
-_INT = frozenset({"generation", "n_members", "n_requested", "n_new_keys", "cache_hits", "failures", "trainings"})
+_INT = frozenset({"generation", "n_members", "n_requested", "n_new_keys", "cache_hits", "failures", "trainings",
+                  "epochs"})
 
 
 @dataclass(frozen=True)
 class GenerationStats:
-    """What the runner counted in one generation (kept in the checkpoint)."""
+    """What the runner counted in one generation (kept in the checkpoint); ``epochs`` and
+    ``cpu_time_s``: the compute of its trainings (``None`` in checkpoints written before)."""
 
     generation: int
     cache_hits: int
     failures: int
     time_s: float
     trainings: int
+    epochs: int | None = None
+    cpu_time_s: float | None = None
 
     def to_json(self) -> dict[str, Any]:
-        return asdict(self)
+        return {k: v for k, v in asdict(self).items() if v is not None or k not in LATER_COLUMNS}
 
     @classmethod
     def from_json(cls, doc: Mapping[str, Any]) -> GenerationStats:
-        return cls(**{f.name: doc[f.name] for f in fields(cls)})
+        return cls(**{f.name: doc[f.name] for f in fields(cls) if f.name in doc or f.name not in LATER_COLUMNS})
+
+
+def epochs_spent(stats: Iterable[GenerationStats]) -> int:
+    """The epochs the generations ``stats`` trained, together (a generation that did not record
+    them counts none)."""
+    return sum(s.epochs or 0 for s in stats)
 
 
 @dataclass(frozen=True)
@@ -90,11 +105,13 @@ class GenerationRow(GenerationFigures, Mapping[str, Any]):
     failures: int
     trainings: int
     time_s: float
+    epochs: int | None = None
+    cpu_time_s: float | None = None
 
     @classmethod
     def join(cls, ga_record: Mapping[str, Any], stats: GenerationStats) -> GenerationRow:
         """The row of the GA's generation record (``GenerationRecord.to_dict()``) and the runner's stats."""
-        doc = {**ga_record, **stats.to_json()}
+        doc = {**ga_record, **asdict(stats)}
         return cls(**{name: doc[name] for name in HISTORY_COLUMNS})
 
     def to_json(self) -> dict[str, Any]:
@@ -102,13 +119,13 @@ class GenerationRow(GenerationFigures, Mapping[str, Any]):
 
     @classmethod
     def from_json(cls, doc: Mapping[str, Any]) -> GenerationRow:
-        missing = [c for c in HISTORY_COLUMNS if c not in doc]
+        missing = [c for c in HISTORY_COLUMNS if c not in doc and c not in LATER_COLUMNS]
         if missing:
             raise ValueError(f"lacks {', '.join(missing)}")
-        return cls(**{c: doc[c] for c in HISTORY_COLUMNS})
+        return cls(**{c: doc[c] for c in HISTORY_COLUMNS if c in doc})
 
     def to_csv_row(self) -> dict[str, Any]:
-        return {k: (repr(v) if isinstance(v, float) else v) for k, v in self.to_json().items()}
+        return {k: (repr(v) if isinstance(v, float) else "" if v is None else v) for k, v in self.to_json().items()}
 
     @classmethod
     def from_csv_row(cls, raw: Mapping[str, str | None]) -> GenerationRow:
@@ -116,7 +133,8 @@ class GenerationRow(GenerationFigures, Mapping[str, Any]):
 
         ``trainings`` came with ``fitness.cache`` (a file without the column was written with the
         cache on, where the trainings are the new keys)."""
-        doc = {c: _cell(c, raw.get(c)) for c in HISTORY_COLUMNS if c in raw or c != "trainings"}
+        doc = {c: _cell(c, raw.get(c)) for c in HISTORY_COLUMNS
+               if c in raw or (c != "trainings" and c not in LATER_COLUMNS)}
         doc.setdefault("trainings", doc.get("n_new_keys"))
         return cls.from_json(doc)
 
@@ -139,6 +157,8 @@ def _cell(column: str, value: str | None) -> Any:
     if value is None or value == "":
         if column in _TEXT:
             return ""
+        if column in LATER_COLUMNS:
+            return None
         raise ValueError(f"{column} is empty")
     if column in _TEXT:
         return value

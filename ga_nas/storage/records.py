@@ -103,8 +103,15 @@ _CORE = (
     "key", "genome", "generation", "seed", "architecture", "n_params", "status", "reason", "fitness",
     "accuracy", "nrmse", "errors", "epochs", "stop_reason", "train_time_s", "time_s",
 )
-#: Fields written only when set (by the runner, after the worker's evaluation).
-_OPTIONAL = ("failure_kind", "worker", "attempts", "failures", "wall_time_s", "training")
+#: Fields written only when set (the compute a training spent, issue 22, then what the runner adds
+#: after the worker's evaluation): a record written before a field existed reads it as ``None``
+#: and writes it back as it was (without it).
+_OPTIONAL = ("epochs_spent", "cpu_time_s", "failure_kind", "worker", "attempts", "failures", "wall_time_s",
+             "training")
+
+#: Fields that say where and how long a training ran (they measure the machine), not what it is:
+#: left out when two runs' records are compared.
+HOW_FIELDS = ("worker", "wall_time_s", "time_s", "train_time_s", "cpu_time_s")
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,6 +134,10 @@ class EvaluationRecord:
         epochs: epochs trained (the best restart's).
         stop_reason: why training stopped.
         train_time_s, time_s: training and evaluation time in the worker [s].
+        epochs_spent: the epochs the training ran, all its restarts together (its compute;
+            ``None`` in records written before it was recorded, and for a failed evaluation).
+        cpu_time_s: CPU seconds the worker process spent in the training (all its threads;
+            ``None`` where not recorded).
         failure_kind: of a failed evaluation (:class:`FailureKind`).
         worker, attempts, failures, wall_time_s: how it ran (set by the runner).
         training: the training id ``key@generation#j`` when ``fitness.cache`` is off.
@@ -149,6 +160,8 @@ class EvaluationRecord:
     stop_reason: str | None = None
     train_time_s: float = 0.0
     time_s: float = 0.0
+    epochs_spent: int | None = None
+    cpu_time_s: float | None = None
     failure_kind: FailureKind | None = None
     worker: str | None = None
     attempts: int | None = None

@@ -20,10 +20,11 @@ pytest.importorskip("distributed")
 
 from ga_nas.runner.dask_pool import DaskPool  # noqa: E402
 from ga_nas.runner.slots import WORKER_ENV  # noqa: E402
+from ga_nas.storage.records import HOW_FIELDS
 from ga_nas.testing.faults import FaultyTrainer, slow_marked_task  # noqa: E402  (importable by the cluster)
 
 #: Fields of a journal record that say where and how long it ran, not what it is.
-HOW = ("worker", "wall_time_s", "time_s", "train_time_s", "sha256")
+HOW = (*HOW_FIELDS, "sha256")
 
 
 def _free_port() -> int:

@@ -11,10 +11,11 @@ import pytest
 
 from ga_nas.runner import resume_run, run_status, start_run
 from ga_nas.storage.journal import CHECKSUM_FIELD
+from ga_nas.storage.records import HOW_FIELDS
 
 INLINE = {"runner.backend": "inline", "runner.workers": 1}
 #: Fields of a record that say where and how long it ran, not what it is.
-HOW = ("worker", "wall_time_s", "time_s", "train_time_s", CHECKSUM_FIELD)
+HOW = (*HOW_FIELDS, CHECKSUM_FIELD)
 
 
 def _lines(run_dir):

@@ -28,9 +28,10 @@ from ga_nas.machine import CROSS_MACHINE_RTOL
 from ga_nas.runner import resume_run, run_status, start_run
 from ga_nas.storage import EvaluationRecord, RunInfo, RunState, RunStatus
 from ga_nas.storage.checkpoint import CheckpointStore
-from ga_nas.storage.history import TIMING_COLUMNS, read_history
+from ga_nas.storage.history import LATER_COLUMNS, TIMING_COLUMNS, read_history
 from ga_nas.storage.journal import CHECKSUM_FIELD, Journal
 from ga_nas.storage.reader import read_run
+from ga_nas.storage.records import HOW_FIELDS
 from ga_nas.testing.documents import differences
 
 OLD = Path(__file__).resolve().parents[1] / "data" / "runs"
@@ -40,7 +41,9 @@ SETTINGS = {
                    "ga.population": 4, "fitness.cache": False},
 }
 #: Fields of a record that say how (where, how long) it ran, not what it is.
-HOW = ("worker", "wall_time_s", "time_s", "train_time_s")
+HOW = HOW_FIELDS
+#: What the old runs did not record (issue 22's compute): left out of their generations' comparison.
+UNRECORDED = ("epochs_spent",)
 
 
 def _copy(name: str, tmp_path: Path) -> Path:
@@ -54,9 +57,19 @@ def _what(records) -> list[dict]:
                                                  sort_keys=True))
 
 
-def _history(run_dir: Path) -> list[dict]:
+def _history(run_dir: Path, old_generations: int = 0) -> list[dict]:
+    """history.csv without the timing columns, and in its first ``old_generations`` rows without
+    the columns the old runs did not write (read back empty)."""
     with open(run_dir / "history.csv", newline="") as fh:
-        return [{k: v for k, v in row.items() if k not in TIMING_COLUMNS} for row in csv.DictReader(fh)]
+        rows = [{k: v for k, v in row.items() if k not in TIMING_COLUMNS} for row in csv.DictReader(fh)]
+    for row in rows[:old_generations]:
+        for column in LATER_COLUMNS:
+            row.pop(column, None)
+    return rows
+
+
+def _unrecorded_dropped(records: list[dict], old_keys: set[str]) -> list[dict]:
+    return [{k: v for k, v in r.items() if k not in UNRECORDED} if r["key"] in old_keys else r for r in records]
 
 
 def _csv(path: Path) -> list[dict]:
@@ -100,12 +113,15 @@ def test_an_old_run_resumed_for_one_more_generation_equals_a_straight_run(name, 
     assert summary.status is RunStatus.FINISHED and summary.generations == 3
     straight = tmp_path / "straight"
     start_run(small_config(**SETTINGS[name], **{"ga.generations": 3}), straight, handle_signals=False)
-    assert differences(_history(old), _history(straight)) == []
+    assert differences(_history(old, 2), _history(straight, 2)) == []
+    assert all(row["epochs"] == "" for row in _history(old)[:2]) and int(_history(old)[2]["epochs"]) > 0
+    assert _history(old)[2]["epochs"] == _history(straight)[2]["epochs"]  # the generation trained here
     resumed_records = _what(Journal(old / "evaluations.jsonl").records())
     straight_records = _what(Journal(straight / "evaluations.jsonl").records())
-    assert differences(resumed_records, straight_records) == []
-    # the generation trained here: new networks to the bit (the old run's first two came from its machine)
     old_keys = {r["key"] for r in resumed_records if r["generation"] < 2}
+    assert differences(_what(_unrecorded_dropped(resumed_records, old_keys)),
+                       _what(_unrecorded_dropped(straight_records, old_keys))) == []
+    # the generation trained here: new networks to the bit (the old run's first two came from its machine)
     assert [r for r in resumed_records if r["key"] not in old_keys] == [r for r in straight_records if r["key"] not in old_keys]
     assert differences(_csv(old / "pareto.csv"), _csv(straight / "pareto.csv")) == []
     assert sorted(p.name for p in (old / "weights").iterdir()) == sorted(p.name for p in (straight / "weights").iterdir())

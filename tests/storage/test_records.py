@@ -10,7 +10,7 @@ import pytest
 
 from ga_nas.errors import CheckpointError
 from ga_nas.storage import EvaluationRecord, GenerationRow, GenerationStats, RunInfo, RunState, RunStatus
-from ga_nas.storage.history import HISTORY_COLUMNS, read_history, write_history
+from ga_nas.storage.history import HISTORY_COLUMNS, LATER_COLUMNS, epochs_spent, read_history, write_history
 from ga_nas.storage.records import (
     EvalStatus,
     FailureKind,
@@ -35,7 +35,8 @@ def _record(key="k1", fitness=0.9, status="ok", **more) -> EvaluationRecord:
 
 
 def test_a_record_round_trips_and_reads_as_its_json():
-    r = _record(worker="loky:1", attempts=1, failures=["x"], wall_time_s=0.3, training="k1@1#0", future_field=3)
+    r = _record(worker="loky:1", attempts=1, failures=["x"], wall_time_s=0.3, training="k1@1#0", future_field=3,
+                epochs_spent=12, cpu_time_s=0.25)
     doc = r.to_json()
     assert EvaluationRecord.from_json(json.loads(json.dumps(doc))) == r
     assert doc["future_field"] == 3  # kept for the version that wrote it
@@ -124,7 +125,7 @@ def test_run_state_round_trips_and_a_bad_payload_is_named():
 def _row(generation: int, **more) -> GenerationRow:
     doc = {c: 0.5 for c in HISTORY_COLUMNS} | {"generation": generation, "best_key": "k", "best_genome": "01",
                                                "n_members": 4, "n_requested": 4, "n_new_keys": 3,
-                                               "cache_hits": 1, "failures": 0, "trainings": 3} | more
+                                               "cache_hits": 1, "failures": 0, "trainings": 3, "epochs": 40} | more
     return GenerationRow.from_json(doc)
 
 
@@ -139,6 +140,26 @@ def test_history_rows_round_trip_bit_for_bit_and_read_strictly_or_tolerantly(tmp
         read_history(path)
     problems: list[str] = []
     assert read_history(path, problems) == rows and "line 4 skipped" in problems[0]
+
+
+def test_a_history_and_checkpoint_stats_written_before_the_compute_columns_read_them_as_none(tmp_path):
+    old_columns = [c for c in HISTORY_COLUMNS if c not in LATER_COLUMNS]
+    raw = {c: "1" for c in old_columns} | {"best_key": "k", "best_genome": "0"}
+    row = GenerationRow.from_csv_row(raw)
+    assert row.epochs is None and row.cpu_time_s is None
+    assert row.to_csv_row()["epochs"] == "" and GenerationRow.from_csv_row(row.to_csv_row()) == row
+    old_stats = {"generation": 0, "cache_hits": 0, "failures": 0, "time_s": 0.5, "trainings": 1}
+    stats = GenerationStats.from_json(old_stats)
+    assert stats.epochs is None and stats.to_json() == old_stats  # written back as it was
+    new = GenerationStats(generation=1, cache_hits=0, failures=0, time_s=0.5, trainings=2, epochs=30, cpu_time_s=0.2)
+    assert GenerationStats.from_json(new.to_json()) == new
+    assert epochs_spent([stats, new]) == 30
+
+
+def test_a_record_written_before_the_compute_fields_reads_them_as_none_and_writes_back_unchanged():
+    r = _record()
+    assert r.epochs_spent is None and r.cpu_time_s is None
+    assert "epochs_spent" not in r.to_json() and "cpu_time_s" not in r.to_json()
 
 
 def test_a_history_without_the_trainings_column_reads_its_new_keys():

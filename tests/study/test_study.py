@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 from run_helpers import small_config
 
+from ga_nas.storage.records import HOW_FIELDS
 from ga_nas.study import Baseline, StudyFolder, continue_study, run_study
 from ga_nas.study.execute import SilentStudy
 from ga_nas.study.stats import Z_95
@@ -177,7 +178,7 @@ def test_a_study_run_equals_the_plain_run_of_its_seed(straight, tmp_path):
     info = [json.loads((d / "run.json").read_text()) for d in (plain, studied)]
     for field in ("config_hash", "data_fingerprint", "data_digest", "best", "evaluations"):
         assert info[0][field] == info[1][field], field
-    how = ("worker", "wall_time_s", "time_s", "train_time_s", "sha256")
+    how = (*HOW_FIELDS, "sha256")
     records = [[{k: v for k, v in json.loads(line).items() if k not in how}
                 for line in (d / "evaluations.jsonl").read_text().splitlines()] for d in (plain, studied)]
     assert records[0] == records[1]

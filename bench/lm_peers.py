@@ -15,7 +15,9 @@ thread counts set to 1 before numpy is imported):
   analytic Jacobian written in numpy,
 
 plus the floor: one J^T J product of the same size, (4000 x 182)^T (4000 x 182), in torch
-(gemm) and numpy (syrk); and LM against Adam in time to reach a validation MSE.
+(gemm) and numpy (syrk), and ga-nas's epoch over each; ga-nas's epoch on each of its J^T J
+kernels (``ga_nas.training.gram``: torch, syrk; best of 3, interleaved) and the one its rule
+chose; and LM against Adam in time to reach a validation MSE.
 
 Run: ``python bench/lm_peers.py [--epochs 100] [--repeats 5]``; prints a table and ends with
 one JSON line of the figures. Timings are medians over repeats (per-epoch wall time); on a
@@ -105,6 +107,28 @@ def run_ga_nas(data, theta0, epochs, repeats):
         "final_mse": result.history.train_mse[-1],
         "stop_reason": result.stop_reason,
     }
+
+
+def by_gram_kernel(data, theta0, epochs, rounds: int = 3) -> dict:
+    """ga-nas LM's epoch on each J^T J kernel (``GA_NAS_GRAM_KERNEL``), interleaved, best of
+    ``rounds``; and the kernel the machine's rule picks (what ran above)."""
+    from ga_nas.machine import GRAM_KERNEL_VARIABLE, gram_kernel
+    from ga_nas.training.gram import KERNELS
+
+    chosen = gram_kernel()
+    saved = os.environ.get(GRAM_KERNEL_VARIABLE)
+    best = {k: float("inf") for k in KERNELS}
+    try:
+        for _ in range(rounds):
+            for kernel in KERNELS:
+                os.environ[GRAM_KERNEL_VARIABLE] = kernel
+                best[kernel] = min(best[kernel], run_ga_nas(data, theta0, epochs, 1)["per_epoch_s"])
+    finally:
+        if saved is None:
+            os.environ.pop(GRAM_KERNEL_VARIABLE, None)
+        else:
+            os.environ[GRAM_KERNEL_VARIABLE] = saved
+    return {"chosen": chosen, "per_epoch_s": best, "fastest": min(best, key=best.get)}
 
 
 def time_to_loss(data, theta0, per_epoch_s: float, targets: dict[str, float], max_epochs: int = 2000):
@@ -296,6 +320,7 @@ def main() -> None:
     peer = run_torch_lm(x, y, theta0, args.epochs, args.peer_repeats)
     minpack = run_scipy(x, y, theta0, args.epochs, args.peer_repeats)
     floor = jtj_floor(max(20, args.repeats))
+    kernels = by_gram_kernel(data, theta0, args.epochs)
     same_loss = time_to_loss(data, theta0, ours["per_epoch_s"],
                              {"torch_lm": peer["final_mse"], "scipy_lm": minpack["final_mse"]})
     race = lm_vs_adam(data)
@@ -310,11 +335,13 @@ def main() -> None:
         "torch_lm": peer,
         "scipy_lm": minpack,
         "jtj_floor": floor,
+        "gram_kernel": kernels,
         "ratios": {
             "torch_lm_per_epoch_over_ours": peer["per_epoch_s"] / ours["per_epoch_s"],
             "scipy_per_iteration_over_ours": minpack["per_iteration_s"] / ours["per_epoch_s"],
             "ours_over_floor": ours["per_epoch_s"] / floor["floor_s"],
             "ours_over_torch_gemm": ours["per_epoch_s"] / floor["torch_gemm_s"],
+            "ours_over_numpy_syrk": ours["per_epoch_s"] / floor["numpy_syrk_s"],
             "torch_lm_time_over_ours_at_its_final_loss": _ratio(peer_total, same_loss["torch_lm"]["time_s"]),
             "scipy_time_over_ours_at_its_final_loss": _ratio(minpack_total, same_loss["scipy_lm"]["time_s"]),
         },
@@ -338,7 +365,11 @@ def main() -> None:
     r = figures["ratios"]
     print(f"ratios: torch-LM / ours {r['torch_lm_per_epoch_over_ours']:.1f}x per epoch, "
           f"scipy / ours {r['scipy_per_iteration_over_ours']:.1f}x per iteration, "
-          f"ours / floor {r['ours_over_floor']:.2f}x")
+          f"ours / floor {r['ours_over_floor']:.2f}x (torch gemm {r['ours_over_torch_gemm']:.2f}x, "
+          f"numpy syrk {r['ours_over_numpy_syrk']:.2f}x)")
+    print(f"J^T J kernel that ran: {kernels['chosen']} (ga_nas.machine.gram_kernel); best of 3 per epoch: "
+          + ", ".join(f"{k} {v * ms:.3f} ms" for k, v in kernels["per_epoch_s"].items())
+          + f"; fastest {kernels['fastest']}")
     for name, total in (("torch-LM", peer_total), ("scipy", minpack_total)):
         key = "torch_lm" if name == "torch-LM" else "scipy_lm"
         hit = same_loss[key]

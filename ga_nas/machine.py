@@ -39,6 +39,7 @@ between machines; a resume compares it within a stated tolerance
 
 from __future__ import annotations
 
+import functools
 import os
 import platform
 import sys
@@ -50,7 +51,9 @@ PINS: dict[str, str] = {"MKL_CBWR": "AVX2", "ATEN_CPU_CAPABILITY": "avx2", "OPEN
 _NEEDS_AVX2 = ("ATEN_CPU_CAPABILITY", "OPENBLAS_CORETYPE")
 #: The variables that decide a kernel's code path (recorded in run.json beside the pins).
 KERNEL_VARIABLES = (*PINS, "MKL_ENABLE_INSTRUCTIONS", "NPY_DISABLE_CPU_FEATURES", "MKL_NUM_THREADS",
-                    "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")
+                    "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "GA_NAS_GRAM_KERNEL")
+#: Overrides :func:`gram_kernel`'s rule (``torch`` or ``syrk``).
+GRAM_KERNEL_VARIABLE = "GA_NAS_GRAM_KERNEL"
 #: Lists the pins ga-nas set itself (so that a child process tells them from the user's).
 SET_BY_GA_NAS = "GA_NAS_PINNED"
 #: Set by :func:`reexec_pinned` in the process it starts (never two re-executions).
@@ -187,6 +190,7 @@ def kernel_record() -> dict[str, Any]:
         # MKL fixes its code path when it loads, from the starting environment; its CNR setting
         # read later (os.environ) would report a branch that does not choose the kernels
         record["mkl_cnr_branch"] = branch if "MKL_CBWR" in env else "OFF"
+    record["gram_kernel"] = gram_kernel()
     torch = sys.modules.get("torch")
     if torch is not None:
         try:
@@ -194,6 +198,24 @@ def kernel_record() -> dict[str, Any]:
         except (AttributeError, RuntimeError):  # pragma: no cover - older torch
             pass
     return record
+
+
+def gram_kernel(vendor: str | None = None) -> str:
+    """The kernel of the Gauss-Newton products ``J^T J`` on the CPU (:mod:`ga_nas.training.gram`):
+    ``GA_NAS_GRAM_KERNEL`` if set, else the measured rule: ``torch`` (MKL) on Intel CPUs, whose
+    MKL runs its pinned AVX2 branch, ``syrk`` (numpy's OpenBLAS, pinned to Haswell) elsewhere: on
+    an AMD EPYC MKL runs its ``AUTO`` branch, where the products took 2 to 4 times ``syrk``'s
+    time (docs/benchmarks.md). ``vendor``: the CPU's (``/proc/cpuinfo``'s by default)."""
+    chosen = os.environ.get(GRAM_KERNEL_VARIABLE)
+    if chosen:
+        return chosen
+    vendor = _vendor() if vendor is None else vendor
+    return "torch" if vendor == "GenuineIntel" else "syrk"
+
+
+@functools.lru_cache(maxsize=1)
+def _vendor() -> str:
+    return cpu_info()["vendor"]
 
 
 def _blas() -> dict[str, str]:
@@ -267,6 +289,10 @@ def machine_differences(recorded: Mapping[str, Any] | None, current: Mapping[str
     for name in ("variables", "mkl_cnr_branch", "torch_cpu_capability"):
         if name in old_k and name in new_k and old_k.get(name) != new_k.get(name):
             out.append(f"kernels.{name} {_short(old_k.get(name))} -> {_short(new_k.get(name))}")
+    if old_k and new_k:  # a record written before the gram kernel was chosen: ga-nas used torch's
+        old_gram, new_gram = old_k.get("gram_kernel", "torch"), new_k.get("gram_kernel", "torch")
+        if old_gram != new_gram:
+            out.append(f"kernels.gram_kernel {old_gram} -> {new_gram}")
     return out
 
 
@@ -289,6 +315,6 @@ def _short(value: Any) -> str:
 
 
 __all__ = [
-    "CROSS_MACHINE_RTOL", "KERNEL_VARIABLES", "PINS", "apply_to_environ", "cpu_info", "describe", "kernel_record", "machine_differences",
+    "CROSS_MACHINE_RTOL", "KERNEL_VARIABLES", "PINS", "apply_to_environ", "cpu_info", "describe", "gram_kernel", "kernel_record", "machine_differences",
     "machine_record", "missing_at_start", "reexec_pinned", "start_environment", "unpinned_warnings", "wanted_pins",
 ]

@@ -27,8 +27,9 @@ output weights, ``(K, H)``):
   with the last hidden layer (linear output) factorises as
   ``sum_n (a~_s[n, m] a~_l[n, m']) (f'_s[n, i] U[n, i, i'])``, ``U = sum_k W_o[k, i] delta_l[k]``:
   one product over ``(I_s I_l) x (H H_l)``, ``K`` times fewer than ``J_s^T J_l``.
-* the symmetric grams are accumulated from block columns of their lower triangle
-  (:class:`_LowerGram`): about 5/8 of the products of a full gram.
+* the symmetric grams are accumulated on the machine's gram kernel (:mod:`ga_nas.training.gram`:
+  a BLAS ``syrk`` per network, or torch products of block columns of the lower triangle, about
+  5/8 of the products of a full gram).
 
 ``J^T e`` comes out of the same products: each buffer carries the residuals as extra
 columns, so ``[J | e]^T [J | e]`` holds ``J^T e`` in its last rows. (Besides saving a pass,
@@ -48,6 +49,7 @@ import torch
 from ga_nas.activations import activation
 from ga_nas.models.functional import baddbmm_, bmm
 from ga_nas.models.layout import LayerSlot, ParameterLayout
+from ga_nas.training.gram import SyrkGram, add_gram_, kernel_for, lower_gram
 from ga_nas.training.problem import TensorSplit
 
 #: Largest forward pass (all layers' inputs, all chunks) that :meth:`BatchedMLP.sse` keeps for reuse.
@@ -84,50 +86,14 @@ class _Workspace:
         return out
 
 
-class _LowerGram:
-    """Accumulates the symmetric gram ``X^T X`` of ``X = [A | B]`` (``A``: the first ``n_split``
-    columns, ``B``: the rest, e.g. residuals) from block columns of its lower triangle only:
-    the ``A`` columns are cut into ``groups``; group ``j`` adds ``X[:, b_j:]^T X[:, b_j:b_(j+1)]``,
-    ``(groups + 1) / (2 groups)`` of the products of the full gram (torch has no ``syrk``).
-    :meth:`a_block` writes ``A^T A`` (mirrored), :meth:`b_cross` returns ``B^T A``."""
-
-    def __init__(self, ws: _Workspace, name: str, r: int, n_split: int, n_cols: int, like: torch.Tensor,
-                 groups: int = 4) -> None:
-        groups = max(1, min(groups, n_split))
-        self.bounds = [round(j * n_split / groups) for j in range(groups + 1)]
-        self.n_split = n_split
-        self.parts = [
-            ws.get(f"{name}{j}", (r, n_cols - self.bounds[j], self.bounds[j + 1] - self.bounds[j]), like, True)
-            for j in range(groups)
-        ]
-
-    def add_(self, x: torch.Tensor) -> None:
-        """``x``: ``(R, rows, n_cols)``."""
-        for j, part in enumerate(self.parts):
-            lo, hi = self.bounds[j], self.bounds[j + 1]
-            baddbmm_(part, x[..., lo:].transpose(1, 2), x[..., lo:hi])
-
-    def a_block(self, out: torch.Tensor) -> None:
-        """Write ``A^T A`` into ``out`` ``(R, n_split, n_split)``."""
-        n = self.n_split
-        for j, part in enumerate(self.parts):
-            lo, hi = self.bounds[j], self.bounds[j + 1]
-            out[:, lo:n, lo:hi] = part[:, : n - lo]
-        for j in range(1, len(self.parts)):
-            lo, hi = self.bounds[j], self.bounds[j + 1]
-            out[:, :lo, lo:hi] = out[:, lo:hi, :lo].transpose(1, 2)
-
-    def b_cross(self) -> torch.Tensor:
-        """``B^T A``, shape ``(R, n_cols - n_split, n_split)``."""
-        n = self.n_split
-        return torch.cat([part[:, n - self.bounds[j] :] for j, part in enumerate(self.parts)], dim=2)
-
-
 class BatchedMLP:
     """Forward passes, gradients and Gauss-Newton systems of ``R`` networks on one split."""
 
-    def __init__(self, layout: ParameterLayout, split: TensorSplit, chunk_rows: int) -> None:
+    def __init__(self, layout: ParameterLayout, split: TensorSplit, chunk_rows: int, *,
+                 gram_kernel: str | None = None) -> None:
         self.layout = layout
+        #: the kernel of the symmetric products (:func:`ga_nas.training.gram.kernel_for`)
+        self.gram = kernel_for(split.y, gram_kernel)
         self.split = split
         self.chunks = [
             (split.x_aug[start : start + chunk_rows], split.y[start : start + chunk_rows])
@@ -233,14 +199,16 @@ class BatchedMLP:
         ws = self.ws
         acc: dict = {}
         if self.linear_out:
-            if self.kron:
+            if self.kron and self.gram == "syrk":
+                acc["g"] = SyrkGram(ws, "g", r, w, w + ps + k, theta)  # one syrk of [a~_o | Z | e]
+            elif self.kron:
                 acc["oo"] = ws.get("oo", (r, w, w), theta, True)
-                acc["zz"] = _LowerGram(ws, "zz", r, ps, ps + k, theta)  # [Z | e]^T [Z | e]
+                acc["zz"] = lower_gram(ws, "zz", r, ps, ps + k, theta, self.gram)  # [Z | e]^T [Z | e]
                 acc["oz"] = ws.get("oz", (r, w, ps + k), theta, True)  # a~_o^T [Z | e]
             else:
                 acc["ae"] = ws.get("ae", (r, w + k, w + k), theta, True)  # [a~_o | e]^T [a~_o | e]
             if pe:
-                acc["ee"] = _LowerGram(ws, "ee", r, pe, pe + 1, theta)  # [J_e | e]^T [J_e | e]
+                acc["ee"] = lower_gram(ws, "ee", r, pe, pe + 1, theta, self.gram)  # [J_e | e]^T [J_e | e]
                 acc["oe"] = ws.get("oe", (r, k, w, pe + 1), theta, True)  # a~_o^T [J_e | e] per output
                 if self.kron:
                     last = self.layout.hidden[-1]
@@ -251,7 +219,7 @@ class BatchedMLP:
         else:
             acc["uu"] = ws.get("uu", (r * k, w + 1, w + 1), theta, True)  # [U_k | e_k]^T [U_k | e_k]
             if pe:
-                acc["ee"] = _LowerGram(ws, "ee", r, pe, pe + 1, theta)
+                acc["ee"] = lower_gram(ws, "ee", r, pe, pe + 1, theta, self.gram)
                 acc["oe"] = ws.get("oe", (r * k, w + 1, pe + 1), theta, True)  # [U_k | e_k]^T [J_e | e]
         sse = torch.zeros(r, dtype=theta.dtype, device=theta.device)
         remembered = self._remembered
@@ -260,13 +228,16 @@ class BatchedMLP:
         for i, (xa, y) in enumerate(self.chunks):
             state = remembered[2][i] if reuse else self._forward(theta, xa)
             self._accumulate(theta, xa, y, state, acc, sse)
+        if "g" in acc:  # the three grams of the last layers, read from the one syrk
+            g = acc.pop("g")
+            acc["oo"], acc["oz"], acc["zz"] = g.acc[:, :w, :w], g.acc[:, :w, w:], g.block(w, ps)
         return self._assemble(theta, acc), self._gradient(theta, acc), sse
 
     def _accumulate(self, theta: torch.Tensor, xa: torch.Tensor, y: torch.Tensor, state, acc: dict,
                     sse: torch.Tensor) -> None:
         layout, ws = self.layout, self.ws
         r, c = theta.shape[0], xa.shape[0]
-        k, w, pe, ps = self.n_out, self.out_width, self.p_early, self.p_last
+        k, w, pe = self.n_out, self.out_width, self.p_early
         inputs, out = state
         derivs = self._derivatives(inputs, out)
         e = out - y  # (R, C, K)
@@ -279,29 +250,19 @@ class BatchedMLP:
             torch.mul(g.transpose(1, 2).unsqueeze(-1), a_o.unsqueeze(1), out=u_aug[..., :w])
             u_aug[..., w] = e.transpose(1, 2)
             u_rows = u_aug.view(r * k, c, w + 1)
-            baddbmm_(acc["uu"], u_rows.transpose(1, 2), u_rows)
+            add_gram_(acc["uu"], u_rows, self.gram)
         elif not self.kron:
             ae = torch.cat([a_o, e], dim=2)
-            baddbmm_(acc["ae"], ae.transpose(1, 2), ae)
-        else:
-            baddbmm_(acc["oo"], a_o.transpose(1, 2), a_o)
+            add_gram_(acc["ae"], ae, self.gram)
+        elif "g" not in acc:
+            add_gram_(acc["oo"], a_o, self.gram)
         if not layout.hidden:
             return
         last = layout.hidden[-1]
         w_out = self._weights_t(theta, layout.output).transpose(1, 2)  # (R, K, H)
         d_last = derivs[last.index]
         if self.kron:
-            a_s = inputs[last.index]  # (R, C, I)
-            h, i_w = last.n_out, last.n_in + 1
-            ze = ws.get("ze", (r, c, ps + k), theta)
-            z = ze[..., :ps].view(r, c, i_w, h)
-            if d_last is None:
-                z.copy_(a_s.unsqueeze(-1).expand(r, c, i_w, h))
-            else:
-                torch.mul(a_s.unsqueeze(-1), d_last.unsqueeze(2), out=z)
-            ze[..., ps:] = e
-            acc["zz"].add_(ze)
-            baddbmm_(acc["oz"], a_o.transpose(1, 2), ze)
+            self._last_layer_grams(theta, inputs[last.index], d_last, a_o, e, acc)
             if not pe:
                 return
         # dense sensitivities (R, K, C, H) of each output to the last hidden layer's net inputs
@@ -336,6 +297,33 @@ class BatchedMLP:
             acc["oe"].add_(torch.matmul(a_o.transpose(1, 2).unsqueeze(1), jac))
         else:
             baddbmm_(acc["oe"], u_aug.view(r * k, c, w + 1).transpose(1, 2), jac.view(r * k, c, pe + 1))
+
+    def _last_layer_grams(self, theta: torch.Tensor, a_s: torch.Tensor, d_last: torch.Tensor | None,
+                          a_o: torch.Tensor, e: torch.Tensor, acc: dict) -> None:
+        """Add ``[Z | e]^T [Z | e]`` and ``a~_o^T [Z | e]`` (one ``syrk`` of ``[a~_o | Z | e]`` on
+        that kernel), ``Z[n, (m, i)] = a~_s[n, m] f'(z_i)`` of the last hidden layer (``a_s``: its
+        input ``(R, C, I)``, ``d_last``: its derivative, ``None`` if linear)."""
+        last = self.layout.hidden[-1]
+        r, c = a_s.shape[0], a_s.shape[1]
+        k, w, ps = self.n_out, self.out_width, self.p_last
+        h, i_w = last.n_out, last.n_in + 1
+        if "g" in acc:  # [a~_o | Z | e] side by side, for one syrk
+            aze = self.ws.get("aze", (r, c, w + ps + k), theta)
+            aze[..., :w] = a_o
+            ze = aze[..., w:]
+        else:
+            ze = self.ws.get("ze", (r, c, ps + k), theta)
+        z = ze[..., :ps].view(r, c, i_w, h)
+        if d_last is None:
+            z.copy_(a_s.unsqueeze(-1).expand(r, c, i_w, h))
+        else:
+            torch.mul(a_s.unsqueeze(-1), d_last.unsqueeze(2), out=z)
+        ze[..., ps:] = e
+        if "g" in acc:
+            acc["g"].add_(aze)
+        else:
+            acc["zz"].add_(ze)
+            baddbmm_(acc["oz"], a_o.transpose(1, 2), ze)
 
     def _backprop(self, theta, delta, slot, derivs, r, k, c):
         """Sensitivities ``(R, K, C, n_in)`` to the net inputs of the layer below ``slot``."""

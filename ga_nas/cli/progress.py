@@ -60,7 +60,8 @@ class PlainProgress:
         self._line(
             f"generation {generation} ({generation + 1} of {self._total}): max {row.max_fitness:.5f}  "
             f"mean {row.mean_fitness:.5f}  best so far {row.best_fitness_so_far:.5f}  new {row.n_new_keys}  "
-            f"cached {row.cache_hits}  failed {row.failures}  {row.time_s:.1f} s  elapsed {elapsed:.0f} s  "
+            f"cached {row.cache_hits}  failed {row.failures}  epochs {row.epochs or 0}  {row.time_s:.1f} s  "
+            f"elapsed {elapsed:.0f} s  "
             f"ETA {eta:.0f} s  best {row.best_key}"
         )
 
@@ -138,7 +139,7 @@ class RichProgress:
             self.console.print(
                 f"generation {row.generation}: max {row.max_fitness:.5f}  mean {row.mean_fitness:.5f}  "
                 f"new {row.n_new_keys}  cached {row.cache_hits}  trained {row.trainings}  failed {row.failures}  "
-                f"{row.time_s:.1f} s  best {row.best_key}"
+                f"epochs {row.epochs or 0}  {row.time_s:.1f} s  best {row.best_key}"
             )
 
     def message(self, text: str) -> None:

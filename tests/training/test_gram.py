@@ -129,3 +129,43 @@ def test_float32_systems_agree_within_float32_rounding():
     theta = torch.randn(2, layout.n_params, generator=gen)
     a, b = (BatchedMLP(layout, split, 64, gram_kernel=k).system(theta)[0].clone() for k in ("torch", "syrk"))
     assert np.allclose(a.numpy(), b.numpy(), rtol=1e-5, atol=1e-5 * float(b.abs().max()))
+
+
+_SYSTEM_DIGEST = """
+import hashlib, torch
+from ga_nas.encoding import Architecture
+from ga_nas.models import ParameterLayout
+from ga_nas.training.kernels import BatchedMLP
+from ga_nas.training.problem import TensorSplit
+torch.set_num_threads(1)
+g = torch.Generator().manual_seed(5)
+h = hashlib.sha256()
+for hidden, acts in (((30,), ("tanh",)), ((16, 8), ("logistic", "tanh"))):
+    arch = Architecture(("a", "b", "c"), ("y0", "y1"), hidden, acts, "linear")
+    layout = ParameterLayout.of(arch)
+    x = torch.randn(2000, 3, generator=g, dtype=torch.float64)
+    split = TensorSplit(torch.cat([x, torch.ones(2000, 1, dtype=torch.float64)], dim=1),
+                        torch.randn(2000, 2, generator=g, dtype=torch.float64))
+    theta = torch.randn(2, layout.n_params, generator=g, dtype=torch.float64)
+    for t in BatchedMLP(layout, split, 2000, gram_kernel="syrk").system(theta):
+        h.update(t.numpy().tobytes())
+print(h.hexdigest())
+"""
+
+
+@pytest.mark.multiprocess
+def test_the_syrk_kernel_gives_the_same_bits_on_one_and_on_two_blas_threads():
+    """An inline run computes in the main process, whose OpenBLAS may run several threads; the
+    workers run one: the products must not depend on it."""
+    import os
+    import subprocess
+    import sys
+
+    digests = set()
+    for threads in ("1", "2"):
+        env = {**os.environ, "OPENBLAS_NUM_THREADS": threads, "OMP_NUM_THREADS": threads}
+        out = subprocess.run([sys.executable, "-c", _SYSTEM_DIGEST], env=env, capture_output=True, text=True,
+                             timeout=300)
+        assert out.returncode == 0, out.stderr
+        digests.add(out.stdout.strip())
+    assert len(digests) == 1

@@ -98,3 +98,19 @@ def test_a_resumed_run_stops_at_its_budget_like_a_straight_one(straight, tmp_pat
 def test_a_budget_below_one_epoch_is_refused_with_its_key():
     with pytest.raises(ConfigError, match=r"ga\.stop\.max_epochs"):
         small_config(**{"ga.stop.max_epochs": 0})
+
+
+def test_with_the_cache_off_every_training_counts_and_the_budget_stops_the_run(tmp_path):
+    settings = {**INLINE, "fitness.cache": False, "ga.population": 4, "ga.generations": 3}
+    straight = tmp_path / "straight"
+    start_run(small_config(**settings), straight, handle_signals=False)
+    records = _records(straight)
+    rows = read_history(straight / "history.csv")
+    for row in rows:  # every member trained anew: the generation's trainings, elites included
+        trained = [r for r in records if r.generation == row.generation]
+        assert len(trained) == row.trainings == 4 and row.epochs == sum(r.epochs_spent for r in trained)
+    budget = rows[0].epochs + 1
+    run_dir = tmp_path / "budget"
+    summary = start_run(small_config(**settings, **{"ga.stop.max_epochs": budget}), run_dir, handle_signals=False)
+    assert summary.stop_reason == "max_epochs" and summary.generations == 2
+    assert _rows(run_dir) == _rows(straight)[:2]

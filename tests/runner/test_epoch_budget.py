@@ -114,3 +114,12 @@ def test_with_the_cache_off_every_training_counts_and_the_budget_stops_the_run(t
     summary = start_run(small_config(**settings, **{"ga.stop.max_epochs": budget}), run_dir, handle_signals=False)
     assert summary.stop_reason == "max_epochs" and summary.generations == 2
     assert _rows(run_dir) == _rows(straight)[:2]
+
+
+def test_the_report_states_the_compute_of_the_run(straight):
+    from ga_nas.report.html import render_page
+    from ga_nas.storage.reader import read_run
+
+    page = render_page(read_run(straight), notices=(), top=3, version="test")
+    epochs = sum(row.epochs for row in read_history(straight / "history.csv"))
+    assert f"{epochs} epochs, " in page and "<th>epochs</th>" in page and "<th>CPU [s]</th>" in page

@@ -39,7 +39,6 @@ between machines; a resume compares it within a stated tolerance
 
 from __future__ import annotations
 
-import functools
 import os
 import platform
 import sys
@@ -200,22 +199,14 @@ def kernel_record() -> dict[str, Any]:
     return record
 
 
-def gram_kernel(vendor: str | None = None) -> str:
+def gram_kernel() -> str:
     """The kernel of the Gauss-Newton products ``J^T J`` on the CPU (:mod:`ga_nas.training.gram`):
-    ``GA_NAS_GRAM_KERNEL`` if set, else the measured rule: ``torch`` (MKL) on Intel CPUs, whose
-    MKL runs its pinned AVX2 branch, ``syrk`` (numpy's OpenBLAS, pinned to Haswell) elsewhere: on
-    an AMD EPYC MKL runs its ``AUTO`` branch, where the products took 2 to 4 times ``syrk``'s
-    time (docs/benchmarks.md). ``vendor``: the CPU's (``/proc/cpuinfo``'s by default)."""
-    chosen = os.environ.get(GRAM_KERNEL_VARIABLE)
-    if chosen:
-        return chosen
-    vendor = _vendor() if vendor is None else vendor
-    return "torch" if vendor == "GenuineIntel" else "syrk"
-
-
-@functools.lru_cache(maxsize=1)
-def _vendor() -> str:
-    return cpu_info()["vendor"]
+    ``GA_NAS_GRAM_KERNEL`` if set, else ``syrk`` (numpy's OpenBLAS, pinned to Haswell). The rule
+    is measured (docs/benchmarks.md, ``bench/lm_peers.py``): numpy's ``syrk`` of the reference
+    ``J^T J`` took 0.45x torch's ``gemm`` on an AMD EPYC (MKL in its ``AUTO`` branch) and
+    0.7-0.8x on the development machine, and ga-nas's LM epoch 0.77-0.85x on the ``syrk`` kernel
+    on the AMD EPYC. Off the CPU the products stay on torch (:func:`ga_nas.training.gram.kernel_for`)."""
+    return os.environ.get(GRAM_KERNEL_VARIABLE) or "syrk"
 
 
 def _blas() -> dict[str, str]:

@@ -7,10 +7,11 @@
   ``matmul`` spots ``A.T @ A`` and calls ``syrk``, half the arithmetic of a ``gemm``.
 
 Which kernel runs is :func:`ga_nas.machine.gram_kernel`'s rule, set from measurements
-(``bench/lm_peers.py``, docs/benchmarks.md): ``syrk`` on CPUs that are not Intel's (on an AMD
-EPYC torch's MKL takes its ``AUTO`` branch, and the products ran 2 to 4 times slower than
-``syrk``), ``torch`` on Intel CPUs (MKL's AVX2 branch) and on a GPU. ``GA_NAS_GRAM_KERNEL``
-(``torch`` or ``syrk``) overrides the rule; run.json records it with the kernel variables.
+(``bench/lm_peers.py``, docs/benchmarks.md): ``syrk`` on the CPU (numpy's ``syrk`` of the
+reference ``J^T J`` took 0.45x torch's ``gemm`` on an AMD EPYC, where torch's MKL takes its
+``AUTO`` branch, and 0.7-0.8x on the development machine), ``torch`` on a GPU.
+``GA_NAS_GRAM_KERNEL`` (``torch`` or ``syrk``) overrides the rule; run.json records it with the
+kernel variables, and the kernel in its kernel record.
 
 Both kernels give the same gram up to float rounding (the sums are ordered differently:
 ``tests/training/test_gram.py``, within 1e-12 relative), and both keep a network's bits

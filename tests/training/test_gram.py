@@ -107,17 +107,17 @@ def test_each_kernel_gives_a_network_the_same_bits_alone_and_in_a_batch(kernel):
         assert torch.equal(j1[0], jtj[r]) and torch.equal(e1[0], jte[r])
 
 
-def test_the_rule_syrk_off_intel_torch_on_intel_and_the_override(monkeypatch):
+def test_the_rule_syrk_on_the_cpu_torch_elsewhere_and_the_override(monkeypatch):
     monkeypatch.delenv(GRAM_KERNEL_VARIABLE, raising=False)
-    assert gram_kernel("GenuineIntel") == "torch"
-    assert gram_kernel("AuthenticAMD") == "syrk" and gram_kernel("") == "syrk"
-    monkeypatch.setenv(GRAM_KERNEL_VARIABLE, "torch")
-    assert gram_kernel("AuthenticAMD") == "torch"
     like = torch.zeros(1, dtype=torch.float64)
-    assert kernel_for(like) == "torch" and kernel_for(like, "syrk") == "syrk"
+    assert gram_kernel() == "syrk" and kernel_for(like) == "syrk"
+    monkeypatch.setenv(GRAM_KERNEL_VARIABLE, "torch")
+    assert gram_kernel() == "torch" and kernel_for(like) == "torch" and kernel_for(like, "syrk") == "syrk"
     monkeypatch.setenv(GRAM_KERNEL_VARIABLE, "gemm")
     with pytest.raises(ValueError, match="gram kernel 'gemm'"):
         kernel_for(like)
+    if torch.cuda.is_available():  # pragma: no cover - a GPU machine
+        assert kernel_for(like.cuda(), "syrk") == "torch"
 
 
 def test_float32_systems_agree_within_float32_rounding():

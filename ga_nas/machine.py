@@ -39,10 +39,11 @@ between machines; a resume compares it within a stated tolerance
 
 from __future__ import annotations
 
+import contextlib
 import os
 import platform
 import sys
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from typing import Any
 
 #: Variable -> value of the pins (see the module docstring); ``_NEEDS_AVX2``: set only on AVX2+FMA CPUs.
@@ -50,7 +51,11 @@ PINS: dict[str, str] = {"MKL_CBWR": "AVX2", "ATEN_CPU_CAPABILITY": "avx2", "OPEN
 _NEEDS_AVX2 = ("ATEN_CPU_CAPABILITY", "OPENBLAS_CORETYPE")
 #: The variables that decide a kernel's code path (recorded in run.json beside the pins).
 KERNEL_VARIABLES = (*PINS, "MKL_ENABLE_INSTRUCTIONS", "NPY_DISABLE_CPU_FEATURES", "MKL_NUM_THREADS",
-                    "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")
+                    "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "GA_NAS_GRAM_KERNEL")
+#: Overrides :func:`gram_kernel`'s rule (``torch`` or ``syrk``).
+GRAM_KERNEL_VARIABLE = "GA_NAS_GRAM_KERNEL"
+#: Marks a ``GA_NAS_GRAM_KERNEL`` that :func:`gram_kernel_of` set (not the user).
+_GRAM_SET_HERE = "GA_NAS_GRAM_KERNEL_OF_RUN"
 #: Lists the pins ga-nas set itself (so that a child process tells them from the user's).
 SET_BY_GA_NAS = "GA_NAS_PINNED"
 #: Set by :func:`reexec_pinned` in the process it starts (never two re-executions).
@@ -187,6 +192,7 @@ def kernel_record() -> dict[str, Any]:
         # MKL fixes its code path when it loads, from the starting environment; its CNR setting
         # read later (os.environ) would report a branch that does not choose the kernels
         record["mkl_cnr_branch"] = branch if "MKL_CBWR" in env else "OFF"
+    record["gram_kernel"] = gram_kernel()
     torch = sys.modules.get("torch")
     if torch is not None:
         try:
@@ -194,6 +200,45 @@ def kernel_record() -> dict[str, Any]:
         except (AttributeError, RuntimeError):  # pragma: no cover - older torch
             pass
     return record
+
+
+def gram_kernel() -> str:
+    """The kernel of the Gauss-Newton products ``J^T J`` on the CPU (:mod:`ga_nas.training.gram`):
+    ``GA_NAS_GRAM_KERNEL`` if set, else ``syrk`` (numpy's OpenBLAS, pinned to Haswell). The rule
+    is measured (docs/benchmarks.md, ``bench/lm_peers.py``): numpy's ``syrk`` of the reference
+    ``J^T J`` took 0.45x torch's ``gemm`` on an AMD EPYC (MKL in its ``AUTO`` branch) and
+    0.7-0.8x on the development machine, and ga-nas's LM epoch 0.77-0.85x on the ``syrk`` kernel
+    on the AMD EPYC. Off the CPU the products stay on torch (:func:`ga_nas.training.gram.kernel_for`)."""
+    return os.environ.get(GRAM_KERNEL_VARIABLE) or "syrk"
+
+
+def recorded_gram_kernel(record: Mapping[str, Any] | None) -> str:
+    """The gram kernel a run computed with, from its machine record (``run.json``'s
+    ``machine``): ``torch`` for a run recorded before the kernel was chosen, or with no record."""
+    kernels = (record or {}).get("kernels") or {}
+    return str(kernels.get("gram_kernel") or "torch")
+
+
+@contextlib.contextmanager
+def gram_kernel_of(record: Mapping[str, Any] | None) -> Iterator[str]:
+    """Within: the gram kernel of the run whose machine record is ``record``
+    (:func:`recorded_gram_kernel`), in this process and the workers it starts, so that a resume or
+    a retraining computes as the run did; a ``GA_NAS_GRAM_KERNEL`` the user set wins. Restored
+    on leaving."""
+    if GRAM_KERNEL_VARIABLE in os.environ and os.environ.get(_GRAM_SET_HERE) != "1":
+        yield os.environ[GRAM_KERNEL_VARIABLE]
+        return
+    before = os.environ.get(GRAM_KERNEL_VARIABLE)
+    kernel = recorded_gram_kernel(record)
+    os.environ[GRAM_KERNEL_VARIABLE], os.environ[_GRAM_SET_HERE] = kernel, "1"
+    try:
+        yield kernel
+    finally:
+        if before is None:
+            os.environ.pop(GRAM_KERNEL_VARIABLE, None)
+            os.environ.pop(_GRAM_SET_HERE, None)
+        else:
+            os.environ[GRAM_KERNEL_VARIABLE] = before
 
 
 def _blas() -> dict[str, str]:
@@ -267,6 +312,10 @@ def machine_differences(recorded: Mapping[str, Any] | None, current: Mapping[str
     for name in ("variables", "mkl_cnr_branch", "torch_cpu_capability"):
         if name in old_k and name in new_k and old_k.get(name) != new_k.get(name):
             out.append(f"kernels.{name} {_short(old_k.get(name))} -> {_short(new_k.get(name))}")
+    if old_k and new_k:  # a record written before the gram kernel was chosen: ga-nas used torch's
+        old_gram, new_gram = old_k.get("gram_kernel", "torch"), new_k.get("gram_kernel", "torch")
+        if old_gram != new_gram:
+            out.append(f"kernels.gram_kernel {old_gram} -> {new_gram}")
     return out
 
 
@@ -289,6 +338,6 @@ def _short(value: Any) -> str:
 
 
 __all__ = [
-    "CROSS_MACHINE_RTOL", "KERNEL_VARIABLES", "PINS", "apply_to_environ", "cpu_info", "describe", "kernel_record", "machine_differences",
+    "CROSS_MACHINE_RTOL", "KERNEL_VARIABLES", "PINS", "apply_to_environ", "cpu_info", "describe", "gram_kernel", "gram_kernel_of", "kernel_record", "recorded_gram_kernel", "machine_differences",
     "machine_record", "missing_at_start", "reexec_pinned", "start_environment", "unpinned_warnings", "wanted_pins",
 ]

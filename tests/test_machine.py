@@ -92,3 +92,24 @@ def test_differences_name_what_changed():
     assert any(d.startswith("kernels.variables") for d in found)
     assert machine_differences(None, here) == ["the run does not record its machine (written before ga-nas recorded it)"]
     assert "avx512f" in describe(other)
+
+
+def test_a_run_goes_on_with_the_gram_kernel_it_started_with(monkeypatch):
+    """A resume and a retraining compute with the Gauss-Newton kernel the run recorded (a run
+    recorded before the kernel was chosen: torch's); a GA_NAS_GRAM_KERNEL the user set wins."""
+    from ga_nas.machine import gram_kernel, gram_kernel_of, recorded_gram_kernel
+
+    monkeypatch.delenv("GA_NAS_GRAM_KERNEL", raising=False)
+    assert recorded_gram_kernel(None) == "torch" and recorded_gram_kernel({"kernels": {}}) == "torch"
+    assert recorded_gram_kernel({"kernels": {"gram_kernel": "syrk"}}) == "syrk"
+    default = gram_kernel()
+    with gram_kernel_of(None) as kernel:
+        assert kernel == "torch" == gram_kernel() and os.environ["GA_NAS_GRAM_KERNEL"] == "torch"
+        with gram_kernel_of({"kernels": {"gram_kernel": "syrk"}}):
+            assert gram_kernel() == "syrk"
+        assert gram_kernel() == "torch"
+    assert "GA_NAS_GRAM_KERNEL" not in os.environ and gram_kernel() == default
+    monkeypatch.setenv("GA_NAS_GRAM_KERNEL", "syrk")
+    with gram_kernel_of(None) as kernel:
+        assert kernel == "syrk" == gram_kernel()
+    assert os.environ["GA_NAS_GRAM_KERNEL"] == "syrk"

@@ -139,6 +139,8 @@ def status_command(
     typer.echo(f"state      {status.state}" + (f" ({status.stop_reason})" if status.stop_reason else ""))
     typer.echo(f"generation {status.generations_done} of {status.generations} done")
     typer.echo(f"evaluated  {status.evaluations} network(s), {status.failures} failed")
+    budget = f" of the budget {status.max_epochs}" if status.max_epochs else ""
+    typer.echo(f"compute    {status.epochs} epoch(s){budget}, {status.cpu_time_s:.1f} CPU s")
     if best is not None:
         typer.echo(f"best       {best.key}  fitness {best.fitness:.6f}  ({best.n_params} parameters)")
     _print_front(status.pareto, status.objectives)

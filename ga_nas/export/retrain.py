@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ga_nas.errors import CheckpointError, GaNasError
+from ga_nas.machine import gram_kernel_of
 from ga_nas.models import Network
 from ga_nas.storage.reader import RunSnapshot
 
@@ -207,13 +208,20 @@ def retrain_member(
     (``report.matches``). Raises :class:`RetrainMismatchError` when the record itself is
     inconsistent, :class:`ConfigError` when the data changed since the run.
     """
-    from ga_nas.fitness.evaluate import EvaluationTask, evaluate_member
     from ga_nas.runner.setup import setup_of
 
     snapshot = run.snapshot
     check_identity(snapshot, record, run.valid_config)
     if setup is None:
         setup = setup_of(run, purpose="the member can only be retrained on the run's data")
+    with gram_kernel_of(run.info.machine):  # the Gauss-Newton kernel the run computed with
+        return _retrain(run, record, kept, setup)
+
+
+def _retrain(run: OpenedRun, record: EvaluationRecord, kept: Network | None, setup: Any) -> RetrainReport:
+    from ga_nas.fitness.evaluate import EvaluationTask, evaluate_member
+
+    snapshot = run.snapshot
     tolerance, why = _tolerance(snapshot, setup.data)
     task = EvaluationTask(
         key=record.key, genome=record.genome, architecture=record.architecture.to_dict(), seed=record.seed,

@@ -30,7 +30,7 @@ from ga_nas.config.run import RunConfig, resolve_run_paths
 from ga_nas.errors import CheckpointError, ConfigError, option
 from ga_nas.fitness.evaluate import EvaluationContext
 from ga_nas.machine import describe as describe_machine
-from ga_nas.machine import machine_differences, machine_record, unpinned_warnings
+from ga_nas.machine import gram_kernel_of, machine_differences, machine_record, unpinned_warnings
 from ga_nas.runner.dask_pool import DaskPool, probe_scheduler
 from ga_nas.runner.data import load_run_data, record_split
 from ga_nas.runner.guards import check_sizes, cost_warnings
@@ -208,6 +208,16 @@ def _resume_run(
     if info.status == RunStatus.FINISHED and asked in (None, planned):
         return _finished_summary(run)  # nothing to do: change nothing, not even run.json
     check_scheduler(run.valid_config.runner, probe_scheduler)
+    # the Gauss-Newton kernel the run computed with, for this process and its workers: a resumed
+    # run goes on as it started (runs recorded before the kernel was chosen: torch's)
+    with gram_kernel_of(info.machine):
+        return _continue(run, changes, progress=progress, trainer=trainer, stop=stop, break_lock=break_lock,
+                         data_cache=data_cache)
+
+
+def _continue(run: OpenedRun, changes: dict[str, Any], *, progress: Progress | None, trainer: Any, stop: StopFlag,
+              break_lock: bool, data_cache: Path | None) -> RunSummary:
+    rd, info = run.directory, run.info
     setup = setup_of(run, progress=progress, trainer=trainer, data_cache=data_cache)
     new_machine = _say_machine(progress or Silent(), info)
     preflight(setup.config, setup.data, rd.path)

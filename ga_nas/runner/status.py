@@ -28,6 +28,8 @@ class RunStatusReport:
         generations_done, generations: checkpointed generations, and those the config asks for
             (``None`` where the configuration cannot be read).
         evaluations, failures: journaled evaluations (with those only the checkpoint holds), failed ones.
+        epochs, cpu_time_s: the compute of every journaled training (records of older versions count
+            none); max_epochs: the run's epoch budget (``ga.stop.max_epochs``), if any.
         best: the best record so far.
         checkpoint: the newest checkpoint's file name.
         damaged_checkpoints, damaged_records, journal_warnings: what a resume moves aside or writes back.
@@ -44,6 +46,9 @@ class RunStatusReport:
     generations: int | None
     evaluations: int
     failures: int
+    epochs: int
+    cpu_time_s: float
+    max_epochs: int | None
     best: EvaluationRecord | None
     checkpoint: str | None
     damaged_checkpoints: tuple[str, ...] = ()
@@ -60,6 +65,7 @@ class RunStatusReport:
             "run_dir": str(self.run_dir), "name": self.name, "state": self.state, "status": self.status.value,
             "stop_reason": self.stop_reason, "generations_done": self.generations_done,
             "generations": self.generations, "evaluations": self.evaluations, "failures": self.failures,
+            "epochs": self.epochs, "cpu_time_s": self.cpu_time_s, "max_epochs": self.max_epochs,
             "best": None if best is None else {
                 k: best[k] for k in ("key", "genome", "fitness", "accuracy", "n_params", "generation")},
             "checkpoint": self.checkpoint, "damaged_checkpoints": list(self.damaged_checkpoints),
@@ -84,11 +90,15 @@ def run_status(run_dir: str | Path) -> RunStatusReport:
     typed = typed_records(records, rd.journal_path, problems=untyped)
     lost, warnings = _lost_records(rd, checkpoint, typed)
     n_failed = sum(1 for r in records if r.get("status") == EvalStatus.FAILED) + sum(not r.trained for r in lost)
-    generations, objectives = _asked(run)
+    generations, objectives, max_epochs = _asked(run)
+    every = [*typed, *lost]
     return RunStatusReport(
         run_dir=rd.path, name=info.name, state=status.state, status=status, stop_reason=info.stop_reason,
         generations_done=checkpoint.generation if checkpoint else 0, generations=generations,
-        evaluations=len(records) + len(lost), failures=n_failed, best=best_record([*typed, *lost]),
+        evaluations=len(records) + len(lost), failures=n_failed, best=best_record(every),
+        # the compute of every training journaled (records written before issue 22 count none)
+        epochs=sum(r.epochs_spent or 0 for r in every), cpu_time_s=round(sum(r.cpu_time_s or 0.0 for r in every), 3),
+        max_epochs=max_epochs,
         checkpoint=None if checkpoint is None else checkpoint.path.name,
         damaged_checkpoints=tuple(str(p) for p in problems),
         damaged_records=(*(str(p) for p in journal_problems), *untyped), journal_warnings=tuple(warnings),
@@ -96,15 +106,18 @@ def run_status(run_dir: str | Path) -> RunStatusReport:
     )
 
 
-def _asked(run: OpenedRun) -> tuple[int | None, tuple[str, ...]]:
-    """The generations and objectives of the run's configuration: the validated one, else what
-    run.json's copy says (a damaged run's status still shows them)."""
+def _asked(run: OpenedRun) -> tuple[int | None, tuple[str, ...], int | None]:
+    """The generations, objectives and epoch budget of the run's configuration: the validated
+    one, else what run.json's copy says (a damaged run's status still shows them)."""
     if run.config is not None:
-        return run.config.ga.generations, tuple(run.config.ga.objectives)
+        ga = run.config.ga
+        return ga.generations, tuple(ga.objectives), ga.stop.max_epochs
     ga = dict(run.info.config or {}).get("ga") or {}
     generations = ga.get("generations") if isinstance(ga.get("generations"), int) else None
     objectives = ga.get("objectives")
-    return generations, tuple(objectives) if isinstance(objectives, list) else DEFAULT_OBJECTIVES
+    budget = (ga.get("stop") or {}).get("max_epochs") if isinstance(ga.get("stop"), dict) else None
+    return (generations, tuple(objectives) if isinstance(objectives, list) else DEFAULT_OBJECTIVES,
+            budget if isinstance(budget, int) else None)
 
 
 def _lost_records(rd: Any, checkpoint: Any, journal: list[EvaluationRecord]) -> tuple[list[EvaluationRecord], list[str]]:

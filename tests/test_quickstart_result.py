@@ -15,14 +15,21 @@ from ga_nas.config.run import RunConfig
 
 ROOT = Path(__file__).resolve().parents[1]
 WINNER = "in=Fy+Mz+Fz|h=9:tanh,3:tanh|out=alpha+mu_u:linear"
-FITNESS = 0.9420521104085462
-TEST_ERRORS = {"alpha": 0.02497455240657987, "mu_u": 0.029474071273361425}
+#: By the Gauss-Newton kernel (issue 22): torch's, as before issue 22 (and as the redesign of
+#: issue 23 left it), and numpy's syrk, the default since; the two agree to 5e-14.
+RESULTS = {
+    "torch": (0.9420521104085462, {"alpha": 0.02497455240657987, "mu_u": 0.029474071273361425}),
+    "syrk": (0.9420521104085039, {"alpha": 0.024974552406582633, "mu_u": 0.029474071273369717}),
+}
 
 
 @pytest.mark.slow
-def test_the_quickstart_ends_with_the_recorded_winner_and_fitness(tmp_path):
+@pytest.mark.parametrize("kernel", sorted(RESULTS))
+def test_the_quickstart_ends_with_the_recorded_winner_and_fitness(tmp_path, monkeypatch, kernel):
     from ga_nas.runner import start_run
 
+    monkeypatch.setenv("GA_NAS_GRAM_KERNEL", kernel)
+    FITNESS, TEST_ERRORS = RESULTS[kernel]  # noqa: N806
     summary = start_run(load_config(ROOT / "configs" / "quickstart.yaml", RunConfig), tmp_path / "run",
                         handle_signals=False)
     assert summary.best.key == WINNER and summary.generations == 10 and summary.evaluations == 105

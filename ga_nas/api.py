@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 
 from ga_nas.config.loading import load_config as _load_config
 from ga_nas.config.run import RunConfig
+from ga_nas.storage.opened import OpenedRun, open_run
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
@@ -107,8 +108,7 @@ def load_estimator(folder: PathLike) -> FrictionEstimator:
     return FrictionEstimator.load(folder)
 
 
+__all__ = ["OpenedRun", "RunConfig", "load_config", "load_estimator", "load_model", "make_dataset", "open_run",
+           "resume", "run"]
 #: The names ``import ga_nas`` offers (loaded on first use).
-PUBLIC = ("RunConfig", "OpenedRun", "load_config", "run", "resume", "open_run", "make_dataset", "load_model",
-          "load_estimator")
-
-__all__ = list(PUBLIC)
+PUBLIC = tuple(__all__)

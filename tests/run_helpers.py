@@ -45,3 +45,14 @@ def small_config(**changes: Any):
             node = node.setdefault(p, {})
         node[last] = value
     return validate(RunConfig, doc, "small-run")
+
+
+def history_rows_without_timing(text: str) -> list[dict[str, str]]:
+    """The rows of a history.csv's text without the columns that measure the machine
+    (``storage.history.TIMING_COLUMNS``: wall and CPU seconds), which two equal runs do not share."""
+    import csv
+    import io
+
+    from ga_nas.storage.history import TIMING_COLUMNS
+
+    return [{k: v for k, v in row.items() if k not in TIMING_COLUMNS} for row in csv.DictReader(io.StringIO(text))]

@@ -15,7 +15,7 @@ import sys
 
 import pytest
 import yaml
-from run_helpers import SMALL_RUN
+from run_helpers import SMALL_RUN, history_rows_without_timing
 
 TINY_SPEC = {
     "name": "tiny", "seed": 3,
@@ -144,8 +144,8 @@ def test_a_full_disk_stops_the_run_cleanly_and_it_resumes_once_space_is_free(tmp
         _remount(mount, "size=16m")  # space is free again
         summary = resume_run(run_dir, handle_signals=False)
         assert summary.status == "finished"
-        strip = lambda text: [row.rsplit(",", 1)[0] for row in text.splitlines()]  # noqa: E731 - time_s differs
-        assert strip((run_dir / "history.csv").read_text()) == strip((inputs["finished"] / "history.csv").read_text())
+        assert history_rows_without_timing((run_dir / "history.csv").read_text()) == history_rows_without_timing(
+            (inputs["finished"] / "history.csv").read_text())  # the timing columns differ, nothing else
     finally:
         _umount(mount)
 

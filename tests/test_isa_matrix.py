@@ -68,6 +68,8 @@ def test_the_second_setting_takes_other_code_paths(tmp_path):
         assert there["mkl_cnr_branch"] == "COMPATIBLE" != here["mkl_cnr_branch"]
 
 
+# slow: two CPU minutes, kept out of the ten-minute default suite; .ci/run runs the matrix as a step of its own
+@pytest.mark.slow
 def test_the_determinism_and_fingerprint_tests_pass_under_the_second_setting():
     out = subprocess.run(
         # (the tests of worker counts, marked multiprocess, are about processes, not code paths)
@@ -93,6 +95,7 @@ def _records(run_dir: Path) -> list[dict]:
     return sorted(what, key=lambda r: (r["generation"], r["key"]))
 
 
+@pytest.mark.slow  # with the test above, in .ci/run's matrix step
 def test_a_run_started_under_one_setting_resumes_and_exports_under_the_other(tmp_path):
     config = _config(tmp_path)
     straight, moved = tmp_path / "straight", tmp_path / "moved"

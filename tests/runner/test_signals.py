@@ -14,7 +14,7 @@ import time
 
 import pytest
 import yaml
-from run_helpers import SMALL_RUN
+from run_helpers import SMALL_RUN, history_rows_without_timing
 
 from ga_nas.runner import resume_run, start_run
 
@@ -92,8 +92,8 @@ def straight(config_path, tmp_path_factory):
 def _same_run(a, b):
     for name in ("history.csv", "generations.json"):
         x, y = ((d / name).read_text() for d in (a, b))
-        if name == "history.csv":  # the time column differs, nothing else
-            x, y = ([line.rsplit(",", 1)[0] for line in t.splitlines()] for t in (x, y))
+        if name == "history.csv":  # the timing columns differ, nothing else
+            x, y = (history_rows_without_timing(t) for t in (x, y))
         assert x == y, name
 
 

@@ -41,6 +41,23 @@ def test_thesis_configs_name_the_six_car_signals_and_three_outputs(name, maxima,
     assert levels == {0.4, 0.8}  # two surfaces (Sec. 5.4.5)
 
 
+def test_the_series_tyre_config_is_run_2_on_the_tyre_signals(monkeypatch):
+    """configs/thesis_series_tyre.yaml (the tyre network of the series, issue 19 point 3) differs from
+    thesis_run2.yaml only in its name and candidate inputs, all of them computed from the four
+    signals the suspension network of Sec. 5.4.2 gives."""
+    from ga_nas.columns import base_columns
+
+    monkeypatch.chdir(REPO_ROOT)
+    run2 = load_config(REPO_ROOT / "configs" / "thesis_run2.yaml", RunConfig).model_dump()
+    tyre = load_config(REPO_ROOT / "configs" / "thesis_series_tyre.yaml", RunConfig).model_dump()
+    inputs = tyre["data"].pop("inputs")
+    assert inputs == ["Fy", "Mz", "Fz", "Fx", "Fy_Fz", "Mz_Fz"]
+    assert set(base_columns(inputs)) == {"Fx", "Fy", "Fz", "Mz"}
+    assert run2["data"].pop("inputs") == SIX
+    assert (tyre.pop("name"), run2.pop("name")) == ("thesis-series-tyre", "thesis-run2")
+    assert tyre == run2
+
+
 SMALL_SPEC = {
     "kind": "manoeuvres",
     "name": "thesis_small",
@@ -94,6 +111,7 @@ def test_a_small_thesis_run_and_its_evaluation_draw_the_time_series(tmp_path, mo
     for name in figures:
         assert (tmp_path / "evaluation" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     _the_winner_runs_on_the_six_signals_alone(cli, tmp_path, report)
+    _the_comparison_scripts_read_the_run(tmp_path, report)
     # a second evaluation into the same folder is refused (the figures too), and writes nothing
     for name in ("accuracy.csv", "accuracy.png", "metrics.csv"):
         (tmp_path / "evaluation" / name).unlink()
@@ -122,6 +140,34 @@ def _the_winner_runs_on_the_six_signals_alone(cli, tmp_path, report):
     code, _, err = cli("estimate", "runs/small/export", "car.parquet", "--out", "car_estimates.csv")
     assert code == 0, err
     assert np.isfinite(pd.read_csv(tmp_path / "car_estimates.csv")["mu_filtered"]).all()
+
+
+def _the_comparison_scripts_read_the_run(tmp_path, report):
+    """docs/thesis_comparison's summarise.py reads the run, and series_vs_merged.py's figures per
+    manoeuvre (each evaluated on that manoeuvre's rows alone) add up to those of the whole test set
+    (the filter and the fallback restart per manoeuvre)."""
+    import sys
+
+    import numpy as np
+
+    sys.path.insert(0, str(REPO_ROOT / "docs" / "thesis_comparison"))
+    try:
+        from series_vs_merged import collect
+        from summarise import run_summary
+    finally:
+        sys.path.pop(0)
+    run = run_summary("runs/small")
+    assert run["generations"] == 1 and run["last_population"]["members"] == 4
+    assert run["winner_inputs"] == report["estimator"]["inputs"]
+    out = collect([("small", "runs/small/export", tmp_path / "car.parquet")], tmp_path / "cmp", "20,0.3")
+    figures = out["models"]["small"]
+    assert set(figures["manoeuvres"]) == {"slalom_high", "slalom_low"}
+    rows = [m["rows"] for m in figures["manoeuvres"].values()]
+    assert sum(rows) == figures["overall"]["rows"] == report["rows"]
+    for q in ("alpha", "mu_u", "mu", "mu_filtered"):
+        parts = [m[q] for m in figures["manoeuvres"].values()]
+        assert np.isclose(np.average(parts, weights=rows), figures["overall"][q], rtol=1e-12, atol=0), q
+    assert figures["overall"]["mu"] == report["overall"]["mu_mean"]
 
 
 @pytest.mark.slow

@@ -29,15 +29,16 @@ def run_summary(path: str) -> dict:
     snap = read_run(path)
     cfg = snap.config
     candidates = cfg["data"]["inputs"]
-    last = snap.populations[-1]["members"]
+    last = snap.populations[-1].to_json()["members"]  # the typed snapshot's parts as their JSON
+    records = [r.to_json() for r in snap.records.values()]
     ok = [m for m in last if m.get("architecture")]
-    best = max(snap.records.values(), key=lambda r: r.get("fitness") or -1)
+    best = max(records, key=lambda r: r.get("fitness") or -1)
     first_best = next(h["generation"] for h in snap.history if h["best_key"] == snap.history[-1]["best_key"])
     arch = best["architecture"]
     return {
         "run": path,
         "generations": len(snap.history),
-        "evaluations": len(snap.records),
+        "evaluations": len(records),
         "wall_time_s": sum(h["time_s"] for h in snap.history),
         "winner": best["key"],
         "winner_fitness": best["fitness"],

@@ -93,7 +93,7 @@ def evaluate(
     report = evaluate_model_files(
         model, data, baseline=baseline, tyre=tyre, split=split, filter=_filter_option(filter_text, no_filter),
         series=series_spec(series), n_bins=bins, out=out, force=force, labels=labels,
-    )
+    ).to_json()
     if as_json:
         typer.echo(json.dumps(report, allow_nan=False))
         return

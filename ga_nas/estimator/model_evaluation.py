@@ -13,14 +13,52 @@ from __future__ import annotations
 import contextlib
 import os
 from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from ga_nas.atomic import refuse_existing
 from ga_nas.columns import SPLITS
 from ga_nas.errors import ConfigError, option
-from ga_nas.prediction.evaluate import ALL_ROWS, evaluate_outputs, evaluation_files, write_evaluation_files
+from ga_nas.prediction.evaluate import (
+    ALL_ROWS,
+    OutputEvaluation,
+    evaluate_outputs,
+    evaluation_files,
+    write_evaluation_files,
+)
 from ga_nas.prediction.predict import load_model
+
+
+@dataclass(frozen=True)
+class ModelEvaluation:
+    """What ``ga-nas evaluate`` found (:func:`evaluate_model_files`).
+
+    Attributes:
+        kind: ``network`` (any network) or ``friction`` (a friction model, a chain, a look-up table).
+        outputs: every output's RMSE, MAE and R2 per split (``None`` for a look-up table or a chain,
+            which have no network of their own to score output by output).
+        friction: the friction report (:func:`ga_nas.estimator.evaluation.evaluate_files`: the bins
+            by utilised friction, the filter, its lag, the baseline), for ``kind`` friction.
+        network: for a plain network: the model, the data and its fingerprint, the splits, the
+            architecture and its parameters.
+        files: the files written (``out``).
+    """
+
+    kind: Literal["network", "friction"]
+    outputs: OutputEvaluation | None = None
+    friction: Mapping[str, Any] | None = None
+    network: Mapping[str, Any] | None = None
+    files: tuple[str, ...] = ()
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON of ``ga-nas evaluate`` (its keys as before this type)."""
+        doc: dict[str, Any] = {"kind": self.kind, **(self.friction if self.kind == "friction" else self.network or {})}
+        if self.outputs is not None:
+            doc["outputs"] = self.outputs.to_dict()
+        if self.files:
+            doc["files"] = list(self.files)
+        return doc
 
 
 def is_friction_model(network: Any, doc: Mapping[str, Any]) -> bool:
@@ -68,8 +106,8 @@ def evaluate_model_files(
     out: str | os.PathLike[str] | None = None,
     force: bool = False,
     labels: str = "measured",
-) -> dict[str, Any]:
-    """The report of ``ga-nas evaluate`` (JSON-ready); ``labels``: ``measured`` or ``exact``
+) -> ModelEvaluation:
+    """The report of ``ga-nas evaluate`` (:meth:`ModelEvaluation.to_json` is its JSON); ``labels``: ``measured`` or ``exact``
     (:func:`ga_nas.datasets.labels.with_labels`).
 
     ``model``: a network folder, or a look-up table (``.npz``, friction only). The rows' split is
@@ -98,9 +136,9 @@ def evaluate_model_files(
     from ga_nas.estimator.chain import is_chain
 
     if not model_path.is_dir() or is_chain(model_path):  # a look-up table or a chain: the friction report only
-        return {"kind": "friction", **evaluate_files(
-            model, data, baseline=baseline, tyre=tyre, split=split, filter=filter, series=series,
-            n_bins=n_bins, out=out, force=force, labels=labels)}
+        friction_report = evaluate_files(model, data, baseline=baseline, tyre=tyre, split=split, filter=filter,
+                                         series=series, n_bins=n_bins, out=out, force=force, labels=labels)
+        return ModelEvaluation("friction", friction=friction_report, files=tuple(friction_report.get("files", ())))
 
     network, doc = load_model(model_path)
     friction = is_friction_model(network, doc)
@@ -120,20 +158,19 @@ def evaluate_model_files(
     splits = with_run_split(dataset.frame, dataset.fingerprint, model_path, doc, str(dataset.path))
     select_split(splits.frame, split, str(dataset.path), note=splits.note)  # a split the data lacks: refused
     evaluation = evaluate_outputs(network, splits.frame, model=str(model), data_name=str(dataset.path))
+    friction_report = network_report = None
     if friction:
         with _said_once():
-            report = {"kind": "friction", **evaluate_files(
-                model, data, baseline=baseline, tyre=tyre, split=split, filter=filter, series=series,
-                n_bins=n_bins, out=out, force=force, labels=labels)}
+            friction_report = evaluate_files(model, data, baseline=baseline, tyre=tyre, split=split, filter=filter,
+                                             series=series, n_bins=n_bins, out=out, force=force, labels=labels)
     else:
-        report = {"kind": "network", "model": str(model), "data": str(dataset.path),
-                  "data_fingerprint": dataset.fingerprint, "splits": splits.describe(),
-                  "architecture": arch.describe(), "n_params": int(arch.n_params)}
-    report["outputs"] = evaluation.to_dict()
+        network_report = {"model": str(model), "data": str(dataset.path), "data_fingerprint": dataset.fingerprint,
+                          "splits": splits.describe(), "architecture": arch.describe(), "n_params": int(arch.n_params)}
+    files = list((friction_report or {}).get("files", ()))
     if folder is not None:
-        written = write_evaluation_files(evaluation, folder)
-        report["files"] = [*report.get("files", []), *map(str, written)]
-    return report
+        files += map(str, write_evaluation_files(evaluation, folder))
+    return ModelEvaluation("friction" if friction else "network", outputs=evaluation, friction=friction_report,
+                           network=network_report, files=tuple(files))
 
 
 def _check_friction_signals(network: Any, doc: Mapping[str, Any], model_path: Path, data: str | os.PathLike[str]) -> None:
@@ -151,4 +188,4 @@ def _check_friction_signals(network: Any, doc: Mapping[str, Any], model_path: Pa
         raise DataError(problem)
 
 
-__all__ = ["evaluate_model_files", "is_friction_model"]
+__all__ = ["ModelEvaluation", "evaluate_model_files", "is_friction_model"]

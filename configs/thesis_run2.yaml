@@ -24,7 +24,7 @@ training: {kind: lm, epochs: 200, restarts: 1}   # one initialisation per member
 fitness: {accuracy: inverse_nrmse, INI: 0.0, HNI1: 0.05, HNI2: 0.1, cache: true}
 # cache: true trains a network once per run and keeps its fitness; the thesis trains every member of
 # every generation anew (Sec. 4.3.6, --set fitness.cache=false): 400 trainings instead of about 220,
-# and larger winners with a slightly higher fitness (measured in docs/thesis_comparison.md, note 6)
+# and larger winners with a slightly higher fitness (docs/thesis_comparison.md, difference 6: one unrecorded run each)
 ga:
   population: 20
   generations: 20
@@ -34,4 +34,7 @@ ga:
   mutation: {bit_prob: 0.05}
   immigrants: 0.1
   stop: {fitness_goal: null, stagnation: null}
+# the operators above are the workbench's own: the thesis states none (docs/thesis_comparison.md,
+# difference 11); hidden1 may be 0 (no hidden layer; the thesis: "one or possibly two hidden layers",
+# difference 10)
 runner: {backend: loky, workers: 2, eval_timeout_s: 900, retries: 1}

@@ -2,7 +2,8 @@
 # Sec. 5.4.1-5.4.5): the two-track model (Sec. 5.2.1) with the TVD3 Magic Formula tyre drives
 # manoeuvres on two road surfaces of mu 0.8 and 0.4 (Sec. 5.4.5: "approximately 0.4 and 0.8"),
 # and the MacPherson suspension model (ga_nas.vehicle.suspension) turns the right front
-# wheel's tyre forces into the six sensor signals of Sec. 5.4.1:
+# wheel's tyre forces into the six candidate inputs of Sec. 5.4.5 (the five signals of the right
+# wheel's sensors of Sec. 5.4.1 and the left wheel's wishbone angle):
 #   steer_wheel      steering-wheel angle [rad]
 #   wishbone         the right wheel's wishbone sway angle [rad]
 #   wishbone_other   the left wheel's wishbone angle [rad] (the anti-roll bar)

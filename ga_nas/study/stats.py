@@ -29,7 +29,9 @@ def wilson(share: float, n: int, z: float = Z_95) -> tuple[float, float]:
     z2 = z * z
     centre = (share + z2 / (2 * n)) / (1 + z2 / n)
     half = z / (1 + z2 / n) * math.sqrt(share * (1 - share) / n + z2 / (4 * n * n))
-    return max(0.0, centre - half), min(1.0, centre + half)
+    # the interval holds the share; in floating point its end can fall a rounding short of it
+    # (10 of 10: high 0.9999999999999999), which the figures' error bars cannot draw
+    return max(0.0, min(share, centre - half)), min(1.0, max(share, centre + half))
 
 
 def share_row(k: float, n: int, *, trials: int | None = None) -> dict[str, Any]:

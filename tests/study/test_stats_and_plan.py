@@ -23,6 +23,18 @@ def test_wilson_interval(k, n, low, high):
     assert wilson(k / n, n) == pytest.approx((low, high), abs=1e-7)
 
 
+@pytest.mark.parametrize("n", range(1, 41))
+def test_the_interval_holds_the_share_exactly_at_zero_and_at_one(n):
+    """10 of 10 gave high = 0.9999999999999999 < share = 1.0, which a study's figure could not
+    draw (a negative error bar: the study ended with a traceback after its runs)."""
+    from ga_nas.study.figures import inputs_figure  # noqa: F401  (the figure takes what the rows give)
+
+    for k in range(n + 1):
+        low, high = wilson(k / n, n)
+        assert 0.0 <= low <= k / n <= high <= 1.0
+    assert wilson(1.0, n)[1] == 1.0 and wilson(0.0, n)[0] == 0.0
+
+
 def test_summary_is_the_type_7_quartiles_and_skips_missing_values():
     values = [0.3, 0.1, 0.7, 0.2, 0.9, None, float("nan")]
     s = summary(values)

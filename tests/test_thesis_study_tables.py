@@ -34,3 +34,17 @@ def test_the_study_folders_hold_ten_finished_seeds_of_the_thesis_configs():
         assert study["status"] == "finished" and study["seeds"] == list(range(1, 11))
         assert study["config_path"].endswith(f"{config}.yaml")
         assert sum(1 for line in (folder / "tables" / "winners.csv").read_text().splitlines()[1:] if line) == 10
+
+
+def test_the_output_activation_without_the_prior_is_what_its_artefact_says():
+    import csv
+
+    folder = DOCS / "thesis_comparison" / "study_run1_equal"
+    with open(folder / "tables" / "activations.csv", newline="") as fh:
+        k = {r["activation"]: int(r["k"]) for r in csv.DictReader(fh) if r["group"] == "winners" and r["layer"] == "output"}
+    said = f"linear in {k['linear']}, logistic in {k['logistic']}, tanh in {k['tanh']} of 10"
+    assert said in " ".join((DOCS / "thesis_comparison.md").read_text(encoding="utf-8").split())
+    import json
+
+    study = json.loads((folder / "study.json").read_text(encoding="utf-8"))
+    assert study["config"]["encoding"]["activation_codes"] == "equal" and study["seeds"] == list(range(1, 11))

@@ -186,6 +186,8 @@ Selection = Annotated[
 #: What multi-objective search may optimise: ``accuracy`` (Eq. 4.14's validation accuracy, maximised),
 #: ``n_params`` (weights and biases) and ``n_inputs`` (input signals used), both minimised.
 ObjectiveName = Literal["accuracy", "n_params", "n_inputs"]
+#: ``ga.objectives`` when a config does not say.
+DEFAULT_OBJECTIVES = ("accuracy", "n_params")
 
 
 def _valid_objectives(value: list[str]) -> list[str]:
@@ -272,7 +274,7 @@ class GaConfig(StrictModel):
     )
     stop: StopConfig = Field(default_factory=StopConfig)
     objectives: Annotated[list[ObjectiveName], Field(min_length=2), AfterValidator(_valid_objectives)] = Field(
-        default_factory=lambda: ["accuracy", "n_params"],
+        default_factory=lambda: list(DEFAULT_OBJECTIVES),
         description="objectives of selection kind nsga2 and of the run's Pareto front (pareto.csv)",
     )
 

@@ -6,14 +6,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ga_nas.config.ga import DEFAULT_OBJECTIVES
 from ga_nas.errors import CheckpointError
-from ga_nas.storage.opened import OpenedRun, open_run
+from ga_nas.storage.opened import open_run
 from ga_nas.storage.pareto import ParetoMember, read_pareto
-from ga_nas.storage.reader import missing_from_journal, typed_records
+from ga_nas.storage.reader import asked_ga, missing_from_journal, typed_records
 from ga_nas.storage.records import EvalStatus, EvaluationRecord, RunStatus, best_record
 from ga_nas.storage.run_info import RunState
-
-DEFAULT_OBJECTIVES = ("accuracy", "n_params")
 
 
 @dataclass(frozen=True)
@@ -90,34 +89,20 @@ def run_status(run_dir: str | Path) -> RunStatusReport:
     typed = typed_records(records, rd.journal_path, problems=untyped)
     lost, warnings = _lost_records(rd, checkpoint, typed)
     n_failed = sum(1 for r in records if r.get("status") == EvalStatus.FAILED) + sum(not r.trained for r in lost)
-    generations, objectives, max_epochs = _asked(run)
+    asked = asked_ga(run.config, run.info.config)
     every = [*typed, *lost]
     return RunStatusReport(
         run_dir=rd.path, name=info.name, state=status.state, status=status, stop_reason=info.stop_reason,
-        generations_done=checkpoint.generation if checkpoint else 0, generations=generations,
+        generations_done=checkpoint.generation if checkpoint else 0, generations=asked.generations,
         evaluations=len(records) + len(lost), failures=n_failed, best=best_record(every),
         # the compute of every training journaled (records written before issue 22 count none)
         epochs=sum(r.epochs_spent or 0 for r in every), cpu_time_s=round(sum(r.cpu_time_s or 0.0 for r in every), 3),
-        max_epochs=max_epochs,
+        max_epochs=asked.max_epochs,
         checkpoint=None if checkpoint is None else checkpoint.path.name,
         damaged_checkpoints=tuple(str(p) for p in problems),
         damaged_records=(*(str(p) for p in journal_problems), *untyped), journal_warnings=tuple(warnings),
-        objectives=objectives, pareto=_front(rd.pareto_path),
+        objectives=asked.objectives, pareto=_front(rd.pareto_path),
     )
-
-
-def _asked(run: OpenedRun) -> tuple[int | None, tuple[str, ...], int | None]:
-    """The generations, objectives and epoch budget of the run's configuration: the validated
-    one, else what run.json's copy says (a damaged run's status still shows them)."""
-    if run.config is not None:
-        ga = run.config.ga
-        return ga.generations, tuple(ga.objectives), ga.stop.max_epochs
-    ga = dict(run.info.config or {}).get("ga") or {}
-    generations = ga.get("generations") if isinstance(ga.get("generations"), int) else None
-    objectives = ga.get("objectives")
-    budget = (ga.get("stop") or {}).get("max_epochs") if isinstance(ga.get("stop"), dict) else None
-    return (generations, tuple(objectives) if isinstance(objectives, list) else DEFAULT_OBJECTIVES,
-            budget if isinstance(budget, int) else None)
 
 
 def _lost_records(rd: Any, checkpoint: Any, journal: list[EvaluationRecord]) -> tuple[list[EvaluationRecord], list[str]]:

@@ -30,6 +30,7 @@ from typing import Any
 
 import yaml
 
+from ga_nas.config.ga import DEFAULT_OBJECTIVES
 from ga_nas.config.run import RunConfig
 from ga_nas.errors import CheckpointError
 from ga_nas.storage.checkpoint import Checkpoint
@@ -39,6 +40,31 @@ from ga_nas.storage.populations import Population, PopulationMember
 from ga_nas.storage.records import EvalStatus, EvaluationRecord, RunStatus, keep_best_training, ranking
 from ga_nas.storage.run_dir import RunDirectory
 from ga_nas.storage.run_info import RunInfo, RunState
+
+
+@dataclass(frozen=True)
+class AskedGa:
+    """What a run's configuration asks of the GA: generations, objectives, epoch budget."""
+
+    generations: int | None
+    objectives: tuple[str, ...]
+    max_epochs: int | None
+
+
+def asked_ga(run_config: RunConfig | None, mapping: Mapping[str, Any] | None) -> AskedGa:
+    """From the validated configuration, else tolerantly from its mapping (``run.json``'s copy:
+    a damaged run's status and report still show them; ``None`` where a value is not readable)."""
+    if run_config is not None:
+        ga = run_config.ga
+        return AskedGa(ga.generations, tuple(ga.objectives), ga.stop.max_epochs)
+    ga = (mapping or {}).get("ga")
+    ga = ga if isinstance(ga, Mapping) else {}
+    stop = ga.get("stop") if isinstance(ga.get("stop"), Mapping) else {}
+    objectives = ga.get("objectives")
+    whole = lambda value: value if isinstance(value, int) and not isinstance(value, bool) else None  # noqa: E731
+    return AskedGa(whole(ga.get("generations")),
+                   tuple(objectives) if isinstance(objectives, list) and objectives else DEFAULT_OBJECTIVES,
+                   whole(stop.get("max_epochs")))
 
 
 @dataclass(frozen=True)
@@ -95,10 +121,7 @@ class RunSnapshot:
 
     @property
     def n_generations(self) -> int | None:
-        if self.run_config is not None:
-            return self.run_config.ga.generations
-        value = self.config.get("ga", {}).get("generations")
-        return value if isinstance(value, int) else None
+        return asked_ga(self.run_config, self.config).generations
 
     @property
     def in_progress(self) -> bool:
@@ -119,9 +142,7 @@ class RunSnapshot:
 
     @property
     def objectives(self) -> list[str]:
-        if self.run_config is not None:
-            return list(self.run_config.ga.objectives)
-        return list((self.config.get("ga") or {}).get("objectives") or ["accuracy", "n_params"])
+        return list(asked_ga(self.run_config, self.config).objectives)
 
     @property
     def fitness_cache(self) -> bool:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -24,13 +24,26 @@ from ga_nas.storage.records import EvalStatus, EvaluationRecord
 
 @dataclass(frozen=True)
 class EvaluationTask:
-    """What a worker needs to evaluate one member (small; sent with every task)."""
+    """What a worker needs to evaluate one member (small; sent with every task).
+
+    A multi-fidelity evaluation (``fitness.fidelity``) sets ``epochs``, the rung's epoch cap
+    counted from the start of the network's training; a promotion also sets ``start`` (the
+    weights the previous rung ended with, :class:`~ga_nas.models.ParameterLayout` order),
+    ``restart`` (their restart's seed stream) and ``epochs_before`` (the epochs they had been
+    trained), and trains that one restart for ``epochs - epochs_before`` more epochs. The
+    optimiser's own state (LM's damping factor and its count of validation failures, Adam's
+    moments) starts afresh; the weights continue.
+    """
 
     key: str
     genome: str
     architecture: dict[str, Any]
     seed: int
     generation: int
+    epochs: int | None = None
+    start: tuple[float, ...] | None = None
+    restart: int = 0
+    epochs_before: int = 0
 
 
 @dataclass(frozen=True)
@@ -67,7 +80,12 @@ class EvaluationResult:
 _TRAINERS: dict[int, Any] = {}
 
 
-def _trainer(context: EvaluationContext) -> Any:
+def _trainer(context: EvaluationContext, epochs: int | None = None) -> Any:
+    if epochs is not None:  # a rung of a multi-fidelity evaluation: the same trainer, capped
+        from ga_nas.training import make_trainer
+
+        base = context.trainer.config if context.trainer is not None else context.trainer_config
+        return make_trainer(base.model_copy(update={"epochs": int(epochs)}))
     if context.trainer is not None:
         return context.trainer
     # Built once per worker process and context (the context is installed once per worker).
@@ -94,7 +112,15 @@ def evaluate_member(task: EvaluationTask, context: EvaluationContext) -> Evaluat
     arch = Architecture.from_dict(task.architecture)
     data = context.data.select_inputs(arch.inputs)
     cpu_start = time.process_time()
-    result = _trainer(context).train(arch, data, seed=task.seed)
+    if task.start is not None:
+        if task.epochs is None or task.epochs <= task.epochs_before:
+            raise ValueError(f"{task.key}: a continued training needs epochs above epochs_before "
+                             f"({task.epochs} <= {task.epochs_before})")
+        trainer = _trainer(context, task.epochs - task.epochs_before)
+        result = trainer.train_from(arch, data, np.asarray(task.start, dtype=np.float64)[None, :], seed=task.seed,
+                                    restart_ids=[task.restart])
+    else:
+        result = _trainer(context, task.epochs).train(arch, data, seed=task.seed)
     cpu_time_s = time.process_time() - cpu_start
     errors = {
         split: (None if errs is None else {name: float(v) for name, v in errs.rmse.items()})
@@ -120,11 +146,34 @@ def evaluate_member(task: EvaluationTask, context: EvaluationContext) -> Evaluat
         accuracy=float(score.accuracy) if finite else 0.0,
         nrmse={name: float(v) for name, v in zip(arch.outputs, score.nrmse, strict=True)},
         errors=errors,
-        epochs=int(result.epochs),
+        epochs=int(result.epochs) + task.epochs_before,
         stop_reason=result.stop_reason,
         train_time_s=float(result.train_time_s),
         time_s=time.perf_counter() - start,
         epochs_spent=epochs_spent(result),
         cpu_time_s=cpu_time_s,
     )
+    if task.epochs is not None:
+        record = _with_fidelity(record, task, result, full=int(context.trainer_config.epochs))
     return EvaluationResult(record=record, network=result.network if finite else None)
+
+
+#: The stop reasons that end a restart only because of the epoch cap or the clock: continuing
+#: it could change it. Any other reason (goal, min_grad, mu_max, max_fail, patience, diverged)
+#: is the trainer's own verdict, which more epochs would not change.
+_CAPPED = frozenset({"epochs", "time"})
+
+
+def _with_fidelity(record: EvaluationRecord, task: EvaluationTask, result: Any, *, full: int) -> EvaluationRecord:
+    """A rung's record: its fidelity (the cap, or ``full`` when the cap is the full training or
+    every restart ended on its own rules before it), the winning restart and, below the full
+    fidelity, that restart's weights to continue from."""
+    restarts = getattr(result, "restarts", None) or ()
+    own_end = bool(restarts) and all(r.stop_reason not in _CAPPED for r in restarts)
+    cap = int(task.epochs) if task.epochs is not None else full
+    fidelity = full if cap >= full or own_end or record.status is not EvalStatus.OK else cap
+    restart = task.restart if task.start is not None else int(getattr(result, "best_restart", 0))
+    theta = None
+    if fidelity < full and result.network is not None:
+        theta = tuple(float(v) for v in result.network.parameters())
+    return replace(record, fidelity=fidelity, restart=restart, theta=theta)

@@ -106,8 +106,8 @@ _CORE = (
 #: Fields written only when set (the compute a training spent, issue 22, then what the runner adds
 #: after the worker's evaluation): a record written before a field existed reads it as ``None``
 #: and writes it back as it was (without it).
-_OPTIONAL = ("epochs_spent", "cpu_time_s", "failure_kind", "worker", "attempts", "failures", "wall_time_s",
-             "training")
+_OPTIONAL = ("epochs_spent", "cpu_time_s", "fidelity", "restart", "theta", "failure_kind", "worker", "attempts",
+             "failures", "wall_time_s", "training")
 
 #: Fields that say where and how long a training ran (they measure the machine), not what it is:
 #: left out when two runs' records are compared.
@@ -138,6 +138,15 @@ class EvaluationRecord:
             ``None`` in records written before it was recorded, and for a failed evaluation).
         cpu_time_s: CPU seconds the worker process spent in the training (all its threads;
             ``None`` where not recorded).
+        fidelity: the epochs the fitness was taken at, under a multi-fidelity evaluation
+            (``fitness.fidelity``; :func:`fidelity_of`): the rung's epoch cap, or the full
+            ``training.epochs`` when the training reached them or ended on its own stopping rules
+            before the cap; ``None`` (the default evaluation): a full training.
+        restart: the winning restart of a multi-fidelity training (its seed stream, for continuing it).
+        theta: the winning restart's weights (:class:`~ga_nas.models.ParameterLayout` order) of a
+            multi-fidelity training below the full fidelity: what a promotion continues from
+            (journaled, so a run killed between rungs resumes from them; dropped from the checkpoint
+            once the generation is told).
         failure_kind: of a failed evaluation (:class:`FailureKind`).
         worker, attempts, failures, wall_time_s: how it ran (set by the runner).
         training: the training id ``key@generation#j`` when ``fitness.cache`` is off.
@@ -162,6 +171,9 @@ class EvaluationRecord:
     time_s: float = 0.0
     epochs_spent: int | None = None
     cpu_time_s: float | None = None
+    fidelity: int | None = None
+    restart: int | None = None
+    theta: tuple[float, ...] | None = None
     failure_kind: FailureKind | None = None
     worker: str | None = None
     attempts: int | None = None
@@ -249,6 +261,15 @@ class EvaluationRecord:
                 ) from None
         if "failures" in kwargs:
             kwargs["failures"] = tuple(kwargs["failures"])
+        if "theta" in kwargs:
+            try:
+                kwargs["theta"] = tuple(float(v) for v in kwargs["theta"])
+            except (TypeError, ValueError):
+                raise CheckpointError(f"{where} has theta that is not a list of numbers") from None
+        for name in ("fidelity", "restart"):
+            if name in kwargs and (isinstance(kwargs[name], bool) or not isinstance(kwargs[name], int)
+                                   or kwargs[name] < 0):
+                raise CheckpointError(f"{where} has {name} = {kwargs[name]!r}; expected an integer >= 0")
         kwargs["extra"] = {
             k: v for k, v in doc.items() if k not in known and k not in (CHECKSUM_FIELD, "record_version")
         }
@@ -332,14 +353,24 @@ def _fitness(record: Ranked) -> float:
     return float(value) if isinstance(value, (int, float)) and math.isfinite(value) else 0.0
 
 
-def rank_key(record: Ranked) -> tuple[float, str]:
-    """Best first: the higher fitness, then the smaller key. The one member ranking of ga-nas."""
-    return (-_fitness(record), str(record.key))
+def fidelity_of(record: Any) -> float:
+    """The fidelity a record's fitness was taken at, for comparing like with like: its
+    ``fidelity`` (epochs), or infinity for a full training of the default evaluation."""
+    value = getattr(record, "fidelity", None)
+    return math.inf if value is None else float(value)
 
 
-def training_rank_key(record: EvaluationRecord) -> tuple[float, str]:
-    """The trainings of one key, best first: the higher fitness, then the smaller training id."""
-    return (-_fitness(record), str(record.training or ""))
+def rank_key(record: Ranked) -> tuple[float, float, str]:
+    """Best first: the higher fidelity (a multi-fidelity run's fitness is compared only between
+    equal fidelities: :func:`fidelity_of`), then the higher fitness, then the smaller key. The
+    one member ranking of ga-nas."""
+    return (-fidelity_of(record), -_fitness(record), str(record.key))
+
+
+def training_rank_key(record: EvaluationRecord) -> tuple[float, float, str]:
+    """The trainings of one key, best first: the higher fidelity, the higher fitness, then the
+    smaller training id."""
+    return (-fidelity_of(record), -_fitness(record), str(record.training or ""))
 
 
 def ranking(records: Iterable[EvaluationRecord]) -> list[EvaluationRecord]:

@@ -36,8 +36,9 @@ def _record(key="k1", fitness=0.9, status="ok", **more) -> EvaluationRecord:
 
 def test_a_record_round_trips_and_reads_as_its_json():
     r = _record(worker="loky:1", attempts=1, failures=["x"], wall_time_s=0.3, training="k1@1#0", future_field=3,
-                epochs_spent=12, cpu_time_s=0.25)
+                epochs_spent=12, cpu_time_s=0.25, fidelity=25, restart=1, theta=[0.1, -2.5e-17, 3.0])
     doc = r.to_json()
+    assert r.theta == (0.1, -2.5e-17, 3.0) and doc["theta"] == [0.1, -2.5e-17, 3.0]
     assert EvaluationRecord.from_json(json.loads(json.dumps(doc))) == r
     assert doc["future_field"] == 3  # kept for the version that wrote it
     assert r.fitness == 0.9 and r.to_json() == doc
@@ -52,7 +53,8 @@ def test_a_record_round_trips_and_reads_as_its_json():
     ("change", "message"),
     [({"status": "maybe"}, "status = 'maybe'"), ({"fitness": math.nan}, "fitness = nan"),
      ({"key": ""}, "key = ''"), ({"record_version": 9}, "record_version 9"),
-     ({"failure_kind": "cosmic"}, "failure_kind = 'cosmic'")],
+     ({"failure_kind": "cosmic"}, "failure_kind = 'cosmic'"), ({"fidelity": -1}, "fidelity = -1"),
+     ({"restart": True}, "restart = True"), ({"theta": ["a"]}, "theta that is not a list of numbers")],
 )
 def test_a_bad_record_is_refused_naming_the_field(change, message):
     doc = {**_record().to_json(), **change}
@@ -72,7 +74,20 @@ def test_one_ranking_higher_fitness_first_then_the_smaller_key():
     records = [_record("b", 0.5), _record("a", 0.5), _record("c", 0.9), _record("d", 0.0, status="failed",
                                                                                  reason="x", nrmse=None)]
     assert [r.key for r in ranking(records)] == ["c", "a", "b"]  # failed ones are not ranked
-    assert best_record(records).key == "c" and rank_key(records[0]) == (-0.5, "b")
+    assert best_record(records).key == "c" and rank_key(records[0]) == (-math.inf, -0.5, "b")
+
+
+def test_a_multi_fidelity_ranking_compares_like_with_like():
+    """The higher fidelity first, whatever the fitness; a full training of the default
+    evaluation (no fidelity) ranks with the highest."""
+    low, full, default = _record("a", 0.99, fidelity=25), _record("b", 0.5, fidelity=200), _record("c", 0.4)
+    assert [r.key for r in ranking([low, full, default])] == ["c", "b", "a"]
+    assert [r.key for r in ranking([low, _record("d", 0.98, fidelity=25)])] == ["a", "d"]
+    kept: dict = {}
+    assert keep_best_training(kept, _record("k", 0.9, training="k~e25", fidelity=25))
+    assert keep_best_training(kept, _record("k", 0.8, training="k~e75", fidelity=75))
+    assert not keep_best_training(kept, _record("k", 0.95, training="k~e25b", fidelity=25))
+    assert kept["k"].training == "k~e75"
 
 
 def test_the_best_training_of_a_key_wins_and_ties_go_to_the_smaller_id():

@@ -269,7 +269,7 @@ def plot(results: list[dict[str, Any]], methods: list[str], path: Path) -> None:
         if lows:
             ax.set_ylim(bottom=min(lows) - 0.01)
     axes[1].legend(fontsize=8, loc="lower right")
-    fig.suptitle("quickstart search space: median and range over seeds")
+    fig.suptitle("median and range over seeds")
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)

@@ -363,7 +363,7 @@ def main(argv: list[str] | None = None) -> None:
                       "epochs_spent": r["epochs_spent"][0], "cache_hits": r["cache_hits"][0],
                       "time_s": r["time_s"][0]} for r in rows}, **ratios}))
     if args.plot is not None:
-        plot(results, methods, args.plot)
+        plot([r for r in results if r.get("budget")], methods, args.plot)  # x: trainings, for budgets in trainings
         curves = args.plot.with_name(args.plot.stem + "_epochs" + args.plot.suffix)
         plot_epochs(results, methods, curves)
         print(f"wrote {args.plot} and {curves}")

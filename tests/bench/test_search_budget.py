@@ -115,3 +115,19 @@ def test_a_budget_charges_a_training_once_and_refuses_one_not_continued_from_its
     other = search_budget.Budget(problem, 8, epochs=10_000)
     with pytest.raises(ValueError, match="its own trainings"):
         other.evaluate(arch, (2, EPOCHS))
+
+
+def test_the_equal_compute_pairs_and_the_quartile_curves():
+    import search_report
+
+    results = [{"method": "ga_sh@1/3", "seed": s, "best_fitness": 0.9 + s / 100, "epochs_spent": 100,
+                "epoch_curve": [(50, 0.5), (100, 0.9 + s / 100)]} for s in (1, 2, 3, 4)]
+    results += [{"method": "tpe", "seed": s, "best_fitness": 0.92, "epochs_spent": 300,
+                 "epoch_curve": [(300, 0.92)]} for s in (1, 2, 3, 4)]
+    _, rows = search_report.paired_table(results)
+    row = next(r for r in rows if (r["a"], r["b"]) == ("ga_sh@1/3", "tpe"))
+    assert (row["wins"], row["ties"], row["losses"]) == (2, 1, 1)
+    assert search_report.label("ga_sh@1/3") == "ga-nas GA, successive halving at 1/3 of the epochs"
+    x, (q1, med, q3) = search_report.curve_quartiles(results[:4], np.array([0.0, 50.0, 100.0, 300.0]))
+    assert x.tolist() == [0.0, 50.0, 100.0]  # cut at the epochs the seeds spent
+    assert med.tolist() == pytest.approx([0.0, 0.5, 0.925]) and q1[2] <= med[2] <= q3[2]

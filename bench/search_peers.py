@@ -249,6 +249,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--plot", type=Path, default=None, help="write the figure here (PNG)")
     parser.add_argument("--from-json", type=Path, nargs="+", default=None,
                         help="only report the results of these files (seeds and budgets are merged)")
+    parser.add_argument("--keep-incomplete", action="store_true",
+                        help="with --from-json: keep the seeds not every contender finished")
     parser.add_argument("--analyse", type=Path, nargs="+", default=None,
                         help="training caches (--train-cache files) to analyse where each contender searched")
     parser.add_argument("--noise", type=float, nargs="+", default=[0.005],
@@ -312,8 +314,10 @@ def run_all(args: argparse.Namespace) -> tuple[list[dict[str, Any]], list[str]]:
     return results, [m + suffix for m in methods]
 
 
-def from_json(paths: list[Path], only: list[str] | None) -> tuple[list[dict[str, Any]], list[str]]:
-    """The results of saved runs; a seed is kept only where every contender finished it."""
+def from_json(paths: list[Path], only: list[str] | None, keep_incomplete: bool = False,
+              ) -> tuple[list[dict[str, Any]], list[str]]:
+    """The results of saved runs; a seed is kept only where every contender finished it (unless
+    ``keep_incomplete``: then each contender's table row has its own seeds, each pair the seeds both have)."""
     results, methods = [], []
     for path in paths:
         saved = json.loads(path.read_text())
@@ -326,6 +330,10 @@ def from_json(paths: list[Path], only: list[str] | None) -> tuple[list[dict[str,
     complete = sorted({r["seed"] for r in results
                        if all(any(o["seed"] == r["seed"] and o["method"] == m for o in results) for m in methods)})
     dropped = sorted({r["seed"] for r in results} - set(complete))
+    if keep_incomplete:
+        for m in methods:
+            print(f"{m}: seeds {sorted(r['seed'] for r in results if r['method'] == m)}", flush=True)
+        return results, methods
     if dropped:
         print(f"left out seeds {dropped}: not every contender finished them", flush=True)
     print(f"seeds {complete}", flush=True)
@@ -334,7 +342,8 @@ def from_json(paths: list[Path], only: list[str] | None) -> tuple[list[dict[str,
 
 def main(argv: list[str] | None = None) -> None:
     args = parse_args(argv)
-    results, methods = from_json(args.from_json, args.methods) if args.from_json else run_all(args)
+    results, methods = (from_json(args.from_json, args.methods, args.keep_incomplete) if args.from_json
+                        else run_all(args))
     rows = summarise(results, methods)
     budgets = sorted({r["budget"] for r in results if r.get("budget")})
     print(markdown_table(rows, budgets))

@@ -224,7 +224,8 @@ def summarise(results: list[dict[str, Any]], methods: list[str]) -> list[dict[st
 
 
 def markdown_table(rows: list[dict[str, Any]], budgets: list[int]) -> str:
-    at = f"at {' / '.join(map(str, budgets))} trainings" if budgets else "(full fidelity)"
+    at = "(full fidelity) at the contender's budget" + (f" ({' / '.join(map(str, budgets))} trainings or the epochs "
+                                                        "of the next table)" if budgets else "")
     lines = [
         f"| contender | seeds | best Eq. 4.14 fitness {at}, median [min, max] | "
         "front hypervolume, median [min, max] | cache hits, median | networks asked, median | "

@@ -338,7 +338,7 @@ def plot_epochs(results: list[dict[str, Any]], methods: list[str], path: Path) -
 
     grid = epoch_grid(results)
     fig, ax = plt.subplots(figsize=(8, 4.8))
-    lows = []
+    lows, highs = [], []
     for m in methods:
         rs = [r for r in results if r["method"] == m and r.get("epoch_curve")]
         if not rs:
@@ -346,11 +346,10 @@ def plot_epochs(results: list[dict[str, Any]], methods: list[str], path: Path) -
         x, (q1, med, q3) = curve_quartiles(rs, grid)
         (line,) = ax.plot(x, med, label=f"{label(m)} (median of {len(rs)})")
         ax.fill_between(x, q1, q3, color=line.get_color(), alpha=0.15)
-        positive = med[med > 0]
-        if positive.size:
-            lows.append(float(positive[0]))
+        lows.append(float(med[min(len(med) - 1, len(med) // 10)]))  # from a tenth of the budget on
+        highs.append(float(q3.max()))
     if lows:
-        ax.set_ylim(bottom=max(0.0, min(lows) - 0.01))
+        ax.set_ylim(max(0.0, min(lows) - 0.005), max(highs) + 0.003)
     ax.set_xlabel("epochs spent (all restarts of every training)")
     ax.set_ylabel("best full-fidelity Eq. 4.14 fitness so far")
     ax.grid(alpha=0.3)

@@ -138,7 +138,10 @@ def status_command(
     typer.echo(f"run        {status.run_dir}  ({status.name})")
     typer.echo(f"state      {status.state}" + (f" ({status.stop_reason})" if status.stop_reason else ""))
     typer.echo(f"generation {status.generations_done} of {status.generations} done")
-    typer.echo(f"evaluated  {status.evaluations} network(s), {status.failures} failed")
+    if status.networks is not None and status.networks != status.evaluations:
+        typer.echo(f"evaluated  {status.evaluations} training(s) of {status.networks} network(s), {status.failures} failed")
+    else:
+        typer.echo(f"evaluated  {status.evaluations} network(s), {status.failures} failed")
     budget = f" of the budget {status.max_epochs}" if status.max_epochs else ""
     typer.echo(f"compute    {status.epochs} epoch(s){budget}, {status.cpu_time_s:.1f} CPU s")
     if best is not None:

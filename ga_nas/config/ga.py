@@ -4,7 +4,7 @@ The schema is a contract with the run files (keys may be added, never renamed)::
 
     encoding: {select_inputs: true, hidden1: {max: 16}, hidden2: {max: 8},
                activations: {hidden: [linear, logistic, tanh], output: [linear, logistic, tanh]}}
-    fitness: {accuracy: inverse_nrmse, INI: 0.0, HNI1: 0.05, HNI2: 0.1}
+    fitness: {accuracy: inverse_nrmse, INI: 0.0, HNI1: 0.05, HNI2: 0.1, cache: true, fidelity: {kind: full}}
     ga: {population: 20, generations: 20, selection: {kind: tournament, size: 3}, elitism: 1,
          hall_of_fame: 10, crossover: {kind: one_point, prob: 0.8}, mutation: {bit_prob: 0.05},
          immigrants: 0.1, stop: {fitness_goal: null, stagnation: null, max_epochs: null}}
@@ -123,6 +123,36 @@ class EncodingConfig(StrictModel):
 # --------------------------------------------------------------------------------------------
 
 
+class FullFidelity(StrictModel):
+    """Every member trained to the full ``training.epochs`` (the thesis's evaluation, the default)."""
+
+    kind: Literal["full"] = "full"
+
+
+class SuccessiveHalvingFidelity(StrictModel):
+    """Multi-fidelity evaluation by synchronous successive halving within each generation:
+    the generation's new trainings run ``min_epochs`` epochs (rung 0); the best ``ceil(n / eta)``
+    of a rung's ``n`` continue from their weights to ``min_epochs * eta**r`` epochs (the last rung
+    is ``training.epochs``). A member's fitness is taken at the fidelity it reached, and members
+    are compared at equal fidelity first (``docs/multi_fidelity.md``)."""
+
+    kind: Literal["successive_halving"]
+    min_epochs: int = Field(ge=1, description="epochs of rung 0 (at most training.epochs)")
+    eta: int = Field(3, ge=2, description="reduction factor: a rung keeps the best 1/eta and multiplies the epochs by eta")
+
+    def rungs(self, full_epochs: int) -> tuple[int, ...]:
+        """The rungs' epoch caps, counted from the start of a training: ``min_epochs * eta**r``
+        below ``full_epochs``, then ``full_epochs``."""
+        caps, cap = [], self.min_epochs
+        while cap < full_epochs:
+            caps.append(cap)
+            cap *= self.eta
+        return (*caps, full_epochs)
+
+
+Fidelity = Annotated[FullFidelity | SuccessiveHalvingFidelity, Field(discriminator="kind")]
+
+
 class FitnessConfig(StrictModel):
     """Eq. 4.14: ``F = acc (1 + INI (1 - in/in_max) + HNI1 (1 - hn1/hn1_max) + HNI2 (1 - hn2/hn2_max))``."""
 
@@ -136,6 +166,11 @@ class FitnessConfig(StrictModel):
         True,
         description="true: a network is trained once per run and keeps that fitness; false (thesis "
         "Sec. 4.3.6): every member of every generation is trained anew, seeded by (seed, key, generation)",
+    )
+    fidelity: Fidelity = Field(
+        default_factory=FullFidelity,
+        description="how long a member is trained before it is scored: {kind: full} (the thesis) or "
+        "{kind: successive_halving, min_epochs, eta} (short trainings first, the best continue)",
     )
 
 

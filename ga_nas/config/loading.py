@@ -112,6 +112,9 @@ def format_validation_error(
             allowed = allowed_keys(model, path[:-1], data) if model is not None and path else None
             msg = unknown_key_message(str(path[-1]) if path else "", allowed)
         line = f"{loc}: {msg}"
+        if not path and err["type"] == "value_error":
+            # a check across sections (a model validator) names its keys in its message itself
+            line = msg.removeprefix("Value error, ")
         if err["type"] != "extra_forbidden" and "input" in err and not isinstance(err["input"], dict):
             line += f" (got {err['input']!r})"
         given = [item for key, item in cli if loc == key or loc.startswith(key + ".")]

@@ -191,6 +191,24 @@ class RunConfig(StrictModel):
             )
         return self
 
+    @model_validator(mode="after")
+    def _fidelity_fits_the_training(self) -> RunConfig:
+        fidelity = self.fitness.fidelity
+        if fidelity.kind == "successive_halving":
+            if fidelity.min_epochs > self.training.epochs:
+                raise ValueError(
+                    f"fitness.fidelity.min_epochs = {fidelity.min_epochs} is above training.epochs = "
+                    f"{self.training.epochs}: a rung cannot train longer than the full training; allowed: "
+                    f"1..{self.training.epochs}"
+                )
+            if self.ga.selection.kind == "roulette":
+                raise ValueError(
+                    "fitness.fidelity: successive_halving compares members at equal fidelity first, which "
+                    "a fitness-proportionate ga.selection (roulette) cannot; allowed with it: tournament, "
+                    "rank, nsga2"
+                )
+        return self
+
     @classmethod
     def resolve_file_paths(
         cls,
@@ -257,4 +275,5 @@ RESUMABLE_CHANGES: tuple[str, ...] = (
 LATER_KEYS: dict[str, Any] = {
     "encoding.activation_codes": "spread",
     "ga.stop.max_epochs": None,
+    "fitness.fidelity": {"kind": "full"},
 }

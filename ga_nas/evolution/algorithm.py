@@ -109,6 +109,7 @@ class GeneticAlgorithm:
         self._hall_of_fame = HallOfFame(config.hall_of_fame)
         self._evaluated: dict[str, float] = {}
         self._accuracy: dict[str, float] = {}  # key -> validation accuracy (an objective)
+        self._fidelity: dict[str, float] = {}  # key -> the epochs its fitness was taken at (multi-fidelity)
         self._pool: tuple[Member, ...] = ()  # what the next generation is bred from (the survival's)
         self._stop_reason: str | None = None
         self._batch: Batch | None = None
@@ -138,14 +139,18 @@ class GeneticAlgorithm:
         return self._batch
 
     def tell(
-        self, fitnesses: Mapping[str, float], accuracies: Mapping[str, float] | None = None
+        self, fitnesses: Mapping[str, float], accuracies: Mapping[str, float] | None = None,
+        fidelities: Mapping[str, float] | None = None,
     ) -> GenerationRecord:
         """Complete the current generation with the fitness of every pending key.
 
         ``fitnesses`` must give every key of :attr:`Batch.pending_keys`; it may repeat keys of
         the batch that already carry a fitness, with that same value, and nothing else.
         ``accuracies`` (key -> validation accuracy, the ``accuracy`` objective) is required for
-        the pending keys under NSGA-II and kept, if given, otherwise.
+        the pending keys under NSGA-II and kept, if given, otherwise. ``fidelities`` (key -> the
+        epochs a multi-fidelity evaluation took its fitness at; a key never given one counts as
+        fully trained): survival and parent choice compare the higher fidelity first and the
+        fitness (or the objectives) only between equal fidelities.
         """
         batch = self._batch
         if batch is None:
@@ -168,6 +173,7 @@ class GeneticAlgorithm:
             raise ValueError(f"tell(): no fitness for {len(missing)} pending key(s): {missing[:5]}")
         new_accuracy = self._check_accuracies(batch, accuracies)
         self._accuracy.update(new_accuracy)
+        self._fidelity.update(self._check_fidelities(batch, fidelities))
 
         for key in batch.pending_keys:
             self._evaluated[key] = given[key]
@@ -180,7 +186,7 @@ class GeneticAlgorithm:
             for m in members  # type: ignore[arg-type]
         )
         self._population = members
-        self._pool = self.survival.pool(self._pool, members, self.objectives)
+        self._pool = self.survival.pool(self._pool, members, self.objectives, self.fidelity)
         self._history.append(record)
         self._next_generation += 1
         self._batch = None
@@ -236,6 +242,15 @@ class GeneticAlgorithm:
         """``member``'s objective vector in the order of ``ga.objectives``."""
         return objective_vector(member.architecture, self._accuracy[member.key], self.config.objectives)
 
+    def fidelity(self, member: Member) -> float:
+        """The fidelity ``member``'s fitness was taken at (infinity: fully trained, the default)."""
+        return self._fidelity.get(member.key, math.inf)
+
+    @property
+    def fidelities(self) -> dict[str, float]:
+        """Key -> fidelity of every network told with one (a copy; empty without multi-fidelity)."""
+        return dict(self._fidelity)
+
     @property
     def cache(self) -> bool:
         """Whether a network's fitness, once told, stays its fitness (``fitness.cache``)."""
@@ -262,6 +277,17 @@ class GeneticAlgorithm:
                 raise ValueError(f"tell(): {self.survival.label} needs the accuracy of {len(missing)} key(s): {missing[:5]}")
         return out
 
+    def _check_fidelities(self, batch: Batch, fidelities: Mapping[str, float] | None) -> dict[str, float]:
+        out: dict[str, float] = {}
+        for key, value in (fidelities or {}).items():
+            if key not in set(batch.keys):
+                raise ValueError(f"tell(): {key!r} is not a member of generation {batch.generation}")
+            number = float(value)
+            if math.isnan(number) or number <= 0:
+                raise ValueError(f"tell(): the fidelity of {key!r} must be a positive number of epochs, got {value!r}")
+            out[key] = number
+        return out
+
     # -- breeding -------------------------------------------------------------------------
 
     def _breed(self, generation: int) -> Batch:
@@ -272,12 +298,12 @@ class GeneticAlgorithm:
             return Batch(generation, tuple(self._member(g, "initial") for g in genomes))
 
         pool = self._pool
-        elites = self.survival.elites(pool, min(cfg.elitism, len(pool)))
+        elites = self.survival.elites(pool, min(cfg.elitism, len(pool)), self.fidelity)
         n_immigrants = cfg.n_immigrants
         n_offspring = cfg.population - len(elites) - n_immigrants
 
         selection_rng = breeding_rng(self.seed, generation, Purpose.SELECTION)
-        parent_indices = self.survival.parents(pool, n_offspring, selection_rng, self.objectives)
+        parent_indices = self.survival.parents(pool, n_offspring, selection_rng, self.objectives, self.fidelity)
         parents = [pool[i].genome for i in parent_indices]
         crossover_rng = breeding_rng(self.seed, generation, Purpose.CROSSOVER)
         children: list[Genome] = []
@@ -367,6 +393,7 @@ class GeneticAlgorithm:
             "evaluated": dict(self._evaluated),
             "cache": self.cache,
             "accuracy": dict(self._accuracy),
+            **({"fidelity": dict(self._fidelity)} if self._fidelity else {}),
             "parents": member_entries(self.parents),
             "versions": {"deap": deap.__version__, "numpy": np.__version__},
         }
@@ -415,6 +442,7 @@ class GeneticAlgorithm:
         ga._history = saved.history
         ga._evaluated = saved.evaluated
         ga._accuracy = saved.accuracy
+        ga._fidelity = {str(k): float(v) for k, v in dict(state.get("fidelity") or {}).items()}
         ga._pool = ga.survival.restored_pool(saved.parents, saved.population)
         ga._hall_of_fame = saved.hall_of_fame
         ga._stop_reason = ga._termination_reason() if saved.history else None

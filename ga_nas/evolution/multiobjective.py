@@ -40,6 +40,11 @@ def objective_vector(architecture: Architecture, accuracy: float, names: Sequenc
         raise ValueError(f"unknown objective {exc.args[0]!r}; allowed: {', '.join(OBJECTIVE_SENSES)}") from None
 
 
+def _by_level(levels: Sequence[float]) -> list[list[int]]:
+    """The member indices grouped by level, the highest level first (each group in member order)."""
+    return [[i for i, v in enumerate(levels) if v == level] for level in sorted(set(levels), reverse=True)]
+
+
 class _Candidate:
     __slots__ = ("fitness", "index")
 
@@ -69,8 +74,19 @@ class Nsga2:
             out.append(_Candidate(i, self._fitness_class(values)))
         return out
 
-    def survivors(self, objectives: Sequence[Sequence[float]], k: int) -> list[int]:
-        """Indices of the ``k`` best (all of them if ``k`` >= the pool), best first: rank, then crowding."""
+    def survivors(self, objectives: Sequence[Sequence[float]], k: int,
+                  levels: Sequence[float] | None = None) -> list[int]:
+        """Indices of the ``k`` best (all of them if ``k`` >= the pool), best first: rank, then crowding.
+
+        ``levels`` (a fidelity per member, multi-fidelity evaluation): the members of the highest
+        level first, by rank and crowding among themselves, then those of the next level, ..."""
+        if levels is not None:
+            out: list[int] = []
+            for idx in _by_level(levels):
+                if len(out) >= k:
+                    break
+                out += [idx[j] for j in self.survivors([objectives[i] for i in idx], k - len(out))]
+            return out
         candidates = self._candidates(objectives)
         k = min(k, len(candidates))
         if k <= 0:
@@ -80,8 +96,19 @@ class Nsga2:
         order = sorted((c.index for c in chosen), key=lambda i: (ranks[i], -crowding[i], i))
         return order
 
-    def rank_and_crowding(self, objectives: Sequence[Sequence[float]]) -> tuple[list[int], list[float]]:
-        """Non-domination rank (0 = the front) and crowding distance within its front, per member."""
+    def rank_and_crowding(self, objectives: Sequence[Sequence[float]],
+                          levels: Sequence[float] | None = None) -> tuple[list[int], list[float]]:
+        """Non-domination rank (0 = the front) and crowding distance within its front, per member.
+
+        ``levels``: domination only within a level; every rank of a higher level comes first."""
+        if levels is not None:
+            ranks, crowding, offset = [0] * len(objectives), [0.0] * len(objectives), 0
+            for idx in _by_level(levels):
+                r, c = self.rank_and_crowding([objectives[i] for i in idx])
+                for j, i in enumerate(idx):
+                    ranks[i], crowding[i] = offset + r[j], c[j]
+                offset += max(r) + 1
+            return ranks, crowding
         candidates = self._candidates(objectives)
         ranks = [0] * len(candidates)
         crowding = [0.0] * len(candidates)
@@ -95,11 +122,13 @@ class Nsga2:
                 crowding[c.index] = float(c.fitness.crowding_dist)
         return ranks, crowding
 
-    def parents(self, objectives: Sequence[Sequence[float]], k: int, rng: np.random.Generator) -> list[int]:
-        """``k`` binary tournaments (with replacement) on the crowded-comparison order."""
+    def parents(self, objectives: Sequence[Sequence[float]], k: int, rng: np.random.Generator,
+                levels: Sequence[float] | None = None) -> list[int]:
+        """``k`` binary tournaments (with replacement) on the crowded-comparison order (``levels``:
+        the higher level first, as :meth:`rank_and_crowding`)."""
         if not objectives:
             raise ValueError("cannot select from an empty population")
-        ranks, crowding = self.rank_and_crowding(objectives)
+        ranks, crowding = self.rank_and_crowding(objectives, levels)
         n = len(objectives)
         draws = rng.integers(0, n, size=(k, 2))
         chosen = []

@@ -42,6 +42,9 @@ class _Candidate:
 class Selection(ABC):
     """Chooses ``k`` parents from a population's fitnesses."""
 
+    #: Whether only the order of the fitnesses matters (tournament, ranking), not their values.
+    by_order: bool = True
+
     def __call__(self, fitnesses: Sequence[float], k: int, rng: np.random.Generator) -> list[int]:
         values = [float(f) for f in fitnesses]
         if not values:
@@ -81,6 +84,8 @@ class Tournament(Selection):
 
 class Roulette(Selection):
     """Fitness-proportionate selection; needs fitness >= 0. All zero: every member equally likely."""
+
+    by_order = False
 
     def _select(self, fitnesses: list[float], k: int, rng: np.random.Generator) -> list[int]:
         if min(fitnesses) < 0:

@@ -23,7 +23,7 @@ import contextlib
 import math
 import time
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -229,7 +229,10 @@ def _retrain(run: OpenedRun, record: EvaluationRecord, kept: Network | None, set
     )
     started = time.perf_counter()
     with one_torch_thread():
-        result = evaluate_member(task, setup.context)
+        for cap in _rungs_of(run, record) or (None,):  # a multi-fidelity record: its rungs again, in turn
+            result = evaluate_member(replace(task, epochs=cap), setup.context)
+            new = result.record
+            task = replace(task, start=new.theta, restart=new.restart or 0, epochs_before=new.epochs)
     elapsed = time.perf_counter() - started
     new = result.record
     recorded, retrained = record.to_json(), new.to_json()
@@ -249,6 +252,16 @@ def _retrain(run: OpenedRun, record: EvaluationRecord, kept: Network | None, set
         key=record.key, comparisons=tuple(comparisons), weights_compared=kept is not None,
         network=network, record=retrained, time_s=elapsed, tolerance=tolerance, why_tolerance=why,
     )
+
+
+def _rungs_of(run: OpenedRun, record: EvaluationRecord) -> tuple[int, ...]:
+    """The epoch caps a multi-fidelity record was trained through (rung 0 to the rung its training
+    id names: ``<unit>~e<cap>``); ``()`` for a full training of the default evaluation."""
+    if record.fidelity is None or record.training is None or "~e" not in record.training:
+        return ()
+    config = run.valid_config
+    reached = int(record.training.rsplit("~e", 1)[1])
+    return tuple(c for c in config.fitness.fidelity.rungs(int(config.training.epochs)) if c <= reached)
 
 
 def _tolerance(snapshot: RunSnapshot, data: Any) -> tuple[float | None, str | None]:

@@ -21,7 +21,7 @@ from ga_nas.storage.pareto import (
     pareto_front,
     write_pareto,
 )
-from ga_nas.storage.records import EvalStatus, EvaluationRecord
+from ga_nas.storage.records import EvalStatus, EvaluationRecord, at_top_fidelity
 
 
 def write_run_pareto(path: str | Path, records: Iterable[Mapping[str, Any]], objectives: Sequence[str]) -> list[ParetoMember]:
@@ -38,8 +38,10 @@ def largest_network_params(layout: GenomeLayout) -> int:
 
 
 def on_front(record: EvaluationRecord, records: Iterable[EvaluationRecord], objectives: Sequence[str]) -> bool:
-    """Whether ``record`` (status ``ok``) is dominated by none of ``records``."""
-    if record.status is not EvalStatus.OK:
+    """Whether ``record`` (status ``ok``) is dominated by none of ``records`` (of a multi-fidelity
+    run: a fully trained record, among the fully trained ones)."""
+    records = at_top_fidelity([*records, record])
+    if record.status is not EvalStatus.OK or record not in records:
         return False
     mine = _objectives(record, objectives)
     senses = [OBJECTIVE_SENSES[n] for n in objectives]

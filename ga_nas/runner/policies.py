@@ -1,6 +1,7 @@
 """The evaluation policy of a run: what a generation trains, and how its trainings become the
-fitness the GA is told (``fitness.cache`` chooses the policy; issue 22's multi-fidelity
-evaluation is a third).
+fitness the GA is told (``fitness.cache`` chooses between the two here; ``fitness.fidelity:
+successive_halving`` the third, :mod:`ga_nas.runner.fidelity`, where
+:func:`~ga_nas.runner.fidelity.policy_from_config` chooses among all three).
 
 A policy works on the run's :class:`Evaluations` (every key's record, and every training where
 the policy keeps them) and trains through a :class:`Trainer` round (the session's: worker pool,
@@ -34,8 +35,9 @@ from ga_nas.evolution.reuse import ByKey, EveryMember, FitnessReuse
 from ga_nas.fitness.evaluate import EvaluationTask
 from ga_nas.storage.records import EvaluationRecord, FailureKind, keep_best_training, training_rank_key
 
-#: The fitness and the accuracy of every key a generation's tell() needs.
-Scores = tuple[dict[str, float], dict[str, float]]
+#: The fitness and the accuracy of every key a generation's tell() needs (and, from a
+#: multi-fidelity policy, the fidelity each was taken at).
+Scores = tuple[dict[str, float], dict[str, float]] | tuple[dict[str, float], dict[str, float], dict[str, float]]
 
 
 @dataclass
@@ -87,6 +89,10 @@ class EvaluationPolicy(ABC):
 
     def __init__(self, master_seed: int) -> None:
         self.master_seed = master_seed
+
+    def fresh(self) -> EvaluationPolicy:
+        """A new policy with the same settings (what a resumed process builds)."""
+        return type(self)(self.master_seed)
 
     @abstractmethod
     def absorb(self, record: EvaluationRecord, done: Evaluations) -> bool:
@@ -204,10 +210,4 @@ class TrainEveryMember(EvaluationPolicy):
                       **compute_of(trained))
 
 
-def policy_from_config(config: Any) -> EvaluationPolicy:
-    """The policy of a run configuration (``fitness.cache``), seeded with the run's master seed."""
-    return (EvaluateNewKeys if config.fitness.cache else TrainEveryMember)(config.seed)
-
-
-__all__ = ["Counts", "compute_of", "EvaluateNewKeys", "EvaluationPolicy", "Evaluations", "Scores", "TrainEveryMember", "Trainer",
-           "policy_from_config"]
+__all__ = ["Counts", "compute_of", "EvaluateNewKeys", "EvaluationPolicy", "Evaluations", "Scores", "TrainEveryMember", "Trainer"]

@@ -29,7 +29,8 @@ from ga_nas.encoding import Architecture
 from ga_nas.errors import GaNasError
 from ga_nas.evolution import Batch, EpochBudget, GeneticAlgorithm
 from ga_nas.fitness.evaluate import EvaluationTask, evaluate_member
-from ga_nas.runner.policies import EvaluationPolicy, Evaluations, policy_from_config
+from ga_nas.runner.fidelity import policy_from_config
+from ga_nas.runner.policies import EvaluationPolicy, Evaluations
 from ga_nas.runner.progress import Progress, RunSummary, Silent
 from ga_nas.runner.run_files import RunFiles
 from ga_nas.runner.setup import RunSetup

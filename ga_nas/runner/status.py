@@ -26,7 +26,9 @@ class RunStatusReport:
         stop_reason: why it stopped (``generations``, ``target`` ...), if it did.
         generations_done, generations: checkpointed generations, and those the config asks for
             (``None`` where the configuration cannot be read).
-        evaluations, failures: journaled evaluations (with those only the checkpoint holds), failed ones.
+        evaluations, failures: journaled evaluations (trainings; with those only the checkpoint
+            holds), failed ones; networks: the distinct networks among them (fewer where a network is
+            trained more than once: ``fitness.cache: false``, the rungs of ``fitness.fidelity``).
         epochs, cpu_time_s: the compute of every journaled training (records of older versions count
             none); max_epochs: the run's epoch budget (``ga.stop.max_epochs``), if any.
         best: the best record so far.
@@ -55,6 +57,7 @@ class RunStatusReport:
     journal_warnings: tuple[str, ...] = ()
     objectives: tuple[str, ...] = DEFAULT_OBJECTIVES
     pareto: tuple[ParetoMember, ...] | None = None
+    networks: int | None = None
 
     def to_json(self) -> dict[str, Any]:
         """The JSON document of the JSON form of ``ga-nas status`` (keys as before the type; ``best`` the
@@ -64,6 +67,7 @@ class RunStatusReport:
             "run_dir": str(self.run_dir), "name": self.name, "state": self.state, "status": self.status.value,
             "stop_reason": self.stop_reason, "generations_done": self.generations_done,
             "generations": self.generations, "evaluations": self.evaluations, "failures": self.failures,
+            "networks": self.networks,
             "epochs": self.epochs, "cpu_time_s": self.cpu_time_s, "max_epochs": self.max_epochs,
             "best": None if best is None else {
                 k: best[k] for k in ("key", "genome", "fitness", "accuracy", "n_params", "generation")},
@@ -94,7 +98,8 @@ def run_status(run_dir: str | Path) -> RunStatusReport:
     return RunStatusReport(
         run_dir=rd.path, name=info.name, state=status.state, status=status, stop_reason=info.stop_reason,
         generations_done=checkpoint.generation if checkpoint else 0, generations=asked.generations,
-        evaluations=len(records) + len(lost), failures=n_failed, best=best_record(every),
+        evaluations=len(records) + len(lost), networks=len({r.key for r in every}), failures=n_failed,
+        best=best_record(every),
         # the compute of every training journaled (records written before issue 22 count none)
         epochs=sum(r.epochs_spent or 0 for r in every), cpu_time_s=round(sum(r.cpu_time_s or 0.0 for r in every), 3),
         max_epochs=asked.max_epochs,

@@ -27,7 +27,7 @@ from typing import Any
 
 from ga_nas.atomic import atomic_write_csv
 from ga_nas.errors import CheckpointError
-from ga_nas.storage.records import EvalStatus, EvaluationRecord
+from ga_nas.storage.records import EvalStatus, EvaluationRecord, at_top_fidelity
 
 PARETO_FILE = "pareto.csv"
 
@@ -108,7 +108,9 @@ COLUMNS = tuple(f.name for f in fields(ParetoMember))
 
 
 def pareto_front(records: Iterable[EvaluationRecord], objectives: Sequence[str]) -> list[ParetoMember]:
-    """The non-dominated members of the records (status ``ok`` only), smallest first."""
+    """The non-dominated members of the records (status ``ok`` only; of a multi-fidelity run, the
+    fully trained ones: :func:`~ga_nas.storage.records.at_top_fidelity`), smallest first."""
+    records = at_top_fidelity(records)
     unknown = [n for n in objectives if n not in OBJECTIVE_SENSES]
     if unknown:
         raise ValueError(f"unknown objective(s) {unknown}; allowed: {', '.join(OBJECTIVE_SENSES)}")
@@ -164,9 +166,10 @@ def read_pareto(path: str | Path) -> list[ParetoMember]:
 
 def hypervolume_by_generation(records: Iterable[EvaluationRecord], max_params: int) -> list[tuple[int, float]]:
     """``(generation, hypervolume)`` of the accuracy-parameters front of every network evaluated
-    up to and including each generation (records with status ``ok``), generations in order."""
+    up to and including each generation (records with status ``ok``; of a multi-fidelity run, the
+    fully trained ones), generations in order."""
     by_generation: dict[int, list[tuple[float, float]]] = {}
-    for r in records:
+    for r in at_top_fidelity(records):
         if r.status is not EvalStatus.OK:
             continue
         accuracy = float(r.accuracy)

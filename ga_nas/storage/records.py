@@ -360,6 +360,14 @@ def fidelity_of(record: Any) -> float:
     return math.inf if value is None else float(value)
 
 
+def at_top_fidelity(records: Iterable[EvaluationRecord]) -> list[EvaluationRecord]:
+    """The records whose fidelity is the highest of them (all of them without a multi-fidelity
+    evaluation): what a front or a comparison across networks may put side by side."""
+    records = list(records)
+    top = max((fidelity_of(r) for r in records), default=math.inf)
+    return [r for r in records if fidelity_of(r) == top]
+
+
 def rank_key(record: Ranked) -> tuple[float, float, str]:
     """Best first: the higher fidelity (a multi-fidelity run's fitness is compared only between
     equal fidelities: :func:`fidelity_of`), then the higher fitness, then the smaller key. The

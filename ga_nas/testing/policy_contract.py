@@ -52,11 +52,14 @@ class RecordingTrainer:
 
     def train(self, tasks, *, trainings: bool) -> bool:
         for task_id, task in tasks.items():
-            value = int.from_bytes(hashlib.sha256(str(task.seed).encode()).digest()[:4], "little") / 2**32
+            what = f"{task.seed}" if task.epochs is None else f"{task.seed}/{task.epochs}/{task.start}"
+            value = int.from_bytes(hashlib.sha256(what.encode()).digest()[:4], "little") / 2**32
+            rung = {} if task.epochs is None else {  # a multi-fidelity rung: its cap, and weights to continue
+                "fidelity": task.epochs, "restart": task.restart, "theta": (value,), "epochs": task.epochs}
             record = EvaluationRecord(
                 key=task.key, genome=task.genome, generation=task.generation, seed=task.seed,
                 architecture=task.architecture, n_params=1, status=EvalStatus.OK, fitness=value, accuracy=value,
-                training=task_id if trainings else None,
+                training=task_id if trainings else None, **rung,
             )
             self.policy.may_keep_network(record, self.done)
             self.policy.keep(record, self.done)
@@ -81,9 +84,9 @@ class PolicyContract:
             batch = ga.ask()
             scores = policy.evaluate(batch, done, trainer, progress=_Silent(), n_generations=generations)
             assert scores is not None
-            fitness, accuracy = scores
+            fitness, accuracy = scores[0], scores[1]
             assert set(batch.pending_keys) <= set(fitness) and set(batch.pending_keys) <= set(accuracy)
-            row = ga.tell(fitness, accuracy)
+            row = ga.tell(*scores)
             told.append((batch, scores, policy.counts(batch, row.to_dict(), done)))
             # the same batch again: everything it needs is done, nothing is trained
             before = len(trainer.trained)
@@ -100,7 +103,7 @@ class PolicyContract:
         told, done, trainer = self._run(policy)
         batch, scores, counts = told[-1]
         # an interrupted last generation: the journal holds its first half only
-        fresh = type(policy)(policy.master_seed)
+        fresh = policy.fresh()
         restored = Evaluations()
         last = [r for r in trainer.journal if r.generation == batch.generation]
         earlier = [r for r in trainer.journal if r.generation < batch.generation]
@@ -115,7 +118,7 @@ class PolicyContract:
 
     def test_the_same_seed_gives_the_same_scores(self, policy: EvaluationPolicy) -> None:
         first, _, _ = self._run(policy)
-        second, _, _ = self._run(type(policy)(policy.master_seed))
+        second, _, _ = self._run(policy.fresh())
         assert [s for _, s, _ in first] == [s for _, s, _ in second]
 
 

@@ -75,11 +75,15 @@ def test_status_warns_on_an_emptied_journal_and_a_resume_rebuilds_it(runs, cli):
     (split / "evaluations.jsonl").write_text("")
     code, out, err = cli("status", split)
     assert code == 0, err
-    assert f"evaluated  {held} network(s)" in out  # before: "evaluated 0 network(s)", no word
+    assert f"evaluated  {held} " in out  # before: "evaluated 0 network(s)", no word
     assert err == (f"warning: {split / 'evaluations.jsonl'}: is empty: it lacks {held} of the {held} record(s) "
                    "that gen-000002.json holds; they are counted from the checkpoint, and `ga-nas resume` "
                    "writes them back\n")
     resume_run(split, generations=3, handle_signals=False)
     assert _what(split) == _what(straight)
     code, out, err = cli("status", split)
-    assert code == 0 and err == "" and f"evaluated  {len(_lines(straight))} network(s)" in out
+    assert code == 0 and err == "" and f"evaluated  {len(_lines(straight))} " in out
+    # with fitness.cache off a network is trained in several generations: the trainings of how many networks
+    networks = len({json.loads(line)["key"] for line in _lines(straight)})
+    word = "network(s)" if networks == len(_lines(straight)) else f"training(s) of {networks} network(s)"
+    assert f"evaluated  {len(_lines(straight))} {word}" in out

@@ -3,10 +3,13 @@ configuration chooses the policy."""
 
 from __future__ import annotations
 
+import math
+
 import pytest
 from run_helpers import small_config
 
-from ga_nas.runner.policies import EvaluateNewKeys, TrainEveryMember, policy_from_config
+from ga_nas.runner.fidelity import SuccessiveHalving, by_nsga2, policy_from_config
+from ga_nas.runner.policies import EvaluateNewKeys, TrainEveryMember
 from ga_nas.testing.policy_contract import PolicyContract
 
 
@@ -20,6 +23,59 @@ class TestTrainEveryMember(PolicyContract):
     @pytest.fixture
     def policy(self):
         return TrainEveryMember(master_seed=3)
+
+
+class TestSuccessiveHalvingByKey(PolicyContract):
+    @pytest.fixture
+    def policy(self):
+        return SuccessiveHalving(master_seed=3, rungs=(1, 3, 9), eta=3)
+
+
+class TestSuccessiveHalvingEveryMember(PolicyContract):
+    @pytest.fixture
+    def policy(self):
+        return SuccessiveHalving(master_seed=3, rungs=(2, 4), eta=2, cache=False)
+
+
+class TestSuccessiveHalvingNsga2(PolicyContract):
+    @pytest.fixture
+    def policy(self):
+        return SuccessiveHalving(master_seed=3, rungs=(1, 3, 9), eta=2, ranking=by_nsga2(("accuracy", "n_params")))
+
+
+def test_successive_halving_promotes_the_best_third_rung_by_rung():
+    """Rung 0 trains every new key; the best ceil(n / eta) by the rung's fitness continue from
+    the rung's weights (the task names them), and each key's fitness is its last rung's."""
+    from ga_nas.evolution import GeneticAlgorithm
+    from ga_nas.runner.policies import Evaluations
+    from ga_nas.testing.policy_contract import _CONFIG, _LAYOUT, RecordingTrainer, _Silent
+
+    policy = SuccessiveHalving(1, rungs=(1, 3, 9), eta=3)
+    ga = GeneticAlgorithm(_LAYOUT, _CONFIG, seed=1, reuse=policy.reuse)
+    done = Evaluations()
+    batch = ga.ask()
+    scores = policy.evaluate(batch, done, RecordingTrainer(policy, done), progress=_Silent(), n_generations=1)
+    n = len(batch.pending_keys)
+    by_rung = {cap: [r for t, r in done.trainings.items() if t.endswith(f"~e{cap}")] for cap in (1, 3, 9)}
+    assert [len(by_rung[c]) for c in (1, 3, 9)] == [n, math.ceil(n / 3), math.ceil(math.ceil(n / 3) / 3)]
+    best_at_1 = sorted(by_rung[1], key=lambda r: -r.fitness)[: math.ceil(n / 3)]
+    assert {r.key for r in by_rung[3]} == {r.key for r in best_at_1}
+    fitness, _, fidelity = scores
+    for key in batch.pending_keys:
+        last = max((r for r in done.trainings.values() if r.key == key), key=lambda r: r.fidelity)
+        assert fitness[key] == last.fitness and fidelity[key] == last.fidelity
+    assert all(r.theta is None for r in done.trainings.values())  # the weights leave once scored
+    assert ga.tell(*scores).n_new_keys == n
+
+
+def test_the_config_chooses_successive_halving_with_its_rungs():
+    chosen = policy_from_config(small_config(**{"fitness.fidelity": {"kind": "successive_halving", "min_epochs": 1,
+                                                                     "eta": 3}, "seed": 5}))
+    assert type(chosen) is SuccessiveHalving and chosen.rungs == (1, 3, 8) and chosen.eta == 3
+    assert chosen.master_seed == 5 and chosen.reuse.cache and chosen.keeps_trainings
+    off = policy_from_config(small_config(**{"fitness.fidelity": {"kind": "successive_halving", "min_epochs": 8},
+                                             "fitness.cache": False}))
+    assert off.rungs == (8,) and not off.reuse.cache
 
 
 def test_the_config_chooses_the_policy_and_its_seed():

@@ -171,7 +171,7 @@ def _with_fidelity(record: EvaluationRecord, task: EvaluationTask, result: Any, 
     restarts = getattr(result, "restarts", None) or ()
     own_end = bool(restarts) and all(r.stop_reason not in _CAPPED for r in restarts)
     cap = int(task.epochs) if task.epochs is not None else full
-    fidelity = full if cap >= full or own_end or record.status is not EvalStatus.OK else cap
+    fidelity = full if cap >= full or (own_end and record.status is EvalStatus.OK) else cap
     restart = task.restart if task.start is not None else int(getattr(result, "best_restart", 0))
     theta = None
     if fidelity < full and result.network is not None:

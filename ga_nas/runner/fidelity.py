@@ -14,11 +14,16 @@ being ``training.epochs``
    promoted: each continues its winning restart from the weights rung ``r`` ended with, for
    ``c_{r+1} - c_r`` more epochs (:class:`~ga_nas.fitness.evaluate.EvaluationTask`); a unit
    whose training ended on its own stopping rules before the cap is complete (a full training
-   would have ended the same) and is not trained again;
-3. a unit's fitness is the one of the last rung it reached, at that rung's fidelity
-   (``EvaluationRecord.fidelity``); the GA compares members at equal fidelity only and puts the
-   higher fidelity first (:mod:`ga_nas.evolution.survival`), and the run's ranking does the same
-   (:func:`~ga_nas.storage.records.rank_key`), so the winner is a fully trained network.
+   would have ended the same: the record's ``fidelity`` is the full one) and is not trained again,
+   is carried up the rungs without training while it ranks among the best (its fitness at every
+   higher cap is the one it has);
+3. a unit's fitness is the one of the last rung it reached, and its *level* is that rung's cap:
+   the GA is told the level as the member's fidelity and compares members at equal level only,
+   the higher level first (:mod:`ga_nas.evolution.survival`). The record's ``fidelity`` says
+   what its fitness is worth: the cap, or ``training.epochs`` where the fitness is a full
+   training's (the last rung, or a complete training); the run's ranking, its winner and its
+   front hold those (:func:`~ga_nas.storage.records.rank_key`), so the winner is a fully
+   trained network.
 
 Every rung's training is journaled as ``<unit>~e<cap>`` with the weights to continue from, so a
 run killed between (or within) rungs resumes where it was and equals an uninterrupted one; the
@@ -128,33 +133,33 @@ class SuccessiveHalving(EvaluationPolicy):
         units = self.units(batch, done)
         progress.on_generation_start(batch.generation, n_generations, len(units))
         alive = list(units)
-        final: dict[str, EvaluationRecord] = {}
+        final: dict[str, EvaluationRecord] = {}  # each unit's last training
+        level: dict[str, int] = {}  # each unit's last rung (its fidelity for the GA)
         for r, cap in enumerate(self.rungs):
-            tasks = {rung_id(u, cap): self._rung_task(batch, units[u], r, final.get(u) if r else None)
-                     for u in alive if rung_id(u, cap) not in done.trainings}
-            if not trainer.train(tasks, trainings=True) and any(rung_id(u, cap) not in done.trainings for u in alive):
+            # a complete unit (its training ended on its own rules) is carried up without training
+            todo = [u for u in alive if u not in final or self.promotable(final[u])]
+            tasks = {rung_id(u, cap): self._rung_task(batch, units[u], r, final.get(u))
+                     for u in todo if rung_id(u, cap) not in done.trainings}
+            if not trainer.train(tasks, trainings=True) and any(rung_id(u, cap) not in done.trainings for u in todo):
                 return None
-            reached = {u: done.trainings[rung_id(u, cap)] for u in alive}
-            final.update(reached)
+            final.update({u: done.trainings[rung_id(u, cap)] for u in todo})
+            level.update(dict.fromkeys(alive, cap))
             if r == len(self.rungs) - 1:
                 break
-            best = self.ranking(list(reached.values()))[: math.ceil(len(alive) / self.eta)]
-            promoted = {id(rec) for rec in best if self.promotable(rec)}
-            alive = [u for u in alive if id(reached[u]) in promoted]
-            if not alive:
-                break
-        return self._scores(batch, done, final)
+            best = self.ranking([final[u] for u in alive])[: math.ceil(len(alive) / self.eta)]
+            promoted = {id(rec) for rec in best if rec.ok}
+            alive = [u for u in alive if id(final[u]) in promoted]
+        return self._scores(batch, done, units, final, level)
 
-    def _scores(self, batch: Batch, done: Evaluations, final: Mapping[str, EvaluationRecord]) -> Scores:
-        best: dict[str, EvaluationRecord] = {}
-        for record in final.values():
-            keep_best_training(best, record)
-        for key in batch.pending_keys:
-            if key not in best:  # a key evaluated in an earlier generation (fitness.cache on)
-                best[key] = done.records[key]
+    def _scores(self, batch: Batch, done: Evaluations, units: Mapping[str, tuple[str, Architecture, int]],
+                final: Mapping[str, EvaluationRecord], level: Mapping[str, int]) -> Scores:
+        """Per key: the fitness of its best unit (the highest rung first), and that rung."""
+        best: dict[str, tuple[int, EvaluationRecord]] = {}
+        for u in sorted(final, key=lambda u: (-level[u], -final[u].fitness, u)):
+            best.setdefault(units[u][0], (level[u], final[u]))
         self._forget_weights(done, batch.generation)
-        return ({k: r.fitness for k, r in best.items()}, {k: r.accuracy for k, r in best.items()},
-                {k: float(r.fidelity or self.full) for k, r in best.items()})
+        return ({k: r.fitness for k, (_, r) in best.items()}, {k: r.accuracy for k, (_, r) in best.items()},
+                {k: float(cap) for k, (cap, _) in best.items()})
 
     @staticmethod
     def _forget_weights(done: Evaluations, generation: int) -> None:

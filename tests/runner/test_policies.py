@@ -4,6 +4,7 @@ configuration chooses the policy."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import pytest
 from run_helpers import small_config
@@ -98,3 +99,35 @@ def test_every_member_trains_each_occurrence_and_new_keys_each_key_once():
         policy.evaluate(batch, done, trainer, progress=_Silent(), n_generations=1)
         n = len(batch.pending_keys) if expected == "keys" else len(batch.members)
         assert len(trainer.trained) == n
+
+
+def test_a_complete_training_is_carried_up_the_rungs_without_training():
+    """A rung-0 training that ended on its own rules (its record's fidelity is the full one) is
+    not trained again; while it ranks among the best it climbs the rungs, and the GA is told the
+    last rung it reached (a complete but poor one stays at its rung)."""
+    from ga_nas.evolution import GeneticAlgorithm
+    from ga_nas.runner.policies import Evaluations
+    from ga_nas.testing.policy_contract import _CONFIG, _LAYOUT, RecordingTrainer, _Silent
+
+    class Completing(RecordingTrainer):
+        def train(self, tasks, *, trainings):
+            ok = super().train(tasks, trainings=trainings)
+            for tid in tasks:  # every second rung-0 training ends on its own: fidelity full, no weights
+                record = self.done.trainings[tid]
+                if tid.endswith("~e1") and int(record.fitness * 1000) % 2:
+                    self.done.trainings[tid] = done.records[record.key] = replace(record, fidelity=9, theta=None)
+            return ok
+
+    policy = SuccessiveHalving(1, rungs=(1, 3, 9), eta=2)
+    ga = GeneticAlgorithm(_LAYOUT, _CONFIG, seed=2, reuse=policy.reuse)
+    done = Evaluations()
+    trainer = Completing(policy, done)
+    batch = ga.ask()
+    _, _, level = policy.evaluate(batch, done, trainer, progress=_Silent(), n_generations=1)
+    complete = {t.rsplit("~e", 1)[0] for t, r in done.trainings.items() if t.endswith("~e1") and r.fidelity == 9}
+    assert complete and not any(t.rsplit("~e", 1)[0] in complete for t in trainer.trained if not t.endswith("~e1"))
+    ranked = sorted((r for t, r in done.trainings.items() if t.endswith("~e1")), key=lambda r: -r.fitness)
+    top = ranked[: math.ceil(len(ranked) / 2)]
+    for record in ranked:
+        if record.key in complete:
+            assert (level[record.key] > 1) == any(record is t for t in top)

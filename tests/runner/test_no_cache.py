@@ -22,8 +22,8 @@ def test_every_member_trained_the_same_with_1_and_2_workers_and_after_a_resume(t
     runs = {}
     for workers in (1, 2):
         run_dir = tmp_path / f"w{workers}"
-        summary = start_run(make_config(**{"fitness.cache": False, "runner.workers": workers}), run_dir,
-                            handle_signals=False)
+        where = {"runner.workers": workers, **({"runner.backend": "inline"} if workers == 1 else {})}
+        summary = start_run(make_config(**{"fitness.cache": False, **where}), run_dir, handle_signals=False)
         assert summary.status == "finished" and summary.generations == 4
         runs[workers] = run_dir
     records = journal(runs[2])

@@ -57,7 +57,7 @@ def test_one_and_two_workers_and_resume_give_the_same_run(nsga2_run, tmp_path):
 
     split = tmp_path / "split"
     start_run(small_config(**{**NSGA2, "ga.generations": 1}, **{"runner.workers": 2}), split, handle_signals=False)
-    resume_run(split, generations=3, workers=1, handle_signals=False)
+    resume_run(split, generations=3, workers=1, backend="inline", handle_signals=False)
     assert outcome(split) == outcome(nsga2_run)
     assert len(journal(split)) == len(journal(nsga2_run))  # nothing trained twice
 

@@ -57,20 +57,12 @@ def test_k_generations_then_resume_equals_n_straight(tmp_path, make_config, work
     split = tmp_path / "split"
     first = start_run(make_config(**where, **{"ga.generations": 2}), split, handle_signals=False)
     assert first.generations == 2
-    second = resume_run(split, generations=4, handle_signals=False)
+    # with two workers, the resume runs on one, in-process: another worker count and backend is allowed
+    other = {"workers": 1, "backend": "inline"} if workers == 2 else {}
+    second = resume_run(split, generations=4, handle_signals=False, **other)
     assert second.status == "finished" and second.generations == 4
     assert outcome(split) == outcome(straight)
     assert sorted(journal_keys(split)) == sorted(journal_keys(straight))  # nothing trained twice
-
-
-@pytest.mark.multiprocess
-def test_resume_with_another_worker_count_and_backend_is_allowed(tmp_path, make_config):
-    straight = tmp_path / "straight"
-    start_run(make_config(**{"runner.workers": 2}), straight, handle_signals=False)
-    split = tmp_path / "split"
-    start_run(make_config(**{"runner.workers": 2, "ga.generations": 1}), split, handle_signals=False)
-    resume_run(split, generations=4, workers=1, backend="inline", handle_signals=False)
-    assert outcome(split) == outcome(straight)
 
 
 def _run_script(config_doc, run_dir, delay_s):
@@ -90,9 +82,8 @@ def _run_script(config_doc, run_dir, delay_s):
 
 @pytest.mark.multiprocess
 def test_sigkill_in_the_middle_of_a_generation_then_resume(tmp_path, make_config):
-    config = make_config(**{"runner.workers": 2})
-    straight = tmp_path / "straight"
-    start_run(config, straight, handle_signals=False)
+    straight = tmp_path / "straight"  # the reference, in-process (any backend gives the same run)
+    start_run(make_config(**INLINE), straight, handle_signals=False)
     # the first generation after the initial one that trains at least two new networks
     target = next(int(r["generation"]) for r in history(straight) if int(r["generation"]) >= 1 and int(r["n_new_keys"]) >= 2)
 

@@ -95,7 +95,9 @@ class Problem:
                               epochs_before=int(before["epochs"]))
 
     def is_full(self, record: dict[str, Any]) -> bool:
-        return record.get("fidelity") in (None, self.full_epochs)
+        """Whether ``record`` is final: at the full fidelity, or a failed or diverged training
+        (fitness 0; it is not continued)."""
+        return record.get("fidelity") in (None, self.full_epochs) or record["status"] != "ok"
 
     def load_cache(self, path: Path) -> int:
         """Read a ``--train-cache`` file; entries without ``epochs_spent`` (older code) are left out."""
@@ -406,7 +408,33 @@ def run_random_sh(problem: Problem, budget: Budget, seed: int, fid: Fidelity) ->
 
 def run_ga_sh(problem: Problem, budget: Budget, seed: int, fid: Fidelity) -> None:
     """ga-nas's GA with its multi-fidelity policy (``fitness.fidelity: {kind: successive_halving,
-    min_epochs, eta}``; the GA's ``tell(fitness, accuracy, fidelities)``)."""
-    raise NotImplementedError(
-        "ga_sh: the GA's successive-halving policy (fitness.fidelity, GeneticAlgorithm.tell(..., fidelities)) "
-        "is not on this branch yet; write run_ga_sh in bench/search_budget.py once it has landed on main")
+    min_epochs, eta}``, ``ga_nas.runner.fidelity.SuccessiveHalving`` with ``fitness.cache`` on):
+    each generation's new networks are trained to the first rung, the best ceil(n / eta) of those
+    at a rung (by fitness, ties by key; a complete training is carried up without training while
+    it ranks among them; a failed one is not promoted) continue their winning restart from its
+    weights to the next rung; the GA is told each network's fitness at the last rung it reached
+    and that rung's cap as its fidelity (``GeneticAlgorithm.tell(fitness, accuracy, fidelities)``)."""
+    from ga_nas.evolution import GeneticAlgorithm
+
+    ladder = rungs(fid.min_epochs, fid.eta, problem.full_epochs)
+    ga = GeneticAlgorithm(problem.layout, problem.config.ga.model_copy(update={"generations": 100_000}), seed=seed)
+    while not budget.spent:
+        batch = ga.ask()
+        requested = sum(m.origin != "elite" for m in batch.members)  # counted as run_ga counts
+        budget.asked += requested
+        budget.cache_hits += requested - len(batch.pending_keys)
+        units = batch.pending()
+        alive, final, level = sorted(units), {}, {}
+        try:
+            for r, cap in enumerate(ladder):
+                for key in alive:
+                    if key not in final or not problem.is_full(final[key]):
+                        final[key] = budget.climb(units[key], cap)
+                level.update(dict.fromkeys(alive, cap))
+                if r + 1 < len(ladder):
+                    best = sorted(alive, key=lambda k: (-float(final[k]["fitness"]), k))
+                    alive = [k for k in best[: math.ceil(len(alive) / fid.eta)] if final[k]["status"] == "ok"]
+        except BudgetSpent:
+            return
+        ga.tell({k: float(r["fitness"]) for k, r in final.items()}, {k: float(r["accuracy"]) for k, r in final.items()},
+                {k: float(level[k]) for k in final})

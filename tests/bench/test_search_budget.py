@@ -55,7 +55,7 @@ def test_a_curve_on_the_grid_is_the_best_so_far_and_zero_before_the_first_full_n
     assert search_budget.on_grid([], grid).tolist() == [0.0] * 5
 
 
-@pytest.mark.parametrize("method", [m for m in search_peers.METHODS if m != "ga_sh"])
+@pytest.mark.parametrize("method", search_peers.METHODS)
 def test_every_contender_runs_within_its_epoch_budget(problem, method, monkeypatch):
     if method in NEEDS:
         pytest.importorskip(NEEDS[method], reason=f"{method} needs the {NEEDS[method]} package")
@@ -73,9 +73,21 @@ def test_every_contender_runs_within_its_epoch_budget(problem, method, monkeypat
     assert best, "the answer is a full-fidelity training of the best network"
 
 
-def test_ga_sh_waits_for_the_ga_policy(problem):
-    with pytest.raises(NotImplementedError, match="successive-halving"):
-        search_peers.run_one(problem, "ga_sh", seed=1, budget_epochs=BUDGET, fidelity=FIDELITY)
+def test_the_multi_fidelity_ga_is_told_the_rung_each_network_reached(problem, monkeypatch):
+    from ga_nas.evolution import GeneticAlgorithm
+
+    told = []
+    tell = GeneticAlgorithm.tell
+
+    def spy(self, fitness, accuracy=None, fidelities=None):
+        told.append(dict(fidelities or {}))
+        return tell(self, fitness, accuracy, fidelities)
+
+    monkeypatch.setattr(GeneticAlgorithm, "tell", spy)
+    result = search_peers.run_one(problem, "ga_sh", seed=2, budget_epochs=BUDGET, fidelity=FIDELITY)
+    levels = [v for generation in told for v in generation.values()]
+    assert told and set(levels) <= {2.0, float(EPOCHS)} and 2.0 in levels
+    assert result["full_trainings"] < result["trainings"]  # some networks stopped at rung 0
 
 
 def test_the_cache_keeps_a_continued_training_apart_from_a_straight_one(problem, tmp_path):

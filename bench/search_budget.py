@@ -407,34 +407,10 @@ def run_random_sh(problem: Problem, budget: Budget, seed: int, fid: Fidelity) ->
 
 
 def run_ga_sh(problem: Problem, budget: Budget, seed: int, fid: Fidelity) -> None:
-    """ga-nas's GA with its multi-fidelity policy (``fitness.fidelity: {kind: successive_halving,
-    min_epochs, eta}``, ``ga_nas.runner.fidelity.SuccessiveHalving`` with ``fitness.cache`` on):
-    each generation's new networks are trained to the first rung, the best ceil(n / eta) of those
-    at a rung (by fitness, ties by key; a complete training is carried up without training while
-    it ranks among them; a failed one is not promoted) continue their winning restart from its
-    weights to the next rung; the GA is told each network's fitness at the last rung it reached
-    and that rung's cap as its fidelity (``GeneticAlgorithm.tell(fitness, accuracy, fidelities)``)."""
-    from ga_nas.evolution import GeneticAlgorithm
+    """ga-nas's GA evaluated by the runner's own multi-fidelity policy
+    (``ga_nas.runner.fidelity.SuccessiveHalving``, ``fitness.fidelity: {kind: successive_halving,
+    min_epochs, eta}`` with ``fitness.cache`` on): what ``ga-nas run`` does, its trainings charged
+    to the budget (``bench/search_ga_sh.py``)."""
+    from search_ga_sh import run_ga_sh as run
 
-    ladder = rungs(fid.min_epochs, fid.eta, problem.full_epochs)
-    ga = GeneticAlgorithm(problem.layout, problem.config.ga.model_copy(update={"generations": 100_000}), seed=seed)
-    while not budget.spent:
-        batch = ga.ask()
-        requested = sum(m.origin != "elite" for m in batch.members)  # counted as run_ga counts
-        budget.asked += requested
-        budget.cache_hits += requested - len(batch.pending_keys)
-        units = batch.pending()
-        alive, final, level = sorted(units), {}, {}
-        try:
-            for r, cap in enumerate(ladder):
-                for key in alive:
-                    if key not in final or not problem.is_full(final[key]):
-                        final[key] = budget.climb(units[key], cap)
-                level.update(dict.fromkeys(alive, cap))
-                if r + 1 < len(ladder):
-                    best = sorted(alive, key=lambda k: (-float(final[k]["fitness"]), k))
-                    alive = [k for k in best[: math.ceil(len(alive) / fid.eta)] if final[k]["status"] == "ok"]
-        except BudgetSpent:
-            return
-        ga.tell({k: float(r["fitness"]) for k, r in final.items()}, {k: float(r["accuracy"]) for k, r in final.items()},
-                {k: float(level[k]) for k in final})
+    run(problem, budget, seed, fid)

@@ -38,7 +38,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
-from typing import Any, ClassVar
+from typing import Any
 
 from ga_nas.encoding import Architecture
 from ga_nas.evolution import Batch, evaluation_seed, training_seed
@@ -50,12 +50,13 @@ from ga_nas.runner.policies import (
     EvaluateNewKeys,
     EvaluationPolicy,
     Evaluations,
+    KeepsEveryTraining,
     Scores,
     Trainer,
     TrainEveryMember,
     compute_of,
 )
-from ga_nas.storage.records import EvaluationRecord, FailureKind, keep_best_training, training_rank_key
+from ga_nas.storage.records import EvaluationRecord
 
 #: Orders a rung's records best first (the promotion's ranking).
 Ranking = Callable[[Sequence[EvaluationRecord]], list[EvaluationRecord]]
@@ -83,10 +84,8 @@ def rung_id(unit: str, cap: int) -> str:
     return f"{unit}~e{cap}"
 
 
-class SuccessiveHalving(EvaluationPolicy):
+class SuccessiveHalving(KeepsEveryTraining):
     """``fitness.fidelity: {kind: successive_halving}`` (see the module docstring)."""
-
-    keeps_trainings: ClassVar[bool] = True
 
     def __init__(self, master_seed: int, rungs: Sequence[int] = (1,), eta: int = 3, *, cache: bool = True,
                  ranking: Ranking = by_fitness) -> None:
@@ -169,23 +168,6 @@ class SuccessiveHalving(EvaluationPolicy):
                 done.trainings[tid] = light = replace(record, theta=None)
                 if done.records.get(record.key) is record:
                     done.records[record.key] = light
-
-    def absorb(self, record: EvaluationRecord, done: Evaluations) -> bool:
-        if record.failure_kind is FailureKind.INFRASTRUCTURE:
-            return False
-        if record.training is None or record.training in done.trainings:
-            return False
-        done.trainings[record.training] = record
-        keep_best_training(done.records, record)
-        return True
-
-    def may_keep_network(self, record: EvaluationRecord, done: Evaluations) -> bool:
-        old = done.records.get(record.key)
-        return old is None or training_rank_key(record) < training_rank_key(old)
-
-    def keep(self, record: EvaluationRecord, done: Evaluations) -> None:
-        done.trainings[str(record.training)] = record
-        keep_best_training(done.records, record)
 
     def counts(self, batch: Batch, ga_row: Mapping[str, Any], done: Evaluations) -> Counts:
         trained = sorted((r for r in done.trainings.values() if r.generation == batch.generation),

@@ -155,11 +155,36 @@ class EvaluateNewKeys(EvaluationPolicy):
                       **compute_of([done.records[k] for k in new]))
 
 
-class TrainEveryMember(EvaluationPolicy):
+class KeepsEveryTraining(EvaluationPolicy):
+    """The bookkeeping of a policy that journals every training by its id (``fitness.cache:
+    false``, and the rungs of ``fitness.fidelity``): each training is kept, a key's record is its
+    best training (:func:`~ga_nas.storage.records.keep_best_training`), and its network is kept
+    while it is the key's best so far."""
+
+    keeps_trainings: ClassVar[bool] = True
+
+    def absorb(self, record: EvaluationRecord, done: Evaluations) -> bool:
+        if record.failure_kind is FailureKind.INFRASTRUCTURE:
+            return False
+        if record.training is None or record.training in done.trainings:
+            return False
+        done.trainings[record.training] = record
+        keep_best_training(done.records, record)
+        return True
+
+    def may_keep_network(self, record: EvaluationRecord, done: Evaluations) -> bool:
+        old = done.records.get(record.key)
+        return old is None or training_rank_key(record) < training_rank_key(old)  # the key's best so far
+
+    def keep(self, record: EvaluationRecord, done: Evaluations) -> None:
+        done.trainings[str(record.training)] = record
+        keep_best_training(done.records, record)
+
+
+class TrainEveryMember(KeepsEveryTraining):
     """``fitness.cache: false`` (see the module docstring)."""
 
     reuse: ClassVar[FitnessReuse] = EveryMember()
-    keeps_trainings: ClassVar[bool] = True
 
     @staticmethod
     def member_trainings(batch: Batch) -> dict[str, tuple[str, Architecture, int]]:
@@ -172,15 +197,6 @@ class TrainEveryMember(EvaluationPolicy):
             seen[m.key] = j + 1
             out[f"{m.key}@{batch.generation}#{j}"] = (m.key, m.architecture, j)
         return out
-
-    def absorb(self, record: EvaluationRecord, done: Evaluations) -> bool:
-        if record.failure_kind is FailureKind.INFRASTRUCTURE:
-            return False
-        if record.training is None or record.training in done.trainings:
-            return False
-        done.trainings[record.training] = record
-        keep_best_training(done.records, record)
-        return True
 
     def evaluate(self, batch: Batch, done: Evaluations, trainer: Trainer, *, progress: Any,
                  n_generations: int) -> Scores | None:
@@ -196,18 +212,10 @@ class TrainEveryMember(EvaluationPolicy):
             keep_best_training(best, done.trainings[tid])
         return {k: r.fitness for k, r in best.items()}, {k: r.accuracy for k, r in best.items()}
 
-    def may_keep_network(self, record: EvaluationRecord, done: Evaluations) -> bool:
-        old = done.records.get(record.key)
-        return old is None or training_rank_key(record) < training_rank_key(old)  # the key's best so far
-
-    def keep(self, record: EvaluationRecord, done: Evaluations) -> None:
-        done.trainings[str(record.training)] = record
-        keep_best_training(done.records, record)
-
     def counts(self, batch: Batch, ga_row: Mapping[str, Any], done: Evaluations) -> Counts:
         trained = [done.trainings[t] for t in self.member_trainings(batch)]
         return Counts(cache_hits=0, failures=sum(not r.trained for r in trained), trainings=len(trained),
                       **compute_of(trained))
 
 
-__all__ = ["Counts", "compute_of", "EvaluateNewKeys", "EvaluationPolicy", "Evaluations", "Scores", "TrainEveryMember", "Trainer"]
+__all__ = ["Counts", "compute_of", "EvaluateNewKeys", "EvaluationPolicy", "Evaluations", "KeepsEveryTraining", "Scores", "TrainEveryMember", "Trainer"]

@@ -235,11 +235,9 @@ def rungs(min_epochs: int, eta: int, full: int) -> Chain:
     """The rungs of successive halving: ``min_epochs * eta**i`` below ``full``, then ``full``."""
     if eta < 2 or not 0 < min_epochs <= full:
         raise ValueError(f"successive halving needs eta >= 2 and 0 < min_epochs <= {full}: {min_epochs}, {eta}")
-    out, r = [], min_epochs
-    while r < full:
-        out.append(r)
-        r *= eta
-    return (*out, full)
+    from ga_nas.config.ga import SuccessiveHalvingFidelity  # the runner's own rungs
+
+    return SuccessiveHalvingFidelity(kind="successive_halving", min_epochs=min_epochs, eta=eta).rungs(full)
 
 
 def on_grid(curve: list[tuple[int, float]] | list[list[float]], grid: np.ndarray) -> np.ndarray:

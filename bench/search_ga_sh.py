@@ -37,9 +37,8 @@ class _BudgetTrainer:
 def run_ga_sh(problem: Any, budget: Any, seed: int, fid: Any, *, multiobjective: bool = False) -> None:
     """The GA of the problem's config (``ga`` section, generations unbounded) evaluated by
     successive halving with ``fid.min_epochs`` and ``fid.eta``, until the budget is spent."""
-    from search_budget import BudgetSpent
+    from search_budget import BudgetSpent, rungs
 
-    from ga_nas.config.ga import SuccessiveHalvingFidelity
     from ga_nas.evolution import GeneticAlgorithm
     from ga_nas.runner.fidelity import SuccessiveHalving, by_fitness, by_nsga2
     from ga_nas.runner.policies import Evaluations
@@ -49,8 +48,7 @@ def run_ga_sh(problem: Any, budget: Any, seed: int, fid: Any, *, multiobjective:
         doc = ga_config.model_dump(mode="json")
         doc["selection"] = {"kind": "nsga2"}
         ga_config = type(ga_config).model_validate(doc)
-    ladder = SuccessiveHalvingFidelity(kind="successive_halving", min_epochs=fid.min_epochs,
-                                       eta=fid.eta).rungs(problem.full_epochs)
+    ladder = rungs(fid.min_epochs, fid.eta, problem.full_epochs)
     ranking = by_nsga2(tuple(ga_config.objectives)) if multiobjective else by_fitness
     policy = SuccessiveHalving(seed, ladder, fid.eta, cache=True, ranking=ranking)
     ga = GeneticAlgorithm(problem.layout, ga_config, seed=seed, reuse=policy.reuse)

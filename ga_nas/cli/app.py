@@ -89,13 +89,17 @@ def _main(argv: Sequence[str] | None) -> None:
     import signal
     import threading
 
+    from ga_nas.interrupts import redeliver_swallowed_interrupts
+
     previous: dict[int, object] = {}
     if threading.current_thread() is threading.main_thread():
         # a run installs its own handlers while it runs (a stop request)
         previous = {s: signal.signal(s, _raise_interrupted) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        _register_commands()
-        app(args=list(argv) if argv is not None else None, prog_name="ga-nas")
+        # an interrupt raised inside a finalizer (torch's imports run many) would be dropped
+        with redeliver_swallowed_interrupts(_Interrupted, KeyboardInterrupt):
+            _register_commands()
+            app(args=list(argv) if argv is not None else None, prog_name="ga-nas")
     except _Interrupted as exc:
         print(_interrupted_line(exc), file=sys.stderr)
         sys.exit(130)

@@ -9,11 +9,13 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
+from ga_nas.interrupts import redeliver_swallowed_interrupts
 from ga_nas.runner.progress import Progress
 
 
 class Aborted(KeyboardInterrupt):
-    """A signal that ends the command at once (caught as a KeyboardInterrupt).
+    """A signal that ends the command at once (caught as a KeyboardInterrupt); its argument, where
+    a handler raised it, is the signal's number.
 
     A subclass, not KeyboardInterrupt itself: CPython remembers a bare KeyboardInterrupt that
     passes through the ``exec``/``eval`` of a string (an import making a dataclass or a
@@ -50,7 +52,7 @@ def stop_on_signals(stop: StopFlag, progress: Progress) -> Iterator[None]:
     def handler(signum: int, frame: Any) -> None:
         if stop.abort_at_once or (stop.requested and signum == signal.SIGINT):
             stop.requested = True
-            raise Aborted
+            raise Aborted(signum)
         stop.requested = True
         progress.message(
             f"{signal.Signals(signum).name}: stopping after the running evaluations "
@@ -59,7 +61,8 @@ def stop_on_signals(stop: StopFlag, progress: Progress) -> Iterator[None]:
 
     old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        yield
+        with redeliver_swallowed_interrupts(Aborted):  # raised inside a finalizer: sent again
+            yield
     finally:
         for s, h in old.items():
             signal.signal(s, h)

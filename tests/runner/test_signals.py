@@ -289,3 +289,78 @@ def test_sigkill_while_the_workers_start_takes_them_before_they_load_the_run(tmp
         _cleanup(proc)
     assert left == [], f"processes left 10 s after the kill: {left}"
     assert peak < 200, f"the orphans grew to {peak:.0f} MiB (they loaded torch and the data)"
+
+
+# A signal whose handler raises while the main thread is inside a finalizer (a gc callback here;
+# __del__ and weakref callbacks alike, many while torch imports) used to be dropped by Python
+# ("Exception ignored in ..."): the command ran on to the end with exit 0 (seen under load, a
+# SIGINT 0.5 s after the start). ga_nas.interrupts sends it again outside the finalizer.
+_BOMB = """
+import gc, os, signal, sys, time
+from ga_nas.cli import main
+fired = []
+def bomb(phase, info):
+    if fired or phase != "start" or signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        return  # armed once the command's own handler is in place
+    fired.append(1)
+    os.kill(os.getpid(), signal.SIGINT)  # the handler runs inside this gc callback
+    t = time.monotonic()
+    while time.monotonic() - t < 0.02:
+        pass
+gc.callbacks.append(bomb)
+main(sys.argv[1:])
+"""
+
+
+def test_a_signal_that_lands_in_a_finalizer_still_interrupts_the_command(tmp_path, config_path):
+    run_dir = tmp_path / "run"
+    proc = subprocess.run([sys.executable, "-c", _BOMB, "run", str(config_path), "--run-dir", str(run_dir), "-q"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 130, (proc.returncode, proc.stderr)
+    assert proc.stderr.strip().splitlines() == ["ga-nas: interrupted (SIGINT)"], proc.stderr
+    assert not run_dir.exists()
+
+
+def test_redelivery_raises_the_dropped_interrupt_after_the_finalizer_and_leaves_other_errors_alone(tmp_path):
+    script = tmp_path / "finalizer.py"
+    script.write_text("""
+import os, signal, sys, time
+from ga_nas.interrupts import redeliver_swallowed_interrupts
+
+class Stop(BaseException):
+    pass
+
+def handler(signum, frame):
+    raise Stop(signum)
+
+signal.signal(signal.SIGTERM, handler)
+
+class Raises:
+    def __init__(self, exc):
+        self.exc = exc
+    def __del__(self):
+        if self.exc is None:
+            os.kill(os.getpid(), signal.SIGTERM)  # the handler raises Stop inside __del__
+            t = time.monotonic()
+            while time.monotonic() - t < 0.02:
+                pass
+        else:
+            raise self.exc
+
+before = sys.unraisablehook
+with redeliver_swallowed_interrupts(Stop):
+    Raises(ValueError("not an interrupt"))  # reported by the previous hook, as without the block
+    try:
+        Raises(None)
+        deadline = time.monotonic() + 5
+        while time.monotonic() < deadline:
+            pass
+        print("lost")
+    except Stop as exc:
+        print("raised", exc.args[0] == signal.SIGTERM)
+print("restored", sys.unraisablehook is before)
+""")
+    proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split("\n")[:2] == ["raised True", "restored True"], proc.stdout
+    assert "ValueError: not an interrupt" in proc.stderr and "Stop" not in proc.stderr, proc.stderr

@@ -1,0 +1,64 @@
+"""Signal handlers that raise, and the one place where Python drops what they raise.
+
+The command's early Ctrl-C/SIGTERM handler (:mod:`ga_nas.cli.app`) and a run's abort
+(:mod:`ga_nas.runner.signals`) raise an exception from the signal handler, at whatever bytecode
+the main thread is running. When that is inside a finalizer (``__del__``, a weakref callback, a
+garbage-collector callback: many run while torch and its libraries import), Python cannot
+propagate the exception: it prints "Exception ignored in ..." with a traceback and goes on, and
+the signal is lost (the command carried on to the end, exit 0, the user's Ctrl-C ignored).
+
+:func:`redeliver_swallowed_interrupts` installs a ``sys.unraisablehook`` that, for such an
+interrupt, prints nothing and has the same signal sent again a millisecond later, from a
+timer thread: its handler runs once more, at the main thread's next bytecode, by then outside the
+finalizer, where the exception propagates as it should. (Not from the hook itself: Python runs a
+handler as soon as a signal is raised or sent from the main thread, which would raise inside the
+hook and be dropped again.) Other unraisable exceptions go to the hook found.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import sys
+import threading
+from collections.abc import Iterator
+from typing import Any
+
+#: Redeliveries before an interrupt is left to the previous hook (a main thread that is in a
+#: finalizer every time its handler runs; not seen, but no loop without an end).
+MAX_REDELIVERIES = 100
+#: Seconds after the hook returns that the signal is sent again.
+REDELIVERY_DELAY_S = 0.001
+
+
+def signal_number(exc: BaseException) -> int:
+    """The signal an interrupt exception carries as its first argument (SIGINT when none)."""
+    first = exc.args[0] if exc.args else None
+    return first if isinstance(first, int) and not isinstance(first, bool) else int(signal.SIGINT)
+
+
+@contextlib.contextmanager
+def redeliver_swallowed_interrupts(*kinds: type[BaseException]) -> Iterator[None]:
+    """While the block runs, an exception of ``kinds`` (default: KeyboardInterrupt) that Python
+    would drop in a finalizer raises its signal again (:func:`signal_number`) instead."""
+    kinds = kinds or (KeyboardInterrupt,)
+    previous = sys.unraisablehook
+    redelivered = 0
+
+    def hook(unraisable: Any) -> None:
+        nonlocal redelivered
+        exc = unraisable.exc_value
+        if isinstance(exc, kinds) and redelivered < MAX_REDELIVERIES:
+            redelivered += 1
+            timer = threading.Timer(REDELIVERY_DELAY_S, os.kill, (os.getpid(), signal_number(exc)))
+            timer.daemon = True
+            timer.start()
+            return
+        previous(unraisable)
+
+    sys.unraisablehook = hook
+    try:
+        yield
+    finally:
+        sys.unraisablehook = previous

@@ -39,7 +39,7 @@ def train(
     save: Annotated[Path | None, typer.Option("--save", help="Folder to write model.safetensors + model.json into.")] = None,
     force: Annotated[bool, typer.Option("--force", help="Overwrite a model already in --save.")] = False,
     threads: Annotated[
-        int, typer.Option("--threads", min=1, help="torch CPU threads (default 1: bitwise repeatable, and fastest for "
+        int, typer.Option("--threads", min=1, help="CPU threads, torch's and numpy's BLAS (default 1: bitwise repeatable, fastest for "
                                                    "networks this small on a busy machine; see docs/benchmarks.md).")
     ] = 1,
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object with the result.")] = False,
@@ -55,13 +55,14 @@ def train(
     cfg = config_from_options(
         trainer, config, overrides or (), epochs=epochs, restarts=restarts, scaling=scaling, device=device
     )
-    import torch
+    from ga_nas.training.threads import compute_threads
 
     # One thread by default, as the GA's workers use: for these small networks more threads
     # only add synchronisation, and on a loaded machine they wait on each other (measured:
     # 3-30-2 LM on 2,000 rows, 26-35 ms per epoch with 1 thread, 204-406 ms with 2, 2 busy cores).
-    torch.set_num_threads(threads)
-    run = train_file(data, arch, cfg, seed=seed, save=save, force=force)
+    # The count covers torch and numpy's BLAS (the syrk of the Gauss-Newton grams).
+    with compute_threads(threads):
+        run = train_file(data, arch, cfg, seed=seed, save=save, force=force)
     if as_json:
         typer.echo(json.dumps(run.to_dict(), allow_nan=False))
         return

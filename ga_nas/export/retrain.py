@@ -157,15 +157,12 @@ class RetrainReport:
 
 @contextlib.contextmanager
 def one_torch_thread() -> Iterator[None]:
-    """Train on one torch thread (as the run's workers do), restoring the count afterwards."""
-    import torch
+    """Train on one thread, torch's and the BLAS's (as the run's workers do), restoring the counts
+    afterwards."""
+    from ga_nas.training.threads import compute_threads
 
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
+    with compute_threads(1):
         yield
-    finally:
-        torch.set_num_threads(before)
 
 
 def check_identity(snapshot: RunSnapshot, record: EvaluationRecord, config: Any) -> None:

@@ -188,14 +188,10 @@ class InlinePool(SlotPool):
         return 1
 
     def _submit(self, slot: int, fn: TaskFn, payload: Any) -> Any:
-        import torch
+        from ga_nas.training.threads import compute_threads
 
-        threads = torch.get_num_threads()
-        torch.set_num_threads(1)  # the same arithmetic as in the worker processes
-        try:
+        with compute_threads(1):  # as in the worker processes (torch and numpy's BLAS)
             return _Done(fn, payload, self.context)
-        finally:
-            torch.set_num_threads(threads)
 
     def _wait_any(self, futures: list[Any], timeout: float | None) -> None:
         return None

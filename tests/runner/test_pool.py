@@ -40,3 +40,30 @@ def test_pool_arguments_are_checked():
         LokyPool(0, {})
     with pytest.raises(ValueError):
         LokyPool(1, {}, timeout_s=0)
+
+
+def _threads_seen(payload, context):
+    import torch
+    from threadpoolctl import threadpool_info
+
+    return sorted({lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas"}), \
+        torch.get_num_threads()
+
+
+def test_the_inline_pool_trains_on_one_thread_of_torch_and_of_numpys_blas_as_a_worker_does():
+    """The LM grams run as a BLAS syrk through numpy: one torch thread alone left OpenBLAS on one
+    thread per core in the inline backend (the workers get one by WORKER_ENV)."""
+    import torch
+    from threadpoolctl import threadpool_limits
+
+    before = torch.get_num_threads()
+    with threadpool_limits(limits=2, user_api="blas"):
+        torch.set_num_threads(2)
+        try:
+            with InlinePool({}) as pool:
+                (outcome,) = pool.map(_threads_seen, [("a", None)])
+            after = torch.get_num_threads()
+        finally:
+            torch.set_num_threads(before)
+    assert outcome.ok and outcome.value == ([1], 1)
+    assert after == 2  # restored

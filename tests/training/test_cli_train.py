@@ -158,3 +158,42 @@ def test_a_network_the_memory_cannot_train_is_refused_before_it_allocates(cli, d
     assert f"GiB for one {name} training, more than this machine's" in err and err.count("\n") == 1
     assert not (tmp_path / "net").exists()
     assert grown < 500 * 1024, f"the peak memory grew by {grown / 1024:.0f} MiB"
+
+
+def _blas_threads() -> set[int]:
+    from threadpoolctl import threadpool_info
+
+    return {lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas"}
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_threads_set_numpys_blas_as_well_as_torch_for_the_training_and_are_restored(cli, data_file, monkeypatch,
+                                                                                    threads):
+    """The LM grams run as a BLAS syrk through numpy (ga_nas.training.gram): before, --threads set
+    torch's pool only and OpenBLAS ran on one thread per core (82.6 against 7.4 ms per epoch of
+    the 3-30-2 network, 2 cores, the other one busy)."""
+    import torch
+
+    import ga_nas.training.session as session
+
+    seen = {}
+    real = session.train_file
+
+    def spy(*args, **kwargs):
+        seen["blas"], seen["torch"] = _blas_threads(), torch.get_num_threads()
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(session, "train_file", spy)
+    before_blas, before_torch = _blas_threads(), torch.get_num_threads()
+    other = 3 - threads  # a count different from the one asked for: the setting is seen to act
+    with __import__("threadpoolctl").threadpool_limits(limits=other, user_api="blas"):
+        torch.set_num_threads(other)
+        try:
+            args = [a if a != "1" or BASE[i - 1] != "--threads" else str(threads) for i, a in enumerate(BASE)]
+            code, _, err = cli("train", "--data", data_file(), *args, "--json")
+            assert (_blas_threads(), torch.get_num_threads()) == ({other}, other)  # restored
+        finally:
+            torch.set_num_threads(before_torch)
+    assert code == 0, err
+    assert seen == {"blas": {threads}, "torch": threads}
+    assert _blas_threads() == before_blas

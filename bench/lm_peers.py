@@ -17,7 +17,8 @@ thread counts set to 1 before numpy is imported):
 plus the floor: one J^T J product of the same size, (4000 x 182)^T (4000 x 182), in torch
 (gemm) and numpy (syrk), and ga-nas's epoch over each; ga-nas's epoch on each of its J^T J
 kernels (``ga_nas.training.gram``: torch, syrk; best of 3, interleaved) and the one its rule
-chose; and LM against Adam in time to reach a validation MSE.
+chose; the epoch and the floors again in turns (``--floor-rounds``, best of each: the ratio of
+issue 22's target); and LM against Adam in time to reach a validation MSE.
 
 Run: ``python bench/lm_peers.py [--epochs 100] [--repeats 5]``; prints a table and ends with
 one JSON line of the figures. Timings are medians over repeats (per-epoch wall time); on a
@@ -236,6 +237,21 @@ def jtj_floor(repeats: int):
     return {"torch_gemm_s": torch_s, "numpy_syrk_s": numpy_s, "floor_s": min(torch_s, numpy_s)}
 
 
+def floor_interleaved(data, theta0, epochs: int, rounds: int) -> dict:
+    """ga-nas's epoch and the two J^T J floors measured in turns (``rounds`` times), the best of
+    each: the ratio of issue 22's target (an epoch at most 1.1x the faster floor), not skewed by a
+    change of the machine's load between two separate measurements."""
+    ours, gemm, syrk = [], [], []
+    for _ in range(rounds):
+        ours.append(run_ga_nas(data, theta0, epochs, 1)["per_epoch_s"])
+        floor = jtj_floor(20)
+        gemm.append(floor["torch_gemm_s"])
+        syrk.append(floor["numpy_syrk_s"])
+    faster = min(min(gemm), min(syrk))
+    return {"rounds": rounds, "ours_s": min(ours), "torch_gemm_s": min(gemm), "numpy_syrk_s": min(syrk),
+            "ours_over_faster_floor": min(ours) / faster, "ours": ours, "gemm": gemm, "syrk": syrk}
+
+
 def lm_vs_adam(data, seed: int = 0):
     """Time for LM and Adam (same initial weights) to reach a validation MSE both reach.
 
@@ -302,6 +318,8 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--peer-repeats", type=int, default=3)
     parser.add_argument("--pin-rounds", type=int, default=5, help="rounds of the pinned/unpinned comparison (0: skip)")
+    parser.add_argument("--floor-rounds", type=int, default=5,
+                        help="rounds of ga-nas's epoch and the floors measured in turns (0: skip)")
     parser.add_argument("--epoch-only", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.epoch_only:
@@ -321,6 +339,7 @@ def main() -> None:
     minpack = run_scipy(x, y, theta0, args.epochs, args.peer_repeats)
     floor = jtj_floor(max(20, args.repeats))
     kernels = by_gram_kernel(data, theta0, args.epochs)
+    turns = floor_interleaved(data, theta0, args.epochs, args.floor_rounds) if args.floor_rounds else None
     same_loss = time_to_loss(data, theta0, ours["per_epoch_s"],
                              {"torch_lm": peer["final_mse"], "scipy_lm": minpack["final_mse"]})
     race = lm_vs_adam(data)
@@ -336,6 +355,7 @@ def main() -> None:
         "scipy_lm": minpack,
         "jtj_floor": floor,
         "gram_kernel": kernels,
+        "floor_interleaved": turns,
         "ratios": {
             "torch_lm_per_epoch_over_ours": peer["per_epoch_s"] / ours["per_epoch_s"],
             "scipy_per_iteration_over_ours": minpack["per_iteration_s"] / ours["per_epoch_s"],
@@ -367,6 +387,10 @@ def main() -> None:
           f"scipy / ours {r['scipy_per_iteration_over_ours']:.1f}x per iteration, "
           f"ours / floor {r['ours_over_floor']:.2f}x (torch gemm {r['ours_over_torch_gemm']:.2f}x, "
           f"numpy syrk {r['ours_over_numpy_syrk']:.2f}x)")
+    if turns is not None:
+        print(f"in turns, best of {turns['rounds']}: ga-nas LM {turns['ours_s'] * ms:.3f} ms/epoch, floors torch gemm "
+              f"{turns['torch_gemm_s'] * ms:.3f} ms, numpy syrk {turns['numpy_syrk_s'] * ms:.3f} ms: ours / faster floor "
+              f"{turns['ours_over_faster_floor']:.2f}x (target of issue 22: at most 1.1)")
     print(f"J^T J kernel that ran: {kernels['chosen']} (ga_nas.machine.gram_kernel); best of 3 per epoch: "
           + ", ".join(f"{k} {v * ms:.3f} ms" for k, v in kernels["per_epoch_s"].items())
           + f"; fastest {kernels['fastest']}")

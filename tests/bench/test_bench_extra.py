@@ -28,3 +28,29 @@ def test_lm_peers_without_the_bench_extra_fails_cleanly(tmp_path):
     assert proc.returncode == 2, proc.stderr
     assert "pip install -e '.[bench]'" in proc.stderr and "torch_levenberg_marquardt" in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+def test_lm_cli_without_the_bench_extra_fails_cleanly(tmp_path):
+    (tmp_path / "sitecustomize.py").write_text(BLOCK)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), str(REPO_ROOT)])}
+    proc = subprocess.run([sys.executable, str(REPO_ROOT / "bench" / "lm_cli.py")], capture_output=True,
+                          text=True, env=env, timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    assert "pip install -e '.[bench]'" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_lm_cli_runs_both_contenders_for_the_same_epochs_on_the_same_rows():
+    import json
+
+    import pytest
+
+    pytest.importorskip("torch_levenberg_marquardt", reason="the bench extra (pip install -e '.[bench]')")
+    proc = subprocess.run([sys.executable, str(REPO_ROOT / "bench" / "lm_cli.py"), "--rounds", "1"],
+                          capture_output=True, text=True, timeout=300, cwd=REPO_ROOT)
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout.strip().splitlines()[-1])
+    (round_,) = doc["rounds"]
+    ours, peer = round_["ga_nas"], round_["torch_lm"]
+    assert ours["epochs"] == peer["epochs"] > 0 and peer["rows"] == 2400 and peer["torch_threads"] == 1
+    assert doc["torch_lm_over_ga_nas"] == doc["best_torch_lm_per_epoch_s"] / doc["best_ga_nas_per_epoch_s"]
+    assert 0 < peer["train_mse"] < 0.1 and 0 < ours["train_mse"] < 0.1  # both trained the network

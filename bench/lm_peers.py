@@ -308,6 +308,34 @@ def pin_cost(epochs: int, repeats: int, rounds: int) -> dict:
             "rounds": rounds, "times": times, "kernels": kernels}
 
 
+def profile_epoch(epochs: int) -> None:
+    """Where ga-nas's LM epoch goes: cProfile over ``epochs`` epochs (after one warm-up run), the
+    steps' internal time as shares of the whole."""
+    import cProfile
+    import pstats
+
+    torch.set_num_threads(1)
+    data = brush_data()
+    theta0 = initial_parameters_batch(ParameterLayout.of(ARCH), "nguyen_widrow", 0, 1)[0].numpy()
+    run_ga_nas(data, theta0, epochs, 1)
+    profiler = cProfile.Profile()
+    profiler.enable()
+    run_ga_nas(data, theta0, epochs, 1)
+    profiler.disable()
+    stats = pstats.Stats(profiler).stats  # (file, line, name) -> (calls, primitive, internal, cumulative, callers)
+    total = sum(v[2] for v in stats.values())
+    # built-in functions are named like "<built-in method torch.bmm>" or "<method 'tanh_' of ...>"
+    steps = {"syrk (gram.add_gram_)": "add_gram_", "tanh": "'tanh_'", "cholesky": "linalg_cholesky_ex",
+             "cholesky_solve": "torch.cholesky_solve", "bmm": "torch.bmm", "mul": "torch.mul>"}
+    shares = {step: sum(v[2] for k, v in stats.items() if k[2] == name or (k[0] == "~" and name in k[2])) / total
+              for step, name in steps.items()}
+    shares["the rest (Python, small tensor operations)"] = 1.0 - sum(shares.values())
+    print(f"ga-nas LM, {epochs} epochs profiled, {total / epochs * 1e3:.3f} ms per epoch under cProfile")
+    for step, share in shares.items():
+        print(f"  {step:<45}{share:7.1%}")
+    print(json.dumps({"profile": shares, "per_epoch_s_profiled": total / epochs, "epochs": epochs}))
+
+
 def _ratio(a: float, b: float | None) -> float | None:
     return None if not b else a / b
 
@@ -321,9 +349,14 @@ def main() -> None:
     parser.add_argument("--floor-rounds", type=int, default=5,
                         help="rounds of ga-nas's epoch and the floors measured in turns (0: skip)")
     parser.add_argument("--epoch-only", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--profile", action="store_true",
+                        help="only profile ga-nas's epochs (cProfile): the share of each step, and exit")
     args = parser.parse_args()
     if args.epoch_only:
         _epoch_only(args.epochs, args.repeats)
+        return
+    if args.profile:
+        profile_epoch(args.epochs)
         return
     torch.set_num_threads(1)
 

@@ -6,8 +6,9 @@ unless ``OPENBLAS_NUM_THREADS`` (or ``OMP_NUM_THREADS``) said otherwise when it 
 worker processes get one thread by their environment (``ga_nas.runner.slots.WORKER_ENV``);
 a training in the command's own process (``ga-nas train``, the inline backend, an export's
 retraining) gets its count here, at run time, through threadpoolctl. Measured (AMD EPYC, 2
-cores, the other core busy): ``ga-nas train`` of the 3-30-2 network on the quick-start data,
-82.6 ms per epoch with OpenBLAS on its default 2 threads, 7.4 ms with 1 (docs/benchmarks.md).
+busy cores, ``bench/results/train_blas_threads.txt``): ``ga-nas train`` of the 3-30-2 network
+on the quick-start data, 50-58 ms per epoch with OpenBLAS on its default 2 threads, 11-14 ms
+with 1, the same bits.
 """
 
 from __future__ import annotations

@@ -170,8 +170,8 @@ def _blas_threads() -> set[int]:
 def test_threads_set_numpys_blas_as_well_as_torch_for_the_training_and_are_restored(cli, data_file, monkeypatch,
                                                                                     threads):
     """The LM grams run as a BLAS syrk through numpy (ga_nas.training.gram): before, --threads set
-    torch's pool only and OpenBLAS ran on one thread per core (82.6 against 7.4 ms per epoch of
-    the 3-30-2 network, 2 cores, the other one busy)."""
+    torch's pool only and OpenBLAS ran on one thread per core (50-58 against 11-14 ms per epoch
+    of the 3-30-2 network on 2 busy cores: bench/results/train_blas_threads.txt)."""
     import torch
 
     import ga_nas.training.session as session

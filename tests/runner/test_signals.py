@@ -297,10 +297,12 @@ def test_sigkill_while_the_workers_start_takes_them_before_they_load_the_run(tmp
 # SIGINT 0.5 s after the start). ga_nas.interrupts sends it again outside the finalizer.
 _BOMB = """
 import gc, os, signal, sys, time
+signal.signal(signal.SIGINT, signal.default_int_handler)  # not the SIG_IGN a background job inherits
 from ga_nas.cli import main
 fired = []
 def bomb(phase, info):
-    if fired or phase != "start" or signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+    handler = signal.getsignal(signal.SIGINT)
+    if fired or phase != "start" or not callable(handler) or handler is signal.default_int_handler:
         return  # armed once the command's own handler is in place
     fired.append(1)
     os.kill(os.getpid(), signal.SIGINT)  # the handler runs inside this gc callback

@@ -8,11 +8,13 @@ propagate the exception: it prints "Exception ignored in ..." with a traceback a
 the signal is lost (the command carried on to the end, exit 0, the user's Ctrl-C ignored).
 
 :func:`redeliver_swallowed_interrupts` installs a ``sys.unraisablehook`` that, for such an
-interrupt, prints nothing and has the same signal sent again a millisecond later, from a
+interrupt, prints nothing and has the same signal sent again a tenth of a second later, from a
 timer thread: its handler runs once more, at the main thread's next bytecode, by then outside the
 finalizer, where the exception propagates as it should. (Not from the hook itself: Python runs a
 handler as soon as a signal is raised or sent from the main thread, which would raise inside the
-hook and be dropped again.) Other unraisable exceptions go to the hook found.
+hook and be dropped again; and not sooner: with a delay of 1 ms, a loaded machine delivered the
+signal while the hook was still starting the timer, inside the hook.) Other unraisable
+exceptions go to the hook found.
 """
 
 from __future__ import annotations
@@ -28,8 +30,9 @@ from typing import Any
 #: Redeliveries before an interrupt is left to the previous hook (a main thread that is in a
 #: finalizer every time its handler runs; not seen, but no loop without an end).
 MAX_REDELIVERIES = 100
-#: Seconds after the hook returns that the signal is sent again.
-REDELIVERY_DELAY_S = 0.001
+#: Seconds after the hook starts the timer that the signal is sent again (long enough for the
+#: hook to have returned on a loaded machine, short against a person's wait).
+REDELIVERY_DELAY_S = 0.1
 
 
 def signal_number(exc: BaseException) -> int:
@@ -46,15 +49,23 @@ def redeliver_swallowed_interrupts(*kinds: type[BaseException]) -> Iterator[None
     previous = sys.unraisablehook
     redelivered = 0
 
+    def send_later(signum: int) -> None:
+        timer = threading.Timer(REDELIVERY_DELAY_S, os.kill, (os.getpid(), signum))
+        timer.daemon = True
+        timer.start()
+
     def hook(unraisable: Any) -> None:
         nonlocal redelivered
         exc = unraisable.exc_value
-        if isinstance(exc, kinds) and redelivered < MAX_REDELIVERIES:
-            redelivered += 1
-            timer = threading.Timer(REDELIVERY_DELAY_S, os.kill, (os.getpid(), signal_number(exc)))
-            timer.daemon = True
-            timer.start()
-            return
+        if isinstance(exc, kinds):
+            signum = signal_number(exc)
+            while redelivered < MAX_REDELIVERIES:
+                redelivered += 1
+                try:
+                    send_later(signum)
+                    return
+                except kinds:  # the signal sent before came back while this hook ran: again
+                    continue
         previous(unraisable)
 
     sys.unraisablehook = hook

@@ -366,3 +366,57 @@ print("restored", sys.unraisablehook is before)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.split("\n")[:2] == ["raised True", "restored True"], proc.stdout
     assert "ValueError: not an interrupt" in proc.stderr and "Stop" not in proc.stderr, proc.stderr
+
+
+def test_a_redelivered_interrupt_that_comes_back_inside_the_hook_is_sent_again(tmp_path):
+    """On a loaded machine the timer's signal can arrive before the hook has returned (seen in CI
+    with a 1 ms delay): raised inside the hook, it would be dropped again. Forced here: the first
+    timer fires at once and the hook is held until its signal has been handled inside it."""
+    script = tmp_path / "inside_hook.py"
+    script.write_text("""
+import os, signal, sys, threading, time
+import ga_nas.interrupts as gi
+
+class Stop(BaseException):
+    pass
+
+handled = []
+def handler(signum, frame):
+    handled.append(signum)
+    raise Stop(signum)
+
+signal.signal(signal.SIGTERM, handler)
+timers = []
+class Timer(threading.Timer):
+    def __init__(self, interval, function, args):
+        timers.append(self)
+        super().__init__(0.0 if len(timers) == 1 else interval, function, args)
+    def start(self):
+        super().start()
+        if len(timers) == 1:
+            self.join()
+            time.sleep(0.5)  # the signal is handled in this sleep, inside the hook
+gi.threading.Timer = Timer
+
+class Raises:
+    def __del__(self):
+        os.kill(os.getpid(), signal.SIGTERM)
+        t = time.monotonic()
+        while time.monotonic() - t < 0.02:
+            pass
+
+with gi.redeliver_swallowed_interrupts(Stop):
+    try:
+        Raises()
+        deadline = time.monotonic() + 5
+        while time.monotonic() < deadline:
+            pass
+        print("lost", len(timers), len(handled))
+    except Stop:
+        print("raised", len(timers), len(handled))
+""")
+    proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    # the first delivery in __del__, the second inside the hook (caught there), the third outside
+    assert proc.stdout.split() == ["raised", "2", "3"], (proc.stdout, proc.stderr)
+    assert proc.stderr == "", proc.stderr

@@ -19,10 +19,9 @@ genome must decode to it, and its seed must be the one the run's master seed giv
 
 from __future__ import annotations
 
-import contextlib
 import math
 import time
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
@@ -155,16 +154,6 @@ class RetrainReport:
         }
 
 
-@contextlib.contextmanager
-def one_torch_thread() -> Iterator[None]:
-    """Train on one thread, torch's and the BLAS's (as the run's workers do), restoring the counts
-    afterwards."""
-    from ga_nas.training.threads import compute_threads
-
-    with compute_threads(1):
-        yield
-
-
 def check_identity(snapshot: RunSnapshot, record: EvaluationRecord, config: Any) -> None:
     """The record's key, architecture, genome and seed agree with each other and with the run."""
     from ga_nas.encoding import GenomeLayout
@@ -225,7 +214,9 @@ def _retrain(run: OpenedRun, record: EvaluationRecord, kept: Network | None, set
         generation=record.generation,
     )
     started = time.perf_counter()
-    with one_torch_thread():
+    from ga_nas.training.threads import compute_threads
+
+    with compute_threads(1):  # one thread, torch's and the BLAS's, as the run's workers train
         for cap in _rungs_of(run, record) or (None,):  # a multi-fidelity record: its rungs again, in turn
             result = evaluate_member(replace(task, epochs=cap), setup.context)
             new = result.record

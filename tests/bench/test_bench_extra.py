@@ -20,21 +20,23 @@ sys.meta_path.insert(0, _Block)
 '''
 
 
-def test_lm_peers_without_the_bench_extra_fails_cleanly(tmp_path):
+def _without_the_peer(tmp_path, script):
+    """Run ``bench/<script>`` with torch_levenberg_marquardt made unimportable."""
     (tmp_path / "sitecustomize.py").write_text(BLOCK)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), str(REPO_ROOT)])}
-    proc = subprocess.run([sys.executable, str(REPO_ROOT / "bench" / "lm_peers.py")], capture_output=True,
+    return subprocess.run([sys.executable, str(REPO_ROOT / "bench" / script)], capture_output=True,
                           text=True, env=env, timeout=120)
+
+
+def test_lm_peers_without_the_bench_extra_fails_cleanly(tmp_path):
+    proc = _without_the_peer(tmp_path, "lm_peers.py")
     assert proc.returncode == 2, proc.stderr
     assert "pip install -e '.[bench]'" in proc.stderr and "torch_levenberg_marquardt" in proc.stderr
     assert "Traceback" not in proc.stderr
 
 
 def test_lm_cli_without_the_bench_extra_fails_cleanly(tmp_path):
-    (tmp_path / "sitecustomize.py").write_text(BLOCK)
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), str(REPO_ROOT)])}
-    proc = subprocess.run([sys.executable, str(REPO_ROOT / "bench" / "lm_cli.py")], capture_output=True,
-                          text=True, env=env, timeout=120)
+    proc = _without_the_peer(tmp_path, "lm_cli.py")
     assert proc.returncode == 2, proc.stderr
     assert "pip install -e '.[bench]'" in proc.stderr and "Traceback" not in proc.stderr
 

@@ -1,5 +1,5 @@
 # The quick-start search with Adam instead of Levenberg-Marquardt: bench/search_peers.py's third problem
-# (issue 22), where a full training (300 full-batch epochs; Adam's patience rarely stops it) is
+# (issue 22), where a full training (300 full-batch epochs; a median 300: Adam's patience stops fewer than half) is
 # long against the first rung (25 epochs). Everything else is configs/quickstart.yaml's.
 name: quickstart_adam
 seed: 1

@@ -15,6 +15,13 @@ handler as soon as a signal is raised or sent from the main thread, which would 
 hook and be dropped again; and not sooner: with a delay of 1 ms, a loaded machine delivered the
 signal while the hook was still starting the timer, inside the hook.) Other unraisable
 exceptions go to the hook found.
+
+C code can drop it too, without a word: a handler that runs inside ``compile()`` (seen while an
+import compiled a module, under load: ``ga-nas run`` then ran to its end, exit 0) raises into C
+code that clears the error. A raising handler therefore notes its signal first
+(:func:`note_raised`); the command's top level takes it (:func:`note_taken`) when the exception
+arrives, and a run, before it loads anything, aborts on an interrupt that was raised and never
+arrived (:func:`dropped_interrupt`, :func:`ga_nas.runner.signals.stop_on_signals`).
 """
 
 from __future__ import annotations
@@ -33,6 +40,27 @@ MAX_REDELIVERIES = 100
 #: Seconds after the hook starts the timer that the signal is sent again (long enough for the
 #: hook to have returned on a loaded machine, short against a person's wait).
 REDELIVERY_DELAY_S = 0.1
+
+
+_raised: list[int] = []  # the signal of an interrupt raised by a handler and not taken since
+
+
+def note_raised(signum: int) -> None:
+    """A signal handler is about to raise an interrupt for ``signum``."""
+    _raised[:] = [int(signum)]
+
+
+def note_taken() -> None:
+    """The interrupt arrived where it is handled (the command's top level)."""
+    _raised.clear()
+
+
+def dropped_interrupt() -> int | None:
+    """The signal of an interrupt that a handler raised and that never arrived (dropped by the
+    code it was raised in), taking it; ``None`` when there is none."""
+    signum = _raised[0] if _raised else None
+    _raised.clear()
+    return signum
 
 
 def signal_number(exc: BaseException) -> int:

@@ -59,7 +59,10 @@ _interrupted = False
 
 def _raise_interrupted(signum: int, frame: object) -> None:
     global _interrupted
+    from ga_nas.interrupts import note_raised
+
     _interrupted = True  # read when library code (pydantic-core) wraps the exception in its own
+    note_raised(signum)  # until it arrives: C code may drop it (ga_nas.interrupts)
     raise _Interrupted(signum)
 
 
@@ -89,7 +92,7 @@ def _main(argv: Sequence[str] | None) -> None:
     import signal
     import threading
 
-    from ga_nas.interrupts import redeliver_swallowed_interrupts
+    from ga_nas.interrupts import note_taken, redeliver_swallowed_interrupts
 
     previous: dict[int, object] = {}
     if threading.current_thread() is threading.main_thread():
@@ -101,6 +104,7 @@ def _main(argv: Sequence[str] | None) -> None:
             _register_commands()
             app(args=list(argv) if argv is not None else None, prog_name="ga-nas")
     except _Interrupted as exc:
+        note_taken()
         print(_interrupted_line(exc), file=sys.stderr)
         sys.exit(130)
     except GaNasError as exc:
@@ -120,6 +124,7 @@ def _main(argv: Sequence[str] | None) -> None:
         print("ga-nas: interrupted", file=sys.stderr)
         sys.exit(130)
     finally:
+        note_taken()  # the command is over: an interrupt of its start is not one of the next
         for signum, handler in previous.items():
             if handler is not None:  # None: installed from C, cannot be put back
                 signal.signal(signum, handler)

@@ -9,7 +9,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
-from ga_nas.interrupts import redeliver_swallowed_interrupts
+from ga_nas.interrupts import dropped_interrupt, redeliver_swallowed_interrupts
 from ga_nas.runner.progress import Progress
 
 
@@ -43,11 +43,17 @@ def stop_on_signals(stop: StopFlag, progress: Progress) -> Iterator[None]:
 
     Installed before the data is loaded, so that a signal at any moment of a run is handled;
     before anything is written (``stop.abort_at_once``) it aborts at once (KeyboardInterrupt:
-    nothing written), after that it is a stop request.
+    nothing written), after that it is a stop request. An interrupt that the command's own
+    handler raised earlier and that never arrived (dropped by C code,
+    :func:`ga_nas.interrupts.dropped_interrupt`) aborts it on entry.
     """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    dropped = dropped_interrupt()
+    if dropped is not None:  # the command's interrupt, raised before and dropped on its way
+        stop.requested = True
+        raise Aborted(dropped)
 
     def handler(signum: int, frame: Any) -> None:
         if stop.abort_at_once or (stop.requested and signum == signal.SIGINT):

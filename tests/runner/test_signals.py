@@ -323,6 +323,35 @@ def test_a_signal_that_lands_in_a_finalizer_still_interrupts_the_command(tmp_pat
     assert not run_dir.exists()
 
 
+# A handler that runs inside C code that clears the error it raises (inside compile(), while an
+# import compiled a module: seen under load, SIGTERM 0.3 s after the start, the run then went on
+# to the end with exit 0 and no word). Here the dropping is done in Python, deterministically.
+_DROP = """
+import os, signal, sys, time
+import ga_nas.config
+from ga_nas.cli import main
+real = ga_nas.config.load_config
+def dropping(*args, **kwargs):
+    try:
+        os.kill(os.getpid(), signal.SIGTERM)  # the command's handler raises in here
+        time.sleep(0.05)
+    except BaseException:
+        pass  # as C code that clears the error does
+    return real(*args, **kwargs)
+ga_nas.config.load_config = dropping
+main(sys.argv[1:])
+"""
+
+
+def test_an_interrupt_dropped_before_the_run_started_still_ends_it(tmp_path, config_path):
+    run_dir = tmp_path / "run"
+    proc = subprocess.run([sys.executable, "-c", _DROP, "run", str(config_path), "--run-dir", str(run_dir), "-q"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 130, (proc.returncode, proc.stderr)
+    assert proc.stderr.strip().splitlines() == ["ga-nas: interrupted before the run started; nothing was written"]
+    assert not run_dir.exists()
+
+
 def test_redelivery_raises_the_dropped_interrupt_after_the_finalizer_and_leaves_other_errors_alone(tmp_path):
     script = tmp_path / "finalizer.py"
     script.write_text("""

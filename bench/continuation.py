@@ -3,9 +3,10 @@
     python bench/continuation.py [--config configs/quickstart.yaml] [--networks 30] [--seed 1]
 
 For random networks of the config's search space: a straight training capped at ``--cap``
-epochs against a training capped at ``--first`` epochs continued (from its winning restart's
-weights, the optimiser's state afresh) to ``--cap``, as successive halving promotes. Prints how
-many give the same weights bit for bit, and the differences of the Eq. 4.14 fitness.
+epochs against a training paused at ``--first`` epochs and continued to ``--cap``, as successive
+halving promotes (``EvaluationTask.resume``: every restart's weights, optimiser state and
+stopping bookkeeping). Prints how many give the same weights bit for bit (all of them, since the
+exact continuation), and the differences of the Eq. 4.14 fitness.
 """
 
 from __future__ import annotations
@@ -49,11 +50,10 @@ def main() -> None:
                               evaluation_seed(args.seed, arch.key), 0)
         straight = evaluate_member(EvaluationTask(**{**task.__dict__, "epochs": args.cap}), problem.context)
         first = evaluate_member(EvaluationTask(**{**task.__dict__, "epochs": args.first}), problem.context).record
-        if first.theta is None:  # complete at the first cap: a continuation is not needed
+        if first.resume is None:  # complete at the first cap: a continuation is not needed
             continue
         n += 1
-        cont = evaluate_member(EvaluationTask(**{**task.__dict__, "epochs": args.cap, "start": first.theta,
-                                                 "restart": first.restart, "epochs_before": first.epochs}),
+        cont = evaluate_member(EvaluationTask(**{**task.__dict__, "epochs": args.cap, "resume": first.resume}),
                                problem.context)
         equal = bool(np.array_equal(straight.network.parameters(), cont.network.parameters()))
         same += equal

@@ -2,10 +2,11 @@
 
 Used by ``bench/search_peers.py`` (the script and its report). A network's training is keyed by
 (seed, network key, the chain of epoch caps it was trained through): ``(200,)`` is a straight
-training to the config's full ``training.epochs``; ``(25, 75, 200)`` is a training stopped at 25
-epochs, continued from those weights to 75, then to 200 (``EvaluationTask.start``). Trainings are
-deterministic, so every contender of a seed shares them, and a continued training is never
-taken for a straight one.
+training to the config's full ``training.epochs``; ``(25, 75, 200)`` is a training paused at 25
+epochs, continued to 75, then to 200 (``EvaluationTask.resume``: the weights, the optimiser's
+state and the stopping bookkeeping of every restart, so it gives the bits of the straight training
+to 200, at the cost of the epochs after 75 only). Trainings are deterministic, so every contender
+of a seed shares them.
 
 A contender's answer is its best **full-fidelity** network: one trained to the full epochs, or
 one whose every restart stopped on the trainer's own rules before the cap (its fitness then
@@ -89,10 +90,9 @@ class Problem:
         if len(chain) == 1:  # a straight training; to the full epochs it is the default evaluation
             return EvaluationTask(*base, epochs=None if chain[0] == self.full_epochs else chain[0])
         before = self.train(seed, arch, chain[:-1])
-        if before.get("theta") is None:
+        if before.get("resume") is None:
             raise ValueError(f"{arch.key}: the training through {chain[:-1]} is at full fidelity; it does not continue")
-        return EvaluationTask(*base, epochs=chain[-1], start=tuple(before["theta"]), restart=int(before["restart"]),
-                              epochs_before=int(before["epochs"]))
+        return EvaluationTask(*base, epochs=chain[-1], resume=before["resume"])
 
     def is_full(self, record: dict[str, Any]) -> bool:
         """Whether ``record`` is final: at the full fidelity, or a failed or diverged training
@@ -100,18 +100,22 @@ class Problem:
         return record.get("fidelity") in (None, self.full_epochs) or record["status"] != "ok"
 
     def load_cache(self, path: Path) -> int:
-        """Read a ``--train-cache`` file; entries without ``epochs_spent`` (older code) are left out."""
+        """Read a ``--train-cache`` file. Left out: entries without ``epochs_spent`` (older code),
+        continued ones and capped ones without a ``resume`` state (code before the exact
+        continuation, whose promotions restarted the optimiser)."""
         loaded = 0
         for entry in json.loads(path.read_text()):
-            if entry.get("epochs_spent") is None:
-                continue
             chain = tuple(entry.get("bench_chain") or (self.full_epochs,))
+            old = len(chain) > 1 or not self.is_full(entry)
+            if entry.get("epochs_spent") is None or (old and "bench_exact" not in entry):
+                continue
             self.trained[(int(entry["bench_seed"]), entry["key"], chain)] = entry
             loaded += 1
         return loaded
 
     def save_cache(self, path: Path) -> None:
-        entries = [{**r, "bench_seed": s, "bench_chain": list(c)} for (s, _k, c), r in self.trained.items()]
+        entries = [{**r, "bench_seed": s, "bench_chain": list(c), "bench_exact": True}
+                   for (s, _k, c), r in self.trained.items()]
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(".tmp")
         tmp.write_text(json.dumps(entries))
@@ -225,7 +229,7 @@ class Budget:
                 return self.evaluate(arch, chain)
         if arch.key in self.full:
             return self.evaluate(arch, next(c for c, r in own.items() if r is self.full[arch.key]))
-        below = [c for c, r in own.items() if c[-1] < cap and r.get("theta") is not None]
+        below = [c for c, r in own.items() if c[-1] < cap and r.get("resume") is not None]
         if below:
             return self.evaluate(arch, max(below, key=lambda c: (c[-1], len(c))) + (cap,))
         return self.evaluate(arch, (cap,))

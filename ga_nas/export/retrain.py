@@ -220,7 +220,7 @@ def _retrain(run: OpenedRun, record: EvaluationRecord, kept: Network | None, set
         for cap in _rungs_of(run, record) or (None,):  # a multi-fidelity record: its rungs again, in turn
             result = evaluate_member(replace(task, epochs=cap), setup.context)
             new = result.record
-            task = replace(task, start=new.theta, restart=new.restart or 0, epochs_before=new.epochs)
+            task = replace(task, resume=new.resume)
     elapsed = time.perf_counter() - started
     new = result.record
     recorded, retrained = record.to_json(), new.to_json()

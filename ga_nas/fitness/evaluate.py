@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -27,12 +28,10 @@ class EvaluationTask:
     """What a worker needs to evaluate one member (small; sent with every task).
 
     A multi-fidelity evaluation (``fitness.fidelity``) sets ``epochs``, the rung's epoch cap
-    counted from the start of the network's training; a promotion also sets ``start`` (the
-    weights the previous rung ended with, :class:`~ga_nas.models.ParameterLayout` order),
-    ``restart`` (their restart's seed stream) and ``epochs_before`` (the epochs they had been
-    trained), and trains that one restart for ``epochs - epochs_before`` more epochs. The
-    optimiser's own state (LM's damping factor and its count of validation failures, Adam's
-    moments) starts afresh; the weights continue.
+    counted from the start of the network's training; a promotion also sets ``resume``: the
+    previous rung's paused training (the JSON form of :class:`~ga_nas.training.resume.TrainingState`:
+    every restart's weights, optimiser state and stopping bookkeeping), which is continued to
+    ``epochs``. The continued training is bit for bit the straight training to ``epochs``.
     """
 
     key: str
@@ -41,9 +40,7 @@ class EvaluationTask:
     seed: int
     generation: int
     epochs: int | None = None
-    start: tuple[float, ...] | None = None
-    restart: int = 0
-    epochs_before: int = 0
+    resume: Mapping[str, Any] | None = None
 
 
 @dataclass(frozen=True)
@@ -112,13 +109,16 @@ def evaluate_member(task: EvaluationTask, context: EvaluationContext) -> Evaluat
     arch = Architecture.from_dict(task.architecture)
     data = context.data.select_inputs(arch.inputs)
     cpu_start = time.process_time()
-    if task.start is not None:
-        if task.epochs is None or task.epochs <= task.epochs_before:
-            raise ValueError(f"{task.key}: a continued training needs epochs above epochs_before "
-                             f"({task.epochs} <= {task.epochs_before})")
-        trainer = _trainer(context, task.epochs - task.epochs_before)
-        result = trainer.train_from(arch, data, np.asarray(task.start, dtype=np.float64)[None, :], seed=task.seed,
-                                    restart_ids=[task.restart])
+    before = 0  # the epochs of a continued training's earlier rungs (spent already)
+    if task.resume is not None:
+        from ga_nas.training.resume import TrainingState
+
+        paused = TrainingState.from_json(task.resume, where=f"{task.key}: the training to continue")
+        if task.epochs is None or any(r.epochs >= task.epochs for r in paused.restarts if r.paused):
+            raise ValueError(f"{task.key}: a continued training needs an epoch cap above the epochs it ran "
+                             f"({task.epochs})")
+        before = paused.epochs_run
+        result = _trainer(context, task.epochs).resume(arch, data, paused)
     else:
         result = _trainer(context, task.epochs).train(arch, data, seed=task.seed)
     cpu_time_s = time.process_time() - cpu_start
@@ -146,11 +146,11 @@ def evaluate_member(task: EvaluationTask, context: EvaluationContext) -> Evaluat
         accuracy=float(score.accuracy) if finite else 0.0,
         nrmse={name: float(v) for name, v in zip(arch.outputs, score.nrmse, strict=True)},
         errors=errors,
-        epochs=int(result.epochs) + task.epochs_before,
+        epochs=int(result.epochs),
         stop_reason=result.stop_reason,
         train_time_s=float(result.train_time_s),
         time_s=time.perf_counter() - start,
-        epochs_spent=epochs_spent(result),
+        epochs_spent=epochs_spent(result) - before,
         cpu_time_s=cpu_time_s,
     )
     if task.epochs is not None:
@@ -166,14 +166,12 @@ _CAPPED = frozenset({"epochs", "time"})
 
 def _with_fidelity(record: EvaluationRecord, task: EvaluationTask, result: Any, *, full: int) -> EvaluationRecord:
     """A rung's record: its fidelity (the cap, or ``full`` when the cap is the full training or
-    every restart ended on its own rules before it), the winning restart and, below the full
-    fidelity, that restart's weights to continue from."""
+    every restart ended on its own rules before it: a straight training to ``full`` gives the
+    same bits) and, below the full fidelity, the paused training to continue from."""
     restarts = getattr(result, "restarts", None) or ()
     own_end = bool(restarts) and all(r.stop_reason not in _CAPPED for r in restarts)
     cap = int(task.epochs) if task.epochs is not None else full
     fidelity = full if cap >= full or (own_end and record.status is EvalStatus.OK) else cap
-    restart = task.restart if task.start is not None else int(getattr(result, "best_restart", 0))
-    theta = None
-    if fidelity < full and result.network is not None:
-        theta = tuple(float(v) for v in result.network.parameters())
-    return replace(record, fidelity=fidelity, restart=restart, theta=theta)
+    state = getattr(result, "state", None)
+    resume = state.to_json() if fidelity < full and state is not None else None
+    return replace(record, fidelity=fidelity, resume=resume)

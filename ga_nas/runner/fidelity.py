@@ -11,10 +11,12 @@ being ``training.epochs``
    (the seed of the full evaluation, so the same networks start from the same weights);
 2. of the ``n`` units that reached rung ``r``, the best ``ceil(n / eta)`` (by the fitness at that
    rung; under NSGA-II by non-domination rank and crowding distance on the objectives) are
-   promoted: each continues its winning restart from the weights rung ``r`` ended with, for
-   ``c_{r+1} - c_r`` more epochs (:class:`~ga_nas.fitness.evaluate.EvaluationTask`); a unit
+   promoted: each continues its training where rung ``r`` paused it, to ``c_{r+1}`` epochs
+   (:class:`~ga_nas.fitness.evaluate.EvaluationTask`'s ``resume``: every restart's weights,
+   optimiser state and stopping bookkeeping), so its record at every cap is bit for bit the one
+   of a straight training to that cap; a unit
    whose training ended on its own stopping rules before the cap is complete (a full training
-   would have ended the same: the record's ``fidelity`` is the full one) and is not trained again,
+   gives the same bits: the record's ``fidelity`` is the full one) and is not trained again,
    is carried up the rungs without training while it ranks among the best (its fitness at every
    higher cap is the one it has);
 3. a unit's fitness is the one of the last rung it reached, and its *level* is that rung's cap:
@@ -25,10 +27,10 @@ being ``training.epochs``
    front hold those (:func:`~ga_nas.storage.records.rank_key`), so the winner is a fully
    trained network.
 
-Every rung's training is journaled as ``<unit>~e<cap>`` with the weights to continue from, so a
+Every rung's training is journaled as ``<unit>~e<cap>`` with the training to continue from, so a
 run killed between (or within) rungs resumes where it was and equals an uninterrupted one; the
 rung's ranking is computed in the main process from the journaled records only, so the number of
-workers and the backend change nothing. The weights leave the records once the generation is told
+workers and the backend change nothing. The paused trainings leave the records once the generation is told
 (the checkpoint keeps the figures). A unit is ranked and promoted only within its own generation:
 with ``fitness.cache`` on, a network met again later keeps the fitness and fidelity it reached.
 """
@@ -116,11 +118,9 @@ class SuccessiveHalving(KeepsEveryTraining):
                    previous: EvaluationRecord | None) -> EvaluationTask:
         key, arch, seed = unit
         task = replace(self._task(batch, key, arch, seed), epochs=self.rungs[r])
-        if previous is None:
-            return task
-        if previous.theta is None or previous.restart is None:
-            raise RuntimeError(f"{previous.training}: a promoted training's record has no weights to continue from")
-        return replace(task, start=previous.theta, restart=previous.restart, epochs_before=previous.epochs)
+        # a promotion continues the paused training; a trainer that cannot pause one (no state)
+        # trains the unit straight to the new cap, which gives the same result
+        return task if previous is None or previous.resume is None else replace(task, resume=previous.resume)
 
     def promotable(self, record: EvaluationRecord) -> bool:
         """Whether a rung's record can continue: trained and not complete."""
@@ -162,10 +162,11 @@ class SuccessiveHalving(KeepsEveryTraining):
 
     @staticmethod
     def _forget_weights(done: Evaluations, generation: int) -> None:
-        """The generation is scored: its records need their weights no more (the journal keeps them)."""
+        """The generation is scored: its records need their paused trainings no more (the journal
+        keeps them)."""
         for tid, record in list(done.trainings.items()):
-            if record.generation == generation and record.theta is not None:
-                done.trainings[tid] = light = replace(record, theta=None)
+            if record.generation == generation and record.resume is not None:
+                done.trainings[tid] = light = replace(record, resume=None)
                 if done.records.get(record.key) is record:
                     done.records[record.key] = light
 

@@ -106,7 +106,7 @@ _CORE = (
 #: Fields written only when set (the compute a training spent, issue 22, then what the runner adds
 #: after the worker's evaluation): a record written before a field existed reads it as ``None``
 #: and writes it back as it was (without it).
-_OPTIONAL = ("epochs_spent", "cpu_time_s", "fidelity", "restart", "theta", "failure_kind", "worker", "attempts",
+_OPTIONAL = ("epochs_spent", "cpu_time_s", "fidelity", "resume", "failure_kind", "worker", "attempts",
              "failures", "wall_time_s", "training")
 
 #: Fields that say where and how long a training ran (they measure the machine), not what it is:
@@ -142,11 +142,11 @@ class EvaluationRecord:
             (``fitness.fidelity``; :func:`fidelity_of`): the rung's epoch cap, or the full
             ``training.epochs`` when the training reached them or ended on its own stopping rules
             before the cap; ``None`` (the default evaluation): a full training.
-        restart: the winning restart of a multi-fidelity training (its seed stream, for continuing it).
-        theta: the winning restart's weights (:class:`~ga_nas.models.ParameterLayout` order) of a
-            multi-fidelity training below the full fidelity: what a promotion continues from
-            (journaled, so a run killed between rungs resumes from them; dropped from the checkpoint
-            once the generation is told).
+        resume: of a multi-fidelity training below the full fidelity, the paused training a
+            promotion continues from (the JSON form of :class:`ga_nas.training.resume.TrainingState`:
+            every restart's weights, optimiser state and stopping bookkeeping; journaled, so a run
+            killed between rungs resumes from it; dropped from the checkpoint once the generation
+            is told).
         failure_kind: of a failed evaluation (:class:`FailureKind`).
         worker, attempts, failures, wall_time_s: how it ran (set by the runner).
         training: the training id ``key@generation#j`` when ``fitness.cache`` is off.
@@ -172,8 +172,7 @@ class EvaluationRecord:
     epochs_spent: int | None = None
     cpu_time_s: float | None = None
     fidelity: int | None = None
-    restart: int | None = None
-    theta: tuple[float, ...] | None = None
+    resume: Mapping[str, Any] | None = None
     failure_kind: FailureKind | None = None
     worker: str | None = None
     attempts: int | None = None
@@ -261,12 +260,9 @@ class EvaluationRecord:
                 ) from None
         if "failures" in kwargs:
             kwargs["failures"] = tuple(kwargs["failures"])
-        if "theta" in kwargs:
-            try:
-                kwargs["theta"] = tuple(float(v) for v in kwargs["theta"])
-            except (TypeError, ValueError):
-                raise CheckpointError(f"{where} has theta that is not a list of numbers") from None
-        for name in ("fidelity", "restart"):
+        if "resume" in kwargs and not isinstance(kwargs["resume"], Mapping):
+            raise CheckpointError(f"{where} has resume = {kwargs['resume']!r:.60}; expected a training state mapping")
+        for name in ("fidelity",):
             if name in kwargs and (isinstance(kwargs[name], bool) or not isinstance(kwargs[name], int)
                                    or kwargs[name] < 0):
                 raise CheckpointError(f"{where} has {name} = {kwargs[name]!r}; expected an integer >= 0")

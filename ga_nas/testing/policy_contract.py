@@ -52,10 +52,10 @@ class RecordingTrainer:
 
     def train(self, tasks, *, trainings: bool) -> bool:
         for task_id, task in tasks.items():
-            what = f"{task.seed}" if task.epochs is None else f"{task.seed}/{task.epochs}/{task.start}"
+            what = f"{task.seed}" if task.epochs is None else f"{task.seed}/{task.epochs}/{task.resume}"
             value = int.from_bytes(hashlib.sha256(what.encode()).digest()[:4], "little") / 2**32
-            rung = {} if task.epochs is None else {  # a multi-fidelity rung: its cap, and weights to continue
-                "fidelity": task.epochs, "restart": task.restart, "theta": (value,), "epochs": task.epochs}
+            rung = {} if task.epochs is None else {  # a multi-fidelity rung: its cap, and a state to continue
+                "fidelity": task.epochs, "resume": {"value": value}, "epochs": task.epochs}
             record = EvaluationRecord(
                 key=task.key, genome=task.genome, generation=task.generation, seed=task.seed,
                 architecture=task.architecture, n_params=1, status=EvalStatus.OK, fitness=value, accuracy=value,

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import torch
@@ -87,6 +88,32 @@ class _AdamBatch(BatchState):
         if not book.has_val:
             return {}
         return {r: "patience" for r in book.ids if book.failures[r] >= self.cfg.patience}
+
+    def snapshot(self, position: int) -> dict[str, Any]:
+        """The moments, the step count and (with mini-batches) the shuffler's generator state."""
+        def host(t: torch.Tensor) -> np.ndarray:
+            return t[position].detach().to("cpu", torch.float64).numpy().copy()
+
+        out: dict[str, Any] = {"m": host(self.m), "v": host(self.v), "steps": self.steps}
+        if self.shufflers is not None:
+            out["shuffler"] = self.shufflers[position].get_state().numpy().copy()
+        return out
+
+    def restore(self, states: Sequence[Mapping[str, Any]]) -> None:
+        """The moments and shufflers back; the full-batch gradient at the current weights again
+        (the pause came after the losses that computed it)."""
+        steps = {int(st["steps"]) for st in states}
+        if len(steps) != 1:
+            raise ValueError(f"restarts trained together have one step count, got {sorted(steps)}")
+        self.steps = steps.pop()
+        like = self.theta
+        self.m = torch.stack([torch.as_tensor(st["m"]) for st in states]).to(like)
+        self.v = torch.stack([torch.as_tensor(st["v"]) for st in states]).to(like)
+        if self.shufflers is not None:
+            for g, st in zip(self.shufflers, states, strict=True):
+                g.set_state(torch.as_tensor(np.asarray(st["shuffler"], dtype=np.uint8)))
+        else:
+            _, self.grad = self.gn.sse_and_gradient(self.theta)
 
     def keep(self, positions: Sequence[int]) -> None:
         index = self.book.rows(positions)

@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import time
 from abc import ABC, abstractmethod
+from collections.abc import Sequence
 from typing import ClassVar, Protocol, runtime_checkable
 
 import numpy as np
@@ -31,6 +32,7 @@ from ga_nas.training.kernels import workspace_bytes
 from ga_nas.training.problem import Problem
 from ga_nas.training.restarts import BatchState, Failure, RestartBook, RestartOutcome
 from ga_nas.training.result import History, RestartSummary, SplitErrors, TrainResult
+from ga_nas.training.resume import RestartState, TrainingState
 
 #: CPU workspace for one batch of restarts (see :meth:`BatchedTrainer.restart_batch`).
 RESTART_BATCH_BYTES = 16 * 2**20
@@ -146,22 +148,46 @@ class BatchedTrainer(ABC):
 
     # -- the epochs ---------------------------------------------------------------------
     def fit_batch(
-        self, problem: Problem, theta0: torch.Tensor, *, seed: int, restart_ids: list[int], deadline: Deadline
+        self, problem: Problem, theta0: torch.Tensor, *, seed: int, restart_ids: list[int], deadline: Deadline,
+        resumed: Sequence[RestartState] | None = None,
     ) -> list[RestartOutcome]:
         """Train the ``R`` networks ``theta0`` ``(R, P)`` as one batch and say how each ended
-        (the loop of :mod:`ga_nas.training.restarts`)."""
-        book = RestartBook(theta0, has_val=problem.val is not None, failure=self.validation_failure,
-                           extra=self.extra_history)
+        (the loop of :mod:`ga_nas.training.restarts`). With ``resumed`` (the restarts of a paused
+        training, :mod:`ga_nas.training.resume`), ``theta0`` holds their current weights (the best
+        ones of those that ended): the book and the optimiser are theirs, the ended ones stay
+        ended, and the loop goes on where it paused (their losses are recorded already)."""
+        kw = {"has_val": problem.val is not None, "failure": self.validation_failure, "extra": self.extra_history}
+        book = RestartBook(theta0, **kw) if resumed is None else RestartBook.resumed(resumed, theta0, **kw)
         state = self.start(problem, theta0, book, seed=seed, restart_ids=restart_ids)
-        book.record(state.theta, *state.losses())
+        if resumed is None:
+            book.record(state.theta, *state.losses())
+        elif book.stop({i: r.reason for i, r in enumerate(resumed) if not r.paused}, state):
+            state.restore([dict(resumed[i].optimiser) for i in book.ids])
         while book.stop(book.limits(self.config, deadline.expired()), state) and book.stop(state.checks(), state):
             state.epoch()
             book.advance()
             book.record(state.theta, *state.losses())
         return book.outcomes()
 
+    def resume(self, architecture: Architecture, data: TrainingData, state: TrainingState) -> TrainResult:
+        """Continue the paused training ``state`` (a :class:`TrainResult`'s ``state``, trained
+        with this trainer's settings but a lower ``epochs``) to this trainer's ``epochs``: the
+        result is bit for bit the one of a straight training to them (see
+        :mod:`ga_nas.training.resume`). ``state``'s restarts and their epochs count in the result."""
+        start = time.perf_counter()
+        problem = self.prepare(architecture, data)
+        if state.trainer != self.name or state.n_params != problem.layout.n_params:
+            raise TrainingError(
+                f"resume: the state is of a {state.trainer} training of {state.n_params} parameters; this is a "
+                f"{self.name} trainer and {architecture.describe()} has {problem.layout.n_params}"
+            )
+        restarts = list(state.restarts)
+        theta = torch.stack([torch.as_tensor(r.theta if r.paused else r.best_theta) for r in restarts])
+        return self._run(problem, theta, state.seed, [r.restart for r in restarts], start, resumed=restarts)
+
     # -- bookkeeping --------------------------------------------------------------------
-    def _run(self, problem: Problem, theta0: torch.Tensor, seed: int, ids: list[int], start: float) -> TrainResult:
+    def _run(self, problem: Problem, theta0: torch.Tensor, seed: int, ids: list[int], start: float,
+             resumed: list[RestartState] | None = None) -> TrainResult:
         deadline = Deadline(start, self.config.max_time_s)
         theta0 = theta0.to(device=problem.device, dtype=problem.dtype)
         group = self.restart_batch(problem, len(ids))
@@ -169,7 +195,8 @@ class BatchedTrainer(ABC):
         outcomes: list[RestartOutcome] = []
         for first in range(0, len(ids), group):
             outcomes += self.fit_batch(problem, theta0[first : first + group], seed=seed,
-                                       restart_ids=ids[first : first + group], deadline=deadline)
+                                       restart_ids=ids[first : first + group], deadline=deadline,
+                                       resumed=None if resumed is None else resumed[first : first + group])
         train_time = time.perf_counter() - loop_start
         best = _pick_winner(outcomes, has_val=problem.val is not None)
         won = outcomes[best]
@@ -207,7 +234,29 @@ class BatchedTrainer(ABC):
             network=network,
             seed=seed,
             config=self.config.model_dump(),
+            state=_paused_state(self.name, seed, problem.layout.n_params, ids, outcomes),
         )
+
+
+def _paused_state(trainer: str, seed: int, n_params: int, ids: list[int],
+                  outcomes: list[RestartOutcome]) -> TrainingState | None:
+    """The training's :class:`~ga_nas.training.resume.TrainingState` if a restart is paused."""
+    if not any(o.current is not None for o in outcomes):
+        return None
+
+    def host(t: torch.Tensor) -> np.ndarray:
+        return t.detach().to("cpu", torch.float64).numpy().copy()
+
+    return TrainingState(trainer, seed, n_params, tuple(
+        RestartState(
+            restart=rid, reason=o.stop_reason, epochs=o.epochs, failures=o.failures, best_epoch=o.best_epoch,
+            best_train_mse=o.best_train_mse, best_val_mse=o.best_val_mse, best_theta=host(o.theta),
+            train_mse=tuple(o.train_mse), val_mse=tuple(o.val_mse),
+            extra={k: tuple(v) for k, v in o.extra.items()},
+            theta=None if o.current is None else host(o.current), optimiser=dict(o.optimiser),
+        )
+        for rid, o in zip(ids, outcomes, strict=True)
+    ))
 
 
 def _pick_winner(outcomes: list[RestartOutcome], has_val: bool) -> int:

@@ -28,6 +28,7 @@ the batch, so the cost follows the restarts still running.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import torch
@@ -119,6 +120,20 @@ class _LMBatch(BatchState):
             elif book.has_val and book.failures[r] >= cfg.max_fail:
                 stopped[r] = "max_fail"
         return stopped
+
+    def snapshot(self, position: int) -> dict[str, Any]:
+        """The damping factor, the training SSE and the validation MSE of the current weights."""
+        r = self.book.ids[position]
+        out: dict[str, Any] = {"mu": float(self.mu[r]), "sse": float(self.sse[r])}
+        if self.vperf is not None:
+            out["vperf"] = float(self.vperf[r])
+        return out
+
+    def restore(self, states: Sequence[Mapping[str, Any]]) -> None:
+        for r, st in zip(self.book.ids, states, strict=True):
+            self.mu[r], self.sse[r] = st["mu"], st["sse"]
+            if self.vperf is not None:
+                self.vperf[r] = st["vperf"]
 
     def keep(self, positions: Sequence[int]) -> None:
         index = self.book.rows(positions)

@@ -27,10 +27,12 @@ import math
 from abc import ABC, abstractmethod
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 import torch
+
+from ga_nas.training.resume import PAUSED_REASONS, RestartState
 
 if TYPE_CHECKING:
     from ga_nas.config.training import TrainerSettings
@@ -56,6 +58,11 @@ class RestartOutcome:
     train_mse: list[float]
     val_mse: list[float]
     extra: dict[str, list[float]] = field(default_factory=dict)
+    #: failed validation checks in a row at its end
+    failures: int = 0
+    #: a paused restart's current weights ``(P,)`` and its optimiser's state (:meth:`BatchState.snapshot`)
+    current: torch.Tensor | None = None
+    optimiser: dict[str, Any] = field(default_factory=dict)
 
 
 class BatchState(ABC):
@@ -84,6 +91,15 @@ class BatchState(ABC):
     def keep(self, positions: Sequence[int]) -> None:
         """Keep only the rows at ``positions`` (of ``book.ids`` before the stop) of every tensor."""
 
+    def snapshot(self, position: int) -> dict[str, Any]:
+        """The optimiser's own state of the running restart at ``position`` (of ``book.ids``), as
+        numbers and numpy arrays (:mod:`ga_nas.training.resume`); called when the epoch cap pauses it."""
+        return {}
+
+    def restore(self, states: Sequence[Mapping[str, Any]]) -> None:  # noqa: B027 - no state: nothing to do
+        """Take back :meth:`snapshot`'s states, one per running restart (in ``book.ids`` order),
+        so that the next :meth:`checks` and :meth:`epoch` go on as if the training had not paused."""
+
 
 class RestartBook:
     """Per-restart bookkeeping of one batch (see the module docstring)."""
@@ -107,7 +123,28 @@ class RestartBook:
         self.val_mse: list[list[float]] = [[] for _ in range(n)]
         self.extra: dict[str, list[list[float]]] = {name: [[] for _ in range(n)] for name in extra}
         self.reason: list[str | None] = [None] * n
+        self.paused: dict[int, tuple[torch.Tensor, dict[str, Any]]] = {}
         self._recorded = False
+
+    @classmethod
+    def resumed(cls, restarts: Sequence[RestartState], like: torch.Tensor, *, has_val: bool,
+                failure: Failure = "not_better", extra: Sequence[str] = ()) -> RestartBook:
+        """The book of a paused training's ``restarts`` as it ended (every restart running; the
+        caller stops those that had ended, see :meth:`ga_nas.training.BatchedTrainer.fit_batch`).
+        ``like``: a tensor of the training's device and dtype."""
+        best = torch.stack([torch.as_tensor(r.best_theta) for r in restarts]).to(like)
+        book = cls(best, has_val=has_val, failure=failure, extra=extra)
+        for i, r in enumerate(restarts):
+            book.epoch[i], book.failures[i], book.best_epoch[i] = r.epochs, r.failures, r.best_epoch
+            book.perf[i] = r.train_mse[-1] if r.train_mse else math.nan
+            book.best_perf[i] = r.best_train_mse
+            if book.best_vperf is not None:
+                book.best_vperf[i] = math.nan if r.best_val_mse is None else r.best_val_mse
+            book.train_mse[i], book.val_mse[i] = list(r.train_mse), list(r.val_mse)
+            for name in extra:
+                book.extra[name][i] = list(r.extra.get(name, ()))
+        book._recorded = True
+        return book
 
     def rows(self, positions: Sequence[int] | np.ndarray) -> torch.Tensor:
         """``positions`` as an index tensor on the device of the weights."""
@@ -174,9 +211,11 @@ class RestartBook:
         if not stopped:
             return bool(self.ids)
         keep = [j for j, r in enumerate(self.ids) if r not in stopped]
-        for r in self.ids:
+        for j, r in enumerate(self.ids):
             if r in stopped:
                 self.reason[r] = stopped[r]
+                if stopped[r] in PAUSED_REASONS:  # what continuing it needs (ga_nas.training.resume)
+                    self.paused[r] = (state.theta[j].detach().clone(), state.snapshot(j))
         self.ids = [self.ids[j] for j in keep]
         if self.ids:
             state.keep(keep)
@@ -202,6 +241,9 @@ class RestartBook:
                     train_mse=self.train_mse[r],
                     val_mse=self.val_mse[r],
                     extra={name: series[r] for name, series in self.extra.items()},
+                    failures=int(self.failures[r]),
+                    current=self.paused[r][0] if r in self.paused else None,
+                    optimiser=self.paused[r][1] if r in self.paused else {},
                 )
             )
         return out

@@ -9,6 +9,7 @@ from typing import Any, Literal
 import numpy as np
 
 from ga_nas.models.network import Network
+from ga_nas.training.resume import TrainingState
 
 Status = Literal["ok", "diverged"]
 
@@ -140,6 +141,8 @@ class TrainResult:
         network: the trained network (the winning restart's returned weights).
         seed: the call's seed.
         config: the trainer's configuration (as a plain mapping).
+        state: where a training paused by its epoch cap stands, to continue it exactly
+            (:meth:`ga_nas.training.BatchedTrainer.resume`); ``None`` when no restart was paused.
     """
 
     trainer: str
@@ -158,6 +161,7 @@ class TrainResult:
     network: Network
     seed: int
     config: Mapping[str, Any] = field(default_factory=dict)
+    state: TrainingState | None = None
 
     def rmse(self, split: str = "val") -> dict[str, float] | None:
         """RMSE per output in original units, ``None`` for an empty split."""

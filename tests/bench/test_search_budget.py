@@ -98,10 +98,11 @@ def test_the_cache_keeps_a_continued_training_apart_from_a_straight_one(problem,
     continued = problem.train(7, arch, (2, EPOCHS))
     assert {c for (s, k, c) in problem.trained if (s, k) == (7, arch.key)} == {(EPOCHS,), (2,), (2, EPOCHS)}
     assert straight is problem.train(7, arch, (EPOCHS,)) and continued is problem.train(7, arch, (2, EPOCHS))
-    assert first["fidelity"] == 2 and first["theta"] is not None and "theta" not in straight
-    # the continuation trains one restart on from rung 2: its epochs add up
-    assert continued["epochs"] == first["epochs"] + continued["epochs_spent"]
-    assert continued["fitness"] != straight["fitness"]
+    assert first["fidelity"] == 2 and first["resume"] is not None and "resume" not in straight
+    # the continuation is the straight training, at the cost of the epochs after rung 2 only
+    assert (continued["fitness"], continued["errors"], continued["epochs"]) == (
+        straight["fitness"], straight["errors"], straight["epochs"])
+    assert first["epochs_spent"] + continued["epochs_spent"] == straight["epochs_spent"]
     path = tmp_path / "cache.json"
     problem.save_cache(path)
     fresh = search_peers.Problem(problem.config, problem.layout, problem.context, problem.max_params)

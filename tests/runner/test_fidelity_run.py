@@ -1,6 +1,6 @@
 """Multi-fidelity evaluation in real runs (issue 22, point 2; ga_nas/runner/fidelity.py):
 successive halving within each generation, deterministic over workers and backends, resumable
-between rungs, with promoted members continuing from their weights."""
+between rungs, with promoted members continuing their training exactly."""
 
 from __future__ import annotations
 
@@ -47,9 +47,10 @@ def test_every_rung_is_journaled_and_the_best_continue(straight):
         assert tuple(caps) == RUNGS[: len(caps)]  # rung by rung from the first
         for low, high in zip(caps, caps[1:], strict=False):
             before, after = rungs[low], rungs[high]
-            assert before.fidelity == low and before.theta is not None and after.restart == before.restart
-            # a promoted member continues: one restart, its epochs add up to the cumulative count
-            assert after.epochs == before.epochs + after.epochs_spent and after.epochs_spent <= high - low
+            assert before.fidelity == low and before.resume is not None
+            # a promoted member continues: what its restarts ran adds up, within the rung's epochs
+            assert before.epochs <= after.epochs <= high and before.epochs_spent + after.epochs_spent <= 2 * high
+            assert after.epochs_spent <= 2 * (high - low)  # two restarts (small_config)
     history = read_history(straight / "history.csv")
     assert [h.epochs for h in history] == [sum(r.epochs_spent for r in records if r.generation == h.generation)
                                            for h in history]
@@ -58,9 +59,10 @@ def test_every_rung_is_journaled_and_the_best_continue(straight):
     assert winner.fidelity == 8, "the winner is a fully trained network"
 
 
-def test_a_promotion_is_the_training_continued_from_the_rung_weights(straight):
-    """The rung-1 record of a promoted network equals a continuation of its rung-0 weights
-    (computed here, in this process), and differs from a training of as many epochs from scratch."""
+def test_a_promotion_equals_a_straight_training_to_its_cap(straight):
+    """The rung records of a promoted network: each equals the straight training to that rung's
+    cap bit for bit (computed here, in this process), and the rung-1 record is the continuation
+    of the journaled rung-0 state (again here); only the epochs it spent differ."""
     from ga_nas.fitness.evaluate import EvaluationTask, evaluate_member
     from ga_nas.runner.data import load_run_data
     from ga_nas.runner.setup import new_setup
@@ -68,15 +70,19 @@ def test_a_promotion_is_the_training_continued_from_the_rung_weights(straight):
     config = small_config(**INLINE, **SH)
     context = new_setup(config, load_run_data(config.data, seed=config.seed)).context
     records = {r.training: r for r in _records(straight)}
-    unit = next(t.rsplit("~e", 1)[0] for t in records if t.endswith("~e4"))
-    first, second = records[f"{unit}~e2"], records[f"{unit}~e4"]
-    task = EvaluationTask(first.key, first.genome, first.architecture.to_dict(), first.seed, first.generation,
-                          epochs=4, start=first.theta, restart=first.restart, epochs_before=first.epochs)
-    again = evaluate_member(task, context).record
-    assert (again.fitness, again.epochs, again.epochs_spent, again.theta) == (
-        second.fitness, second.epochs, second.epochs_spent, second.theta)
-    scratch = evaluate_member(replace(task, start=None, epochs=4 - first.epochs, epochs_before=0), context).record
-    assert scratch.theta != second.theta
+    units = [t.rsplit("~e", 1)[0] for t in records if t.endswith("~e8")]
+    assert units, "some network was promoted to the full training"
+    for unit in units:
+        first, second, third = (records[f"{unit}~e{cap}"] for cap in RUNGS)
+        base = EvaluationTask(first.key, first.genome, first.architecture.to_dict(), first.seed, first.generation)
+        for record, cap in ((first, 2), (second, 4), (third, None)):
+            alone = evaluate_member(replace(base, epochs=cap), context).record
+            assert (alone.fitness, alone.accuracy, alone.errors, alone.epochs) == (
+                record.fitness, record.accuracy, record.errors, record.epochs), (unit, cap)
+        assert first.epochs_spent + second.epochs_spent + third.epochs_spent == alone.epochs_spent
+        again = evaluate_member(replace(base, epochs=4, resume=first.resume), context).record
+        assert (again.fitness, again.errors, again.epochs_spent, again.resume) == (
+            second.fitness, second.errors, second.epochs_spent, second.resume)
 
 
 @pytest.mark.parametrize("at", ["rung 0", "rung 1"])
@@ -178,7 +184,8 @@ def test_retraining_the_winner_replays_its_rungs_bit_for_bit(straight, tmp_path,
     """``ga-nas export --retrain`` trains a multi-fidelity winner through the rungs it reached,
     continuing each from the last, and finds the recorded figures and the kept weights again."""
     records = _records(straight)
-    through = next(r.key for r in records if r.training.endswith("~e8") and r.epochs_spent < r.epochs)  # 3 rungs
+    rung1 = {r.training.rsplit("~e", 1)[0] for r in records if r.training.endswith("~e4")}
+    through = next(r.key for r in records if r.training.endswith("~e8") and r.training[:-3] in rung1)  # 3 rungs
     code, out, err = cli("export", str(straight), "--out", str(tmp_path / "export"), "--member", through, "--retrain")
     assert code == 0, err
     assert "retrained" in out.lower() and "mismatch" not in (out + err).lower()

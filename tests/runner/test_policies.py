@@ -65,7 +65,7 @@ def test_successive_halving_promotes_the_best_third_rung_by_rung():
     for key in batch.pending_keys:
         last = max((r for r in done.trainings.values() if r.key == key), key=lambda r: r.fidelity)
         assert fitness[key] == last.fitness and fidelity[key] == last.fidelity
-    assert all(r.theta is None for r in done.trainings.values())  # the weights leave once scored
+    assert all(r.resume is None for r in done.trainings.values())  # the paused states leave once scored
     assert ga.tell(*scores).n_new_keys == n
 
 
@@ -115,7 +115,7 @@ def test_a_complete_training_is_carried_up_the_rungs_without_training():
             for tid in tasks:  # every second rung-0 training ends on its own: fidelity full, no weights
                 record = self.done.trainings[tid]
                 if tid.endswith("~e1") and int(record.fitness * 1000) % 2:
-                    self.done.trainings[tid] = done.records[record.key] = replace(record, fidelity=9, theta=None)
+                    self.done.trainings[tid] = done.records[record.key] = replace(record, fidelity=9, resume=None)
             return ok
 
     policy = SuccessiveHalving(1, rungs=(1, 3, 9), eta=2)

@@ -36,9 +36,9 @@ def _record(key="k1", fitness=0.9, status="ok", **more) -> EvaluationRecord:
 
 def test_a_record_round_trips_and_reads_as_its_json():
     r = _record(worker="loky:1", attempts=1, failures=["x"], wall_time_s=0.3, training="k1@1#0", future_field=3,
-                epochs_spent=12, cpu_time_s=0.25, fidelity=25, restart=1, theta=[0.1, -2.5e-17, 3.0])
+                epochs_spent=12, cpu_time_s=0.25, fidelity=25, resume={"format": "x", "restarts": [{"f8": "AAA="}]})
     doc = r.to_json()
-    assert r.theta == (0.1, -2.5e-17, 3.0) and doc["theta"] == [0.1, -2.5e-17, 3.0]
+    assert r.resume == {"format": "x", "restarts": [{"f8": "AAA="}]} and doc["resume"] == r.resume
     assert EvaluationRecord.from_json(json.loads(json.dumps(doc))) == r
     assert doc["future_field"] == 3  # kept for the version that wrote it
     assert r.fitness == 0.9 and r.to_json() == doc
@@ -54,7 +54,7 @@ def test_a_record_round_trips_and_reads_as_its_json():
     [({"status": "maybe"}, "status = 'maybe'"), ({"fitness": math.nan}, "fitness = nan"),
      ({"key": ""}, "key = ''"), ({"record_version": 9}, "record_version 9"),
      ({"failure_kind": "cosmic"}, "failure_kind = 'cosmic'"), ({"fidelity": -1}, "fidelity = -1"),
-     ({"restart": True}, "restart = True"), ({"theta": ["a"]}, "theta that is not a list of numbers")],
+     ({"resume": [1.0]}, "resume = .1.0.; expected a training state mapping")],
 )
 def test_a_bad_record_is_refused_naming_the_field(change, message):
     doc = {**_record().to_json(), **change}

@@ -132,7 +132,7 @@ class FullFidelity(StrictModel):
 class SuccessiveHalvingFidelity(StrictModel):
     """Multi-fidelity evaluation by synchronous successive halving within each generation:
     the generation's new trainings run ``min_epochs`` epochs (rung 0); the best ``ceil(n / eta)``
-    of a rung's ``n`` continue from their weights to ``min_epochs * eta**r`` epochs (the last rung
+    of a rung's ``n`` continue their trainings to ``min_epochs * eta**r`` epochs (the last rung
     is ``training.epochs``). A member's fitness is taken at the fidelity it reached, and members
     are compared at equal fidelity first (``docs/multi_fidelity.md``)."""
 

@@ -247,8 +247,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--config", type=Path, default=ROOT / "configs" / "quickstart.yaml")
     parser.add_argument("--json", type=Path, default=ROOT / "bench" / "out" / "search_peers.json")
     parser.add_argument("--plot", type=Path, default=None, help="write the figure here (PNG)")
-    parser.add_argument("--from-json", type=Path, nargs="+", default=None,
-                        help="only report the results of these files (seeds and budgets are merged)")
+    parser.add_argument("--from-json", nargs="+", default=None,
+                        help="only report the results of these files (seeds and budgets are merged); "
+                             "FILE:m1,m2 takes only those contenders of FILE")
     parser.add_argument("--keep-incomplete", action="store_true",
                         help="with --from-json: keep the seeds not every contender finished")
     parser.add_argument("--analyse", type=Path, nargs="+", default=None,
@@ -314,18 +315,20 @@ def run_all(args: argparse.Namespace) -> tuple[list[dict[str, Any]], list[str]]:
     return results, [m + suffix for m in methods]
 
 
-def from_json(paths: list[Path], only: list[str] | None, keep_incomplete: bool = False,
+def from_json(paths: list[str] | list[Path], only: list[str] | None, keep_incomplete: bool = False,
               ) -> tuple[list[dict[str, Any]], list[str]]:
     """The results of saved runs; a seed is kept only where every contender finished it (unless
     ``keep_incomplete``: then each contender's table row has its own seeds, each pair the seeds both have)."""
     results, methods = [], []
-    for path in paths:
-        saved = json.loads(path.read_text())
+    for spec in paths:
+        path, _, picked = str(spec).partition(":")
+        saved = json.loads(Path(path).read_text())
+        taken = [m for m in saved["methods"] if not picked or m in picked.split(",")]
         for r in saved["results"]:
             r.setdefault("budget", saved["budget"])
             r.setdefault("budget_epochs", saved.get("budget_epochs"))
-        results += saved["results"]
-        methods += [m for m in saved["methods"] if m not in methods and (not only or m.split("@")[0] in only)]
+        results += [r for r in saved["results"] if r["method"] in taken]
+        methods += [m for m in taken if m not in methods and (not only or m.split("@")[0] in only)]
     results = [r for r in results if r["method"] in methods]
     complete = sorted({r["seed"] for r in results
                        if all(any(o["seed"] == r["seed"] and o["method"] == m for o in results) for m in methods)})

@@ -182,8 +182,8 @@ class GeneticAlgorithm:
         )
         record = self._summarise(batch.generation, members, n_new_keys=len(batch.pending_keys))
         self._hall_of_fame.update(
-            HallOfFameEntry(m.key, m.genome, m.fitness, batch.generation)
-            for m in members  # type: ignore[arg-type]
+            HallOfFameEntry(m.key, m.genome, m.fitness, batch.generation, self.fidelity(m))  # type: ignore[arg-type]
+            for m in members
         )
         self._population = members
         self._pool = self.survival.pool(self._pool, members, self.objectives, self.fidelity)
@@ -216,7 +216,8 @@ class GeneticAlgorithm:
 
     @property
     def best(self) -> HallOfFameEntry | None:
-        """The fittest network of the run so far (``None`` before the first generation)."""
+        """The fittest network of the run so far at the highest fidelity reached (``None`` before
+        the first generation)."""
         return self._hall_of_fame.best
 
     @property

@@ -59,31 +59,47 @@ class GenerationRecord(GenerationFigures):
 
 @dataclass(frozen=True)
 class HallOfFameEntry:
-    """A distinct network among the best of the run, with the genome and generation it was first seen in."""
+    """A distinct network among the best of the run, with the genome and generation it was first
+    seen in, and the fidelity its fitness was taken at (the epochs of a multi-fidelity rung;
+    infinity: fully trained, the default evaluation)."""
 
     key: str
     genome: Genome
     fitness: float
     generation: int
+    fidelity: float = math.inf
+
+    def rank(self) -> tuple[float, float]:
+        """What orders the hall: the higher fidelity first, then the higher fitness."""
+        return (self.fidelity, self.fitness)
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        doc: dict[str, Any] = {
             "key": self.key,
             "genome": self.genome.to_str(),
             "fitness": self.fitness,
             "generation": self.generation,
         }
+        if math.isfinite(self.fidelity):
+            doc["fidelity"] = self.fidelity
+        return doc
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> HallOfFameEntry:
-        return cls(str(data["key"]), Genome(data["genome"]), float(data["fitness"]), int(data["generation"]))
+        fidelity = data.get("fidelity")
+        return cls(str(data["key"]), Genome(data["genome"]), float(data["fitness"]), int(data["generation"]),
+                   math.inf if fidelity is None else float(fidelity))
 
 
 class HallOfFame:
     """The ``size`` best distinct networks (by canonical key) seen in a run, best first.
 
-    Ties keep the earlier-found network first. Unlike ``deap.tools.HallOfFame`` it compares
-    networks, not bitstrings, and it is plain data (JSON via :meth:`to_list`).
+    Under a multi-fidelity evaluation a fitness is compared only with those of its fidelity: the
+    higher fidelity ranks first (:meth:`HallOfFameEntry.rank`, as the run's own ranking does), so
+    the best is a fully trained network once there is one; a network seen again at a higher
+    fidelity takes that place. Ties keep the earlier-found network first. Unlike
+    ``deap.tools.HallOfFame`` it compares networks, not bitstrings, and it is plain data (JSON via
+    :meth:`to_list`).
     """
 
     def __init__(self, size: int, entries: Iterable[HallOfFameEntry] = ()) -> None:
@@ -101,10 +117,13 @@ class HallOfFame:
     def _insert(self, entry: HallOfFameEntry) -> None:
         if not math.isfinite(entry.fitness):
             raise ValueError(f"hall of fame: fitness of {entry.key} is not finite: {entry.fitness}")
-        if any(e.key == entry.key for e in self._entries):
-            return
+        same = next((i for i, e in enumerate(self._entries) if e.key == entry.key), None)
+        if same is not None:
+            if entry.fidelity <= self._entries[same].fidelity:
+                return
+            del self._entries[same]  # seen again at a higher fidelity: that one counts
         position = next(
-            (i for i, e in enumerate(self._entries) if entry.fitness > e.fitness), len(self._entries)
+            (i for i, e in enumerate(self._entries) if entry.rank() > e.rank()), len(self._entries)
         )
         if position < self.size:
             self._entries.insert(position, entry)

@@ -29,6 +29,21 @@ def test_hall_of_fame_keeps_distinct_best_networks_in_order():
     assert HallOfFame(3, (HallOfFameEntry.from_dict(d) for d in hall.to_list())).entries == hall.entries
 
 
+def test_under_multi_fidelity_the_higher_fidelity_ranks_first():
+    """A fitness at 25 epochs does not outrank a full training's, however high (and a network seen
+    again fully trained takes its place at that fidelity)."""
+    hall = HallOfFame(3)
+    hall.update([HallOfFameEntry("a", Genome("01"), 0.99, 0, 25.0), HallOfFameEntry("b", Genome("01"), 0.7, 0),
+                 HallOfFameEntry("c", Genome("01"), 0.8, 0, 75.0)])
+    assert [e.key for e in hall] == ["b", "c", "a"] and hall.best.key == "b"
+    hall.update([HallOfFameEntry("a", Genome("01"), 0.9, 1)])  # "a" fully trained in generation 1
+    assert [(e.key, e.fitness, e.generation) for e in hall] == [("a", 0.9, 1), ("b", 0.7, 0), ("c", 0.8, 0)]
+    hall.update([HallOfFameEntry("c", Genome("01"), 0.95, 2, 25.0)])  # a lower fidelity changes nothing
+    assert [e.key for e in hall][2] == "c" and hall.entries[2].fidelity == 75.0
+    assert HallOfFame(3, (HallOfFameEntry.from_dict(d) for d in hall.to_list())).entries == hall.entries
+    assert "fidelity" not in hall.entries[0].to_dict() and hall.entries[2].to_dict()["fidelity"] == 75.0
+
+
 def record(generation, max_fitness, best_so_far):
     return GenerationRecord(
         generation, max_fitness, 0.0, 0.0, 0.0, "k", "01", best_so_far, 2, 1, 0.5, 0.0, 2, 1, 0, 0

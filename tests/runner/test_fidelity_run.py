@@ -57,6 +57,11 @@ def test_every_rung_is_journaled_and_the_best_continue(straight):
     info = json.loads((straight / "run.json").read_text())
     winner = max((r for r in records if r.key == info["best"]["key"]), key=lambda r: r.fidelity)
     assert winner.fidelity == 8, "the winner is a fully trained network"
+    last = sorted((straight / "checkpoints").iterdir())[-1]  # the GA's own hall of fame agrees
+    hall = json.loads(last.read_text())["payload"]["ga"]["hall_of_fame"]
+    assert hall[0]["key"] == info["best"]["key"] and all(h["fidelity"] == 8 for h in hall[:1])
+    fidelities = [h.get("fidelity") for h in hall]
+    assert fidelities == sorted(fidelities, reverse=True), "the higher fidelity first"
 
 
 def test_a_promotion_equals_a_straight_training_to_its_cap(straight):

@@ -16,10 +16,11 @@ hook and be dropped again; and not sooner: with a delay of 1 ms, a loaded machin
 signal while the hook was still starting the timer, inside the hook.) Other unraisable
 exceptions go to the hook found.
 
-C code can drop it too, without a word: a handler that runs inside ``compile()`` (seen while an
-import compiled a module, under load: ``ga-nas run`` then ran to its end, exit 0) raises into C
-code that clears the error. A raising handler therefore notes its signal first
-(:func:`note_raised`); the command's top level takes it (:func:`note_taken`) when the exception
+C code can drop it too, without a word: seen under load, a SIGTERM 0.3 s after ``ga-nas run``
+started whose handler ran while ``compile()`` compiled a module for an import (the last Python
+frame of its stack); the exception it raised never arrived, and the run went on to its end, exit 0
+(2 of 15 runs of the test beside a test run; 1 of 8 and 1 of 16 tries of a reproduction under
+load). A raising handler therefore notes its signal first (:func:`note_raised`); the command's top level takes it (:func:`note_taken`) when the exception
 arrives, and a run, before it loads anything, aborts on an interrupt that was raised and never
 arrived (:func:`dropped_interrupt`, :func:`ga_nas.runner.signals.stop_on_signals`).
 """

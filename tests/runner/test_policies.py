@@ -69,6 +69,41 @@ def test_successive_halving_promotes_the_best_third_rung_by_rung():
     assert ga.tell(*scores).n_new_keys == n
 
 
+def test_a_promotion_continues_the_journaled_state_or_trains_straight_without_one():
+    """A promoted unit's task carries its rung's paused training; a rung record without one (a
+    trainer that keeps no state) makes the next rung a straight training to its cap."""
+    from ga_nas.evolution import GeneticAlgorithm
+    from ga_nas.runner.policies import Evaluations
+    from ga_nas.testing.policy_contract import _CONFIG, _LAYOUT, RecordingTrainer, _Silent
+
+    for keeps_state in (True, False):
+        policy = SuccessiveHalving(1, rungs=(1, 3, 9), eta=3)
+        done = Evaluations()
+        batch = GeneticAlgorithm(_LAYOUT, _CONFIG, seed=1, reuse=policy.reuse).ask()
+        trainer = RecordingTrainer(policy, done)
+        tasks = {}
+        train = trainer.train
+
+        def spy(todo, *, trainings, train=train, keeps_state=keeps_state, tasks=tasks, done=done):
+            tasks.update(todo)
+            ok = train(todo, trainings=trainings)
+            if not keeps_state:
+                for tid in todo:
+                    done.trainings[tid] = replace(done.trainings[tid], resume=None)
+            return ok
+
+        trainer.train = spy
+        policy.evaluate(batch, done, trainer, progress=_Silent(), n_generations=1)
+        promoted = [tid for tid in tasks if not tid.endswith("~e1")]
+        assert promoted
+        for tid in promoted:
+            unit, cap = tid.rsplit("~e", 1)
+            before = {"3": "~e1", "9": "~e3"}[cap]
+            assert tasks[tid].epochs == int(cap)
+            assert tasks[tid].resume == ({"value": trainer.journal[trainer.trained.index(unit + before)].fitness}
+                                         if keeps_state else None), tid
+
+
 def test_the_config_chooses_successive_halving_with_its_rungs():
     chosen = policy_from_config(small_config(**{"fitness.fidelity": {"kind": "successive_halving", "min_epochs": 1,
                                                                      "eta": 3}, "seed": 5}))

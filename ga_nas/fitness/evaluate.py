@@ -158,18 +158,14 @@ def evaluate_member(task: EvaluationTask, context: EvaluationContext) -> Evaluat
     return EvaluationResult(record=record, network=result.network if finite else None)
 
 
-#: The stop reasons that end a restart only because of the epoch cap or the clock: continuing
-#: it could change it. Any other reason (goal, min_grad, mu_max, max_fail, patience, diverged)
-#: is the trainer's own verdict, which more epochs would not change.
-_CAPPED = frozenset({"epochs", "time"})
-
-
 def _with_fidelity(record: EvaluationRecord, task: EvaluationTask, result: Any, *, full: int) -> EvaluationRecord:
     """A rung's record: its fidelity (the cap, or ``full`` when the cap is the full training or
     every restart ended on its own rules before it: a straight training to ``full`` gives the
     same bits) and, below the full fidelity, the paused training to continue from."""
+    from ga_nas.training.resume import PAUSED_REASONS  # a training ran: ga_nas.training is loaded
+
     restarts = getattr(result, "restarts", None) or ()
-    own_end = bool(restarts) and all(r.stop_reason not in _CAPPED for r in restarts)
+    own_end = bool(restarts) and all(r.stop_reason not in PAUSED_REASONS for r in restarts)
     cap = int(task.epochs) if task.epochs is not None else full
     fidelity = full if cap >= full or (own_end and record.status is EvalStatus.OK) else cap
     state = getattr(result, "state", None)

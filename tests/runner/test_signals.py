@@ -314,18 +314,23 @@ main(sys.argv[1:])
 """
 
 
+def _run_script(script, config_path, run_dir):
+    """``ga-nas run`` of ``config_path`` by a Python script that wraps the CLI."""
+    return subprocess.run([sys.executable, "-c", script, "run", str(config_path), "--run-dir", str(run_dir), "-q"],
+                          capture_output=True, text=True, timeout=120)
+
+
 def test_a_signal_that_lands_in_a_finalizer_still_interrupts_the_command(tmp_path, config_path):
     run_dir = tmp_path / "run"
-    proc = subprocess.run([sys.executable, "-c", _BOMB, "run", str(config_path), "--run-dir", str(run_dir), "-q"],
-                          capture_output=True, text=True, timeout=120)
+    proc = _run_script(_BOMB, config_path, run_dir)
     assert proc.returncode == 130, (proc.returncode, proc.stderr)
     assert proc.stderr.strip().splitlines() == ["ga-nas: interrupted (SIGINT)"], proc.stderr
     assert not run_dir.exists()
 
 
-# A handler that runs inside C code that clears the error it raises (inside compile(), while an
-# import compiled a module: seen under load, SIGTERM 0.3 s after the start, the run then went on
-# to the end with exit 0 and no word). Here the dropping is done in Python, deterministically.
+# A handler whose exception never arrives (seen under load: SIGTERM 0.3 s after the start, the
+# handler ran while compile() compiled a module for an import, and the run went on to the end
+# with exit 0 and no word). Here the dropping is done in Python, deterministically.
 _DROP = """
 import os, signal, sys, time
 import ga_nas.config
@@ -345,8 +350,7 @@ main(sys.argv[1:])
 
 def test_an_interrupt_dropped_before_the_run_started_still_ends_it(tmp_path, config_path):
     run_dir = tmp_path / "run"
-    proc = subprocess.run([sys.executable, "-c", _DROP, "run", str(config_path), "--run-dir", str(run_dir), "-q"],
-                          capture_output=True, text=True, timeout=120)
+    proc = _run_script(_DROP, config_path, run_dir)
     assert proc.returncode == 130, (proc.returncode, proc.stderr)
     assert proc.stderr.strip().splitlines() == ["ga-nas: interrupted before the run started; nothing was written"]
     assert not run_dir.exists()

@@ -16,6 +16,10 @@ The workers are started with SIGINT and SIGTERM blocked (:func:`signals_blocked`
 spawn; the mask is inherited across fork and exec), so that a signal that lands while Python
 starts up in the worker waits until :func:`bind_worker_to_parent` has set it to be ignored.
 
+A loky worker that its run closes ends without Python's finalisation (:func:`end_without_finalising`):
+its worker loop and multiprocessing's clean-up have run by then, and tearing down torch's modules
+took 0.6-0.7 s per worker on the development machine's AMD EPYC, paid at the end of every run.
+
 The binding is the first thing a worker does with what its parent sent: the initializer is a
 :class:`BoundInitializer`, which the worker unpickles (binding itself) before the initializer's
 arguments, the run's data and evaluator, whose unpickling imports torch (seconds and some
@@ -92,6 +96,30 @@ def bind_worker_to_parent(parent_pid: int) -> None:
     if os.getppid() != parent_pid:  # the parent died before the request above
         os._exit(1)
     threading.Thread(target=_watch_parent, args=(parent_pid,), name="ga-nas-parent-watchdog", daemon=True).start()
+
+
+def end_without_finalising() -> None:
+    """In a worker: when its interpreter finalises (``sys.exit`` after multiprocessing's
+    ``_bootstrap``, which has run the worker loop, its finalizers and thread joins and flushed the
+    standard streams), flush the streams and the log handlers and leave with ``os._exit(0)``,
+    skipping the teardown of the imported modules and the exit handlers registered before this
+    one. A worker that crashes or is killed never gets here, so its exit status is unchanged."""
+    import atexit
+
+    atexit.register(_exit_now)
+
+
+def _exit_now() -> None:
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            if stream is not None:
+                stream.flush()
+        except (OSError, ValueError):  # pragma: no cover - closed or broken
+            pass
+    logging = sys.modules.get("logging")
+    if logging is not None:
+        logging.shutdown()
+    os._exit(0)
 
 
 def signal_when_parent_dies(parent_pid: int, signum: int = signal.SIGTERM) -> None:

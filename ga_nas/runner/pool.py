@@ -22,7 +22,12 @@ import os
 import re
 from typing import Any
 
-from ga_nas.runner.lifetime import BoundInitializer, bind_worker_to_parent, signals_blocked
+from ga_nas.runner.lifetime import (
+    BoundInitializer,
+    bind_worker_to_parent,
+    end_without_finalising,
+    signals_blocked,
+)
 from ga_nas.runner.slots import (
     WORKER_ENV,
     SlotPool,
@@ -45,6 +50,7 @@ def _install_context(context: Any, parent_pid: int | None = None) -> None:
         bind_worker_to_parent(parent_pid)
     _CONTEXT = context
     one_torch_thread()
+    end_without_finalising()  # after the context's unpickling imported torch: see lifetime
 
 
 def _ping() -> int:

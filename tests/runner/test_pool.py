@@ -67,3 +67,37 @@ def test_the_inline_pool_trains_on_one_thread_of_torch_and_of_numpys_blas_as_a_w
             torch.set_num_threads(before)
     assert outcome.ok and outcome.value == ([1], 1)
     assert after == 2  # restored
+
+
+_WORKER_ENDS = """
+import os, sys
+from ga_nas.runner.pool import LokyPool
+
+def work(payload, context):
+    import atexit
+    atexit.register(lambda: sys.stdout.write("the task's exit handler ran"))
+    sys.stdout.write(f"the worker says {payload}")  # no newline, no flush
+    return os.getpid()
+
+with LokyPool(1, {}) as pool:
+    (out,) = pool.map(work, [("a", "hello")])
+try:
+    os.kill(out.value, 0)
+    print(" | still running")
+except ProcessLookupError:
+    print(" | gone")
+"""
+
+
+@pytest.mark.multiprocess
+def test_a_closed_worker_ends_at_once_after_its_output_and_its_tasks_exit_handlers():
+    """A closed loky worker leaves without Python's finalisation (lifetime.end_without_finalising):
+    what its tasks wrote and the exit handlers they registered still come out, and it is gone."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-c", _WORKER_ENDS], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "the worker says hello" in proc.stdout and "the task's exit handler ran" in proc.stdout
+    assert proc.stdout.rstrip().endswith("| gone"), proc.stdout
+    assert "Traceback" not in proc.stderr and "leaked" not in proc.stderr, proc.stderr

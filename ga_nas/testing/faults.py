@@ -26,14 +26,16 @@ def slow_marked_task(payload: tuple[str, str, float], context: Any) -> str:
     return name * context
 
 
-def _write_pid(path: str) -> None:
-    """Create ``path`` holding this process's pid, unless it exists (atomic: the first one wins)."""
+def _write_pid(path: str) -> bool:
+    """Create ``path`` holding this process's pid, unless it exists (atomic: the first one wins);
+    whether this call created it."""
     try:
         fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
     except FileExistsError:
-        return
+        return False
     with os.fdopen(fd, "w") as fh:
         fh.write(str(os.getpid()))
+    return True
 
 
 def task(payload: tuple[str, float], context: dict[str, Any]) -> float:
@@ -57,26 +59,30 @@ class FaultyTrainer:
     ``faults`` maps an architecture key to ``"raise"``, ``"exit"`` or ``"hang"``; ``config`` is
     the training section of the real trainer (a mapping, as ``make_trainer`` takes it).
     ``pid_file``: the first training of the run (in whichever worker) creates this file with its
-    process id, for a test that kills that worker while it trains. Picklable, so that the runner
-    can ship it to worker processes.
+    process id, for a test that kills that worker while it trains. ``delay_s``: every training
+    sleeps this long first (a slow evaluation, for tests that interrupt a run); with
+    ``delay_only_first``, only the training that creates ``pid_file``. Picklable, so that the
+    runner can ship it to worker processes.
     """
 
     def __init__(
         self, config: dict[str, Any], faults: dict[str, str] | None = None, *, delay_s: float = 0.0,
-        pid_file: str | None = None,
+        pid_file: str | None = None, delay_only_first: bool = False,
     ) -> None:
+        if delay_only_first and pid_file is None:
+            raise ValueError("FaultyTrainer: delay_only_first needs a pid_file (it marks the first training)")
         self.config = dict(config)
         self.faults = dict(faults or {})
         self.delay_s = delay_s
         self.pid_file = pid_file
+        self.delay_only_first = delay_only_first
         self._inner: Any = None
 
     def train(self, architecture: Any, data: Any, *, seed: int) -> Any:
-        if self.pid_file is not None:
-            _write_pid(self.pid_file)
+        first = self.pid_file is not None and _write_pid(self.pid_file)
         misbehave(self.faults.get(architecture.key, ""))
-        if self.delay_s:
-            time.sleep(self.delay_s)  # a slow evaluation, for tests that interrupt a run
+        if self.delay_s and (first or not self.delay_only_first):
+            time.sleep(self.delay_s)
         if self._inner is None:
             from ga_nas.training import make_trainer
 
@@ -85,4 +91,4 @@ class FaultyTrainer:
 
     def __getstate__(self) -> dict[str, Any]:
         return {"config": self.config, "faults": self.faults, "delay_s": self.delay_s, "pid_file": self.pid_file,
-                "_inner": None}
+                "delay_only_first": self.delay_only_first, "_inner": None}

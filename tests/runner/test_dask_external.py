@@ -116,7 +116,8 @@ def test_a_run_that_loses_a_worker_journals_what_a_run_without_the_loss_does(ext
     config = make_config(**{"runner.backend": "dask", "runner.scheduler": external_cluster,
                             "runner.eval_timeout_s": 60, "runner.retries": 0, "ga.generations": 2})
     pid_file = tmp_path / "first.pid"  # written by the first training, in the worker that runs it
-    trainer = FaultyTrainer(config.trainer_config().model_dump(mode="json"), delay_s=1.0, pid_file=str(pid_file))
+    trainer = FaultyTrainer(config.trainer_config().model_dump(mode="json"), delay_s=1.0, pid_file=str(pid_file),
+                            delay_only_first=True)
     killer = _kill_when_started(pid_file, timeout_s=120)
     started = time.monotonic()
     summary = start_run(config, tmp_path / "dask", trainer=trainer, handle_signals=False)

@@ -68,7 +68,7 @@ def test_same_result_with_one_worker_two_workers_and_dask(tmp_path, make_config)
 
 @pytest.mark.multiprocess
 def test_members_that_raise_crash_or_hang_get_fitness_zero_and_the_run_goes_on(tmp_path, make_config):
-    config = make_config(**{"runner.eval_timeout_s": 4, "runner.retries": 1, "ga.generations": 2})
+    config = make_config(**{"runner.eval_timeout_s": 2, "runner.retries": 1, "ga.generations": 2})
     layout = GenomeLayout.from_config(config.encoding, config.data.inputs, config.data.outputs)
     first = list(GeneticAlgorithm(layout, config.ga, seed=config.seed).ask().pending())
     assert len(first) >= 4

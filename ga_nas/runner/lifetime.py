@@ -18,7 +18,7 @@ starts up in the worker waits until :func:`bind_worker_to_parent` has set it to 
 
 A loky worker that its run closes ends without Python's finalisation (:func:`end_without_finalising`):
 its worker loop and multiprocessing's clean-up have run by then, and tearing down torch's modules
-took 0.6-0.7 s per worker on the development machine's AMD EPYC, paid at the end of every run.
+took 0.6-0.7 s per worker (measured on a 2-core AMD EPYC), paid at the end of every run.
 
 The binding is the first thing a worker does with what its parent sent: the initializer is a
 :class:`BoundInitializer`, which the worker unpickles (binding itself) before the initializer's
@@ -103,7 +103,8 @@ def end_without_finalising() -> None:
     ``_bootstrap``, which has run the worker loop, its finalizers and thread joins and flushed the
     standard streams), flush the streams and the log handlers and leave with ``os._exit(0)``,
     skipping the teardown of the imported modules and the exit handlers registered before this
-    one. A worker that crashes or is killed never gets here, so its exit status is unchanged."""
+    one. A worker that crashes or is killed never gets here, so its exit status is unchanged; one
+    whose worker loop itself raised (a loky failure, reported to the pool before) ends with 0."""
     import atexit
 
     atexit.register(_exit_now)

@@ -336,6 +336,107 @@ def profile_epoch(epochs: int) -> None:
     print(json.dumps({"profile": shares, "per_epoch_s_profiled": total / epochs, "epochs": epochs}))
 
 
+def stage_times(epochs: int, runs: int = 6) -> None:
+    """Where ga-nas's LM epoch goes without cProfile's overhead: the steps of the epoch timed by
+    wrapping them (best of ``runs`` runs of ``epochs`` epochs, per epoch), then the kernels whose
+    bits are fixed, each timed alone on the epoch's shapes (best of 5 x 300 calls), against the
+    floor measured in the same process."""
+    import collections
+
+    from ga_nas.training import gram, kernels, lm, restarts
+
+    torch.set_num_threads(1)
+    spent: dict[str, float] = collections.defaultdict(float)
+    calls: dict[str, int] = collections.defaultdict(int)
+
+    def wrap(owner, name, label):
+        inner = getattr(owner, name)
+
+        def timed(*a, **k):
+            t0 = time.perf_counter()
+            try:
+                return inner(*a, **k)
+            finally:
+                spent[label] += time.perf_counter() - t0
+                calls[label] += 1
+        setattr(owner, name, timed)
+        return inner
+
+    saved_labels = [("the system and the checks (LMBatch.checks)", lm._LMBatch, "checks"),
+                    ("  of which the syrk", gram, "add_gram_"),
+                    ("the damped steps (LMBatch.epoch)", lm._LMBatch, "epoch"),
+                    ("  of which the trial forward passes", kernels.BatchedMLP, "sse"),
+                    ("the bookkeeping (RestartBook.record)", restarts.RestartBook, "record")]
+    saved = [(owner, name, wrap(owner, name, label)) for label, owner, name in saved_labels]
+    data = brush_data()
+    theta0 = initial_parameters_batch(ParameterLayout.of(ARCH), "nguyen_widrow", 0, 1)[0].numpy()
+    best = None
+    try:
+        for _ in range(runs):
+            spent.clear()
+            calls.clear()
+            t0 = time.perf_counter()
+            result = run_ga_nas(data, theta0, epochs, 1)
+            total = time.perf_counter() - t0
+            if best is None or total < best[0]:
+                best = (total, dict(spent), result["epochs"], dict(calls))
+    finally:
+        for owner, name, inner in saved:
+            setattr(owner, name, inner)
+    total, steps, n, counted = best
+    # every forward pass but the first (the initial weights' SSE) is a trial step
+    trials = (counted.get("  of which the trial forward passes", 1) - 1) / n
+
+    def alone(fn, calls: int = 300) -> float:
+        fn()
+        out = float("inf")
+        for _ in range(5):
+            t0 = time.perf_counter()
+            for _ in range(calls):
+                fn()
+            out = min(out, (time.perf_counter() - t0) / calls)
+        return out
+
+    f64 = torch.float64
+    gen = torch.Generator().manual_seed(0)
+    x = torch.rand(1, 2000, 4, dtype=f64, generator=gen)
+    w1 = torch.rand(1, 4, 30, dtype=f64, generator=gen)
+    h = torch.bmm(x, w1)
+    a = torch.rand(1, 2000, 31, dtype=f64, generator=gen)
+    w2 = torch.rand(1, 31, 2, dtype=f64, generator=gen)
+    m = torch.rand(1, 182, 182, dtype=f64, generator=gen)
+    m = m @ m.transpose(1, 2) + 182 * torch.eye(182, dtype=f64)
+    factor, _ = torch.linalg.cholesky_ex(m)
+    rhs = torch.rand(1, 182, 1, dtype=f64, generator=gen)
+    aze = np.random.default_rng(0).random((2000, 153))
+    out = np.empty((153, 153))
+    kernel = {"syrk of [a~_o | Z | e] (2000 x 153)": alone(lambda: np.matmul(aze.T, aze, out=out), 100),
+              "tanh of 2000 x 30 (with its copy)": alone(lambda: h.clone().tanh_()),
+              "first layer's product (2000x4 @ 4x30)": alone(lambda: torch.bmm(x, w1)),
+              "output layer's product (2000x31 @ 31x2)": alone(lambda: torch.bmm(a, w2)),
+              "Cholesky of 182 x 182": alone(lambda: torch.linalg.cholesky_ex(m)),
+              "its solve": alone(lambda: torch.cholesky_solve(rhs, factor))}
+    fixed = (kernel["syrk of [a~_o | Z | e] (2000 x 153)"]
+             + trials * (kernel["tanh of 2000 x 30 (with its copy)"]
+                                   + kernel["first layer's product (2000x4 @ 4x30)"]
+                                   + kernel["output layer's product (2000x31 @ 31x2)"]
+                                   + kernel["Cholesky of 182 x 182"] + kernel["its solve"]))
+    floor = jtj_floor(20)["floor_s"]
+    ms = 1e3
+    print(f"ga-nas LM, best of {runs} runs of {n} epochs: {total / n * ms:.3f} ms per epoch, "
+          f"{trials:.2f} trial steps per epoch")
+    for label in [s[0] for s in saved_labels]:
+        print(f"  {label:<48}{steps.get(label, 0.0) / n * ms:8.3f} ms")
+    print("the kernels whose bits are fixed, each alone (best of 5 x 300 calls):")
+    for label, t in kernel.items():
+        print(f"  {label:<48}{t * ms:8.3f} ms")
+    print(f"one epoch's fixed kernels (the syrk, {trials:.2f} trial steps): {fixed * ms:.3f} ms; "
+          f"the faster floor {floor * ms:.3f} ms: {fixed / floor:.2f}x; the epoch {total / n / floor:.2f}x")
+    print(json.dumps({"stages": {"per_epoch_s": total / n, "epochs": n, "trial_steps_per_epoch": trials,
+                                 "steps_s": {k.strip(): v / n for k, v in steps.items()},
+                                 "kernels_s": kernel, "fixed_kernels_s": fixed, "floor_s": floor}}))
+
+
 def _ratio(a: float, b: float | None) -> float | None:
     return None if not b else a / b
 
@@ -348,6 +449,8 @@ def main() -> None:
     parser.add_argument("--pin-rounds", type=int, default=5, help="rounds of the pinned/unpinned comparison (0: skip)")
     parser.add_argument("--floor-rounds", type=int, default=5,
                         help="rounds of ga-nas's epoch and the floors measured in turns (0: skip)")
+    parser.add_argument("--stages", action="store_true",
+                        help="only time ga-nas's epoch by step and its fixed kernels alone (no cProfile), and exit")
     parser.add_argument("--epoch-only", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--profile", action="store_true",
                         help="only profile ga-nas's epochs (cProfile): the share of each step, and exit")
@@ -357,6 +460,9 @@ def main() -> None:
         return
     if args.profile:
         profile_epoch(args.epochs)
+        return
+    if args.stages:
+        stage_times(args.epochs)
         return
     torch.set_num_threads(1)
 

@@ -56,3 +56,21 @@ def test_lm_cli_runs_both_contenders_for_the_same_epochs_on_the_same_rows():
     assert ours["epochs"] == peer["epochs"] > 0 and peer["rows"] == 2400 and peer["torch_threads"] == 1
     assert doc["torch_lm_over_ga_nas"] == doc["best_torch_lm_per_epoch_s"] / doc["best_ga_nas_per_epoch_s"]
     assert 0 < peer["train_mse"] < 0.1 and 0 < ours["train_mse"] < 0.1  # both trained the network
+
+
+def test_lm_peers_stages_times_the_steps_of_the_epochs_it_ran_and_the_fixed_kernels():
+    import json
+
+    import pytest
+
+    pytest.importorskip("torch_levenberg_marquardt", reason="the bench extra (pip install -e '.[bench]')")
+    proc = subprocess.run([sys.executable, str(REPO_ROOT / "bench" / "lm_peers.py"), "--stages", "--epochs", "3"],
+                          capture_output=True, text=True, timeout=300, cwd=REPO_ROOT)
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout.strip().splitlines()[-1])["stages"]
+    assert doc["epochs"] == 3 and doc["trial_steps_per_epoch"] >= 1
+    steps = doc["steps_s"]
+    assert 0 < steps["of which the syrk"] < steps["the system and the checks (LMBatch.checks)"] < doc["per_epoch_s"]
+    assert 0 < steps["of which the trial forward passes"] < steps["the damped steps (LMBatch.epoch)"]
+    assert len(doc["kernels_s"]) == 6 and all(t > 0 for t in doc["kernels_s"].values())
+    assert 0 < doc["fixed_kernels_s"] and 0 < doc["floor_s"]

@@ -384,43 +384,45 @@ def stage_times(epochs: int, runs: int = 6) -> None:
         for owner, name, inner in saved:
             setattr(owner, name, inner)
     total, steps, n, counted = best
-    # every forward pass but the first (the initial weights' SSE) is a trial step
+    # every forward pass but the first (the initial weights' SSE) is a trial step (no validation
+    # split here: run_ga_nas trains on the training rows only)
     trials = (counted.get("  of which the trial forward passes", 1) - 1) / n
 
-    def alone(fn, calls: int = 300) -> float:
+    def alone(fn, repeats: int = 300) -> float:
         fn()
         out = float("inf")
         for _ in range(5):
             t0 = time.perf_counter()
-            for _ in range(calls):
+            for _ in range(repeats):
                 fn()
-            out = min(out, (time.perf_counter() - t0) / calls)
+            out = min(out, (time.perf_counter() - t0) / repeats)
         return out
 
+    # the reference problem's shapes: rows, inputs + 1, hidden nodes, outputs, parameters
+    layout = ParameterLayout.of(ARCH)
+    rows, n_in, hidden, k, p = data.train.n, len(ARCH.inputs) + 1, ARCH.hidden[0], len(ARCH.outputs), layout.n_params
+    width = (hidden + 1) + n_in * hidden + k  # [a~_o | Z | e]
     f64 = torch.float64
     gen = torch.Generator().manual_seed(0)
-    x = torch.rand(1, 2000, 4, dtype=f64, generator=gen)
-    w1 = torch.rand(1, 4, 30, dtype=f64, generator=gen)
+    x = torch.rand(1, rows, n_in, dtype=f64, generator=gen)
+    w1 = torch.rand(1, n_in, hidden, dtype=f64, generator=gen)
     h = torch.bmm(x, w1)
-    a = torch.rand(1, 2000, 31, dtype=f64, generator=gen)
-    w2 = torch.rand(1, 31, 2, dtype=f64, generator=gen)
-    m = torch.rand(1, 182, 182, dtype=f64, generator=gen)
-    m = m @ m.transpose(1, 2) + 182 * torch.eye(182, dtype=f64)
+    a = torch.rand(1, rows, hidden + 1, dtype=f64, generator=gen)
+    w2 = torch.rand(1, hidden + 1, k, dtype=f64, generator=gen)
+    m = torch.rand(1, p, p, dtype=f64, generator=gen)
+    m = m @ m.transpose(1, 2) + p * torch.eye(p, dtype=f64)
     factor, _ = torch.linalg.cholesky_ex(m)
-    rhs = torch.rand(1, 182, 1, dtype=f64, generator=gen)
-    aze = np.random.default_rng(0).random((2000, 153))
-    out = np.empty((153, 153))
-    kernel = {"syrk of [a~_o | Z | e] (2000 x 153)": alone(lambda: np.matmul(aze.T, aze, out=out), 100),
-              "tanh of 2000 x 30 (with its copy)": alone(lambda: h.clone().tanh_()),
-              "first layer's product (2000x4 @ 4x30)": alone(lambda: torch.bmm(x, w1)),
-              "output layer's product (2000x31 @ 31x2)": alone(lambda: torch.bmm(a, w2)),
-              "Cholesky of 182 x 182": alone(lambda: torch.linalg.cholesky_ex(m)),
+    rhs = torch.rand(1, p, 1, dtype=f64, generator=gen)
+    aze = np.random.default_rng(0).random((rows, width))
+    out = np.empty((width, width))
+    kernel = {f"syrk of [a~_o | Z | e] ({rows} x {width})": alone(lambda: np.matmul(aze.T, aze, out=out), 100),
+              f"tanh of {rows} x {hidden} (with its copy)": alone(lambda: h.clone().tanh_()),
+              f"first layer's product ({rows}x{n_in} @ {n_in}x{hidden})": alone(lambda: torch.bmm(x, w1)),
+              f"output layer's product ({rows}x{hidden + 1} @ {hidden + 1}x{k})": alone(lambda: torch.bmm(a, w2)),
+              f"Cholesky of {p} x {p}": alone(lambda: torch.linalg.cholesky_ex(m)),
               "its solve": alone(lambda: torch.cholesky_solve(rhs, factor))}
-    fixed = (kernel["syrk of [a~_o | Z | e] (2000 x 153)"]
-             + trials * (kernel["tanh of 2000 x 30 (with its copy)"]
-                                   + kernel["first layer's product (2000x4 @ 4x30)"]
-                                   + kernel["output layer's product (2000x31 @ 31x2)"]
-                                   + kernel["Cholesky of 182 x 182"] + kernel["its solve"]))
+    syrk, *per_trial = kernel.values()  # one syrk an epoch; the rest once per trial step
+    fixed = syrk + trials * sum(per_trial)
     floor = jtj_floor(20)["floor_s"]
     ms = 1e3
     print(f"ga-nas LM, best of {runs} runs of {n} epochs: {total / n * ms:.3f} ms per epoch, "

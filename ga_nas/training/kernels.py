@@ -67,20 +67,29 @@ def workspace_bytes(layout: ParameterLayout, rows: int, itemsize: int) -> int:
 
 
 class _Workspace:
-    """Named scratch tensors, reused while their size, dtype and device allow."""
+    """Named scratch tensors, reused while their size, dtype and device allow. The view of a
+    name's buffer for the last shape asked is kept too: a kernel asks for the same few shapes
+    every epoch, and building the view costs more than some of the products it holds."""
 
     def __init__(self) -> None:
         self._buffers: dict[str, torch.Tensor] = {}
+        self._views: dict[str, tuple[tuple[int, ...], torch.Tensor, torch.Tensor]] = {}
 
     def get(self, name: str, shape: tuple[int, ...], like: torch.Tensor, zero: bool = False) -> torch.Tensor:
-        numel = 1
-        for s in shape:
-            numel *= s
+        seen = self._views.get(name)
         buf = self._buffers.get(name)
-        if buf is None or buf.numel() < numel or buf.dtype != like.dtype or buf.device != like.device:
-            buf = torch.empty(numel, dtype=like.dtype, device=like.device)
-            self._buffers[name] = buf
-        out = buf[:numel].view(shape)
+        if (seen is not None and seen[0] == shape and seen[1] is buf and buf.dtype == like.dtype
+                and buf.device == like.device):
+            out = seen[2]
+        else:
+            numel = 1
+            for s in shape:
+                numel *= s
+            if buf is None or buf.numel() < numel or buf.dtype != like.dtype or buf.device != like.device:
+                buf = torch.empty(numel, dtype=like.dtype, device=like.device)
+                self._buffers[name] = buf
+            out = buf[:numel].view(shape)
+            self._views[name] = (shape, buf, out)
         if zero:
             out.zero_()
         return out
@@ -110,6 +119,7 @@ class BatchedMLP:
         self.kron = self.linear_out and len(layout.hidden) > 0
         self.p_early = layout.hidden[-1].start if self.kron else self.p_hidden
         self.p_last = self.p_hidden - self.p_early
+        self._activations_ = [activation(slot.activation).torch_ for slot in layout.layers]
         self.ws = _Workspace()
         self._remembered: tuple[torch.Tensor, int, list] | None = None
 
@@ -123,11 +133,11 @@ class BatchedMLP:
         inputs = []
         a = a_aug
         last = len(self.layout.layers) - 1
-        for slot in self.layout.layers:
+        for slot, act_ in zip(self.layout.layers, self._activations_, strict=True):
             inputs.append(a_aug)
-            a = activation(slot.activation).torch_(bmm(a_aug, self.layout.block(theta, slot)))
+            a = act_(bmm(a_aug, self.layout.block(theta, slot)))
             if slot.index < last:
-                a_aug = torch.cat([a, torch.ones_like(a[..., :1])], dim=2)
+                a_aug = torch.nn.functional.pad(a, (0, 1), value=1.0)  # [a, 1]
         return inputs, a
 
     def _activation_bytes(self, theta: torch.Tensor) -> int:
@@ -333,9 +343,12 @@ class BatchedMLP:
         return delta * d_prev.unsqueeze(1) if d_prev is not None else delta
 
     def _assemble(self, theta: torch.Tensor, acc: dict) -> torch.Tensor:
+        """``J^T J`` from the accumulated blocks, each written once into its place (the products
+        by the output weights straight into the matrix): every entry is written but the
+        off-diagonal blocks of the output layer, which alone are zeroed."""
         r = theta.shape[0]
         k, w, pe, ph, ps, p = self.n_out, self.out_width, self.p_early, self.p_hidden, self.p_last, self.n_params
-        jtj = self.ws.get("jtj", (r, p, p), theta, True)
+        jtj = self.ws.get("jtj", (r, p, p), theta)
         # output parameters are (m, k): row m of the output block, column (output) k
         if pe:
             acc["ee"].a_block(jtj[:, :pe, :pe])
@@ -343,50 +356,51 @@ class BatchedMLP:
                 cross = acc["oe"][..., :pe]  # (R, K, w, pe)
             else:
                 cross = acc["oe"].view(r, k, w + 1, pe + 1)[:, :, :w, :pe]
-            cross = cross.transpose(1, 2).reshape(r, w * k, pe)
-            jtj[:, ph:, :pe] = cross
-            jtj[:, :pe, ph:] = cross.transpose(1, 2)
+            jtj[:, ph:, :pe].view(r, w, k, pe).copy_(cross.transpose(1, 2))
+            jtj[:, :pe, ph:].copy_(jtj[:, ph:, :pe].transpose(1, 2))
         if self.kron:
             last = self.layout.hidden[-1]
             h, i_w = last.n_out, last.n_in + 1
             w_out = self._weights_t(theta, self.layout.output)  # (R, H, K)
             gram = bmm(w_out, w_out.transpose(1, 2))  # (R, H, H): (W_o^T W_o)[i, j]
-            ss = jtj[:, pe:ph, pe:ph]
-            acc["zz"].a_block(ss)
-            ss.view(r, i_w, h, i_w, h).mul_(gram.view(r, 1, h, 1, h))
-            os_ = acc["oz"][..., :ps].reshape(r, w, 1, i_w, h) * w_out.transpose(1, 2).reshape(r, 1, k, 1, h)
-            os_ = os_.reshape(r, w * k, ps)
-            jtj[:, ph:, pe:ph] = os_
-            jtj[:, pe:ph, ph:] = os_.transpose(1, 2)
+            zz, oz = acc["zz"].a_view(), acc["oz"][..., :ps]  # Z^T Z (R, ps, ps), a~_o^T Z (R, w, ps)
+            torch.mul(zz.view(r, i_w, h, i_w, h), gram.view(r, 1, h, 1, h),
+                      out=jtj[:, pe:ph, pe:ph].view(r, i_w, h, i_w, h))
+            os_ = jtj[:, ph:, pe:ph]  # (R, w k, ps): (a~_o^T Z)[m, (m', i)] W_o[k, i]
+            torch.mul(oz.reshape(r, w, 1, i_w, h), w_out.transpose(1, 2).reshape(r, 1, k, 1, h),
+                      out=os_.view(r, w, k, i_w, h))
+            jtj[:, pe:ph, ph:].copy_(os_.transpose(1, 2))
             for slot in self.layout.hidden[:-1]:
-                cross = acc[f"se{slot.index}"].view(r, i_w, slot.n_in + 1, h, slot.n_out)
-                cross = cross.permute(0, 1, 3, 2, 4).reshape(r, ps, slot.size)
-                jtj[:, pe:ph, slot.start : slot.stop] = cross
-                jtj[:, slot.start : slot.stop, pe:ph] = cross.transpose(1, 2)
+                cross = acc[f"se{slot.index}"].view(r, i_w, slot.n_in + 1, h, slot.n_out).permute(0, 1, 3, 2, 4)
+                place = jtj[:, pe:ph, slot.start : slot.stop]
+                place.view(r, i_w, h, slot.n_in + 1, slot.n_out).copy_(cross)
+                jtj[:, slot.start : slot.stop, pe:ph].copy_(place.transpose(1, 2))
             oo = acc["oo"].unsqueeze(1)
         elif self.linear_out:
             oo = acc["ae"][:, :w, :w].unsqueeze(1)
         else:
             oo = acc["uu"].view(r, k, w + 1, w + 1)[:, :, :w, :w]
-        block = jtj[:, ph:, ph:].view(r, w, k, w, k)
+        block = jtj[:, ph:, ph:]
+        block.zero_()
+        block = block.view(r, w, k, w, k)
         for i in range(k):
             block[:, :, i, :, i] = oo[:, 0 if self.linear_out else i]
         return jtj
 
     def _gradient(self, theta: torch.Tensor, acc: dict) -> torch.Tensor:
         r = theta.shape[0]
-        k, w, pe, ps = self.n_out, self.out_width, self.p_early, self.p_last
-        parts = []
+        k, w, pe, ph, ps = self.n_out, self.out_width, self.p_early, self.p_hidden, self.p_last
+        grad = self.ws.get("jte", (r, self.n_params), theta)  # every entry written below
         if pe:
-            parts.append(acc["ee"].b_cross()[:, 0, :])
+            grad[:, :pe] = acc["ee"].b_cross()[:, 0, :]
         if self.kron:
             last = self.layout.hidden[-1]
             w_out = self._weights_t(theta, self.layout.output)  # (R, H, K)
             ze_t = acc["zz"].b_cross().transpose(1, 2).reshape(r, last.n_in + 1, last.n_out, k)  # Z^T e
-            parts.append((ze_t * w_out.unsqueeze(1)).sum(dim=3).reshape(r, ps))
-            parts.append(acc["oz"][..., ps:].reshape(r, w * k))  # a~_o^T e, (m, k)
+            grad[:, pe:ph] = (ze_t * w_out.unsqueeze(1)).sum(dim=3).reshape(r, ps)
+            grad[:, ph:].view(r, w, k).copy_(acc["oz"][..., ps:])  # a~_o^T e, (m, k)
         elif self.linear_out:
-            parts.append(acc["ae"][:, :w, w:].reshape(r, w * k))
+            grad[:, ph:].view(r, w, k).copy_(acc["ae"][:, :w, w:])
         else:
-            parts.append(acc["uu"].view(r, k, w + 1, w + 1)[:, :, :w, w].transpose(1, 2).reshape(r, w * k))
-        return torch.cat(parts, dim=1)
+            grad[:, ph:].view(r, w, k).copy_(acc["uu"].view(r, k, w + 1, w + 1)[:, :, :w, w].transpose(1, 2))
+        return grad

@@ -68,6 +68,7 @@ class _LMBatch(BatchState):
     def __init__(self, cfg: LMConfig, problem: Problem, theta0: torch.Tensor, book: RestartBook) -> None:
         self.cfg, self.book = cfg, book
         self.dtype, self.device = problem.dtype, problem.device
+        self.on_cpu = self.device.type == "cpu"
         self.gn = BatchedMLP(problem.layout, problem.train, problem.chunk_rows)
         self.gn_val = BatchedMLP(problem.layout, problem.val, problem.chunk_rows) if problem.val else None
         self.n_err = problem.train.n_errors
@@ -150,29 +151,43 @@ class _LMBatch(BatchState):
         n_act = active.size
         accepted = np.zeros(n_act, dtype=bool)
         pending = np.arange(n_act)
+        # With the whole batch pending, the damping goes onto J^T J's own diagonal for the
+        # factorisation and its saved values are put back after it (the factor is of the same
+        # matrix as of a damped copy, without copying the matrix each step).
+        diagonal = jtj.diagonal(dim1=1, dim2=2)
+        undamped = diagonal.clone()
         while pending.size:
             whole = pending.size == n_act
             index = None if whole else rows(pending)
-            damped = jtj.clone() if whole else jtj.index_select(0, index)
-            damped.diagonal(dim1=1, dim2=2).add_(
-                torch.as_tensor(mu[active[pending]], dtype=self.dtype, device=self.device)[:, None]
-            )
-            factor, info = torch.linalg.cholesky_ex(damped)
+            rs = active[pending]
+            damping = torch.as_tensor(mu[rs], dtype=self.dtype, device=self.device)[:, None]
+            if whole:
+                try:
+                    diagonal.add_(damping)
+                    factor, info = torch.linalg.cholesky_ex(jtj)
+                finally:
+                    diagonal.copy_(undamped)
+            else:
+                damped = jtj.index_select(0, index)
+                damped.diagonal(dim1=1, dim2=2).add_(damping)
+                factor, info = torch.linalg.cholesky_ex(damped)
             rhs = (jte if whole else jte.index_select(0, index)).unsqueeze(-1)
             step = torch.cholesky_solve(rhs, factor).squeeze(-1)
             trial = (self.theta if whole else self.theta.index_select(0, index)) - step
             trial_sse = self.gn.sse(trial, remember=True)
-            host = torch.stack([trial_sse, info.to(trial_sse.dtype)]).cpu().numpy()
-            new_sse = host[0].astype(self.np_dtype)
-            ok = (host[1] == 0) & np.isfinite(new_sse) & (new_sse < sse[active[pending]])
+            if self.on_cpu:
+                new_sse, factored = trial_sse.numpy().astype(self.np_dtype), info.numpy() == 0
+            else:  # one transfer from the device
+                host = torch.stack([trial_sse, info.to(trial_sse.dtype)]).cpu().numpy()
+                new_sse, factored = host[0].astype(self.np_dtype), host[1] == 0
+            ok = factored & np.isfinite(new_sse) & (new_sse < sse[rs])
             if ok.all() and whole:
                 self.theta = trial
             elif ok.any():
                 self.theta.index_copy_(0, rows(pending[ok]), trial.index_select(0, rows(np.nonzero(ok)[0])))
-            sse[active[pending[ok]]] = new_sse[ok]
+            sse[rs[ok]] = new_sse[ok]
             accepted[pending[ok]] = True
-            rs = active[pending]
             mu[rs] = np.where(ok, np.maximum(mu[rs] * cfg.mu_dec, MU_FLOOR), mu[rs] * cfg.mu_inc)
-            pending = pending[~ok & (mu[active[pending]] <= cfg.mu_max)]
+            pending = pending[~ok & (mu[rs] <= cfg.mu_max)]
         self.accepted = accepted
         self.jtj = self.jte = None

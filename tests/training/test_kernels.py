@@ -73,3 +73,24 @@ def test_a_network_gets_the_same_bits_alone_and_in_a_batch(hidden, acts, out_act
         assert torch.equal(kernels.sse(one)[0], kernels.sse(theta)[r])
         assert torch.equal(kernels.sse_and_gradient(one)[1][0], grad[r])
         assert torch.equal(kernels.outputs(one)[0], out[r])
+
+
+
+@pytest.mark.parametrize("kernel", ["syrk", "torch"])
+@pytest.mark.parametrize("dtype", [torch.float64, torch.float32])
+@pytest.mark.parametrize("n_out", [1, 2, 3])
+@pytest.mark.parametrize("hidden, acts, out_act", SHAPES)
+def test_a_reused_workspace_gives_the_bits_of_a_fresh_one(hidden, acts, out_act, n_out, dtype, kernel):
+    """The kernels keep their buffers, and the views of them, between calls, and write J^T J
+    and J^T e in place without clearing them first: a system built on a workspace used before,
+    for other weights and for a batch of another size, is bit for bit the one of a fresh one."""
+    layout, _, _, split, theta = _case(hidden, acts, out_act, n_out, n=130, r=3)
+    split = TensorSplit(split.x_aug.to(dtype), split.y.to(dtype))
+    theta = theta.to(dtype)
+    reused = BatchedMLP(layout, split, chunk_rows=64, gram_kernel=kernel)
+    for weights in (theta, theta * 0.5, theta[1:], theta * 2.0, theta):
+        for buffer in reused.ws._buffers.values():  # what a call leaves behind, made visible
+            buffer.fill_(float("nan"))
+        fresh = BatchedMLP(layout, split, chunk_rows=64, gram_kernel=kernel).system(weights)
+        for x, y in zip(reused.system(weights), fresh, strict=True):
+            assert torch.equal(x, y)

@@ -135,7 +135,7 @@ class BatchedMLP:
         last = len(self.layout.layers) - 1
         for slot, act_ in zip(self.layout.layers, self._activations_, strict=True):
             inputs.append(a_aug)
-            a = act_(bmm(a_aug, self.layout.block(theta, slot)))
+            a = act_(bmm(a_aug, self._block(theta, slot)))
             if slot.index < last:
                 a_aug = torch.nn.functional.pad(a, (0, 1), value=1.0)  # [a, 1]
         return inputs, a
@@ -174,9 +174,20 @@ class BatchedMLP:
         assert total is not None
         return total
 
+    def _block(self, theta: torch.Tensor, slot: LayerSlot, rows: int | None = None) -> torch.Tensor:
+        """``[W_l | b_l]^T`` ``(R, n_in + 1, n_out)`` of ``theta`` ``(R, P)``, or its first ``rows``
+        rows, as a view: of a contiguous ``theta`` one strided view, the same one the layout's
+        slice and reshape give (those two calls cost more than the small products they feed)."""
+        n_rows = slot.n_in + 1 if rows is None else rows
+        if theta.is_contiguous():
+            return theta.as_strided((theta.shape[0], n_rows, slot.n_out), (self.n_params, slot.n_out, 1),
+                                    theta.storage_offset() + slot.start)
+        block = self.layout.block(theta, slot)
+        return block if rows is None else block[:, :rows, :]
+
     def _weights_t(self, theta: torch.Tensor, slot: LayerSlot) -> torch.Tensor:
         """``W_l^T`` without the bias row, ``(R, n_in, n_out)`` (a view)."""
-        return self.layout.block(theta, slot)[:, : slot.n_in, :]
+        return self._block(theta, slot, slot.n_in)
 
     def sse_and_gradient(
         self, theta: torch.Tensor, x_aug: torch.Tensor | None = None, y: torch.Tensor | None = None
@@ -269,12 +280,12 @@ class BatchedMLP:
         if not layout.hidden:
             return
         last = layout.hidden[-1]
-        w_out = self._weights_t(theta, layout.output).transpose(1, 2)  # (R, K, H)
         d_last = derivs[last.index]
         if self.kron:
             self._last_layer_grams(theta, inputs[last.index], d_last, a_o, e, acc)
             if not pe:
                 return
+        w_out = self._weights_t(theta, layout.output).transpose(1, 2)  # (R, K, H)
         # dense sensitivities (R, K, C, H) of each output to the last hidden layer's net inputs
         if d_last is None:
             delta = w_out.unsqueeze(2).expand(r, k, c, last.n_out).contiguous()

@@ -94,3 +94,9 @@ def test_a_reused_workspace_gives_the_bits_of_a_fresh_one(hidden, acts, out_act,
         fresh = BatchedMLP(layout, split, chunk_rows=64, gram_kernel=kernel).system(weights)
         for x, y in zip(reused.system(weights), fresh, strict=True):
             assert torch.equal(x, y)
+    # weights that are not one contiguous block (the layers' views are then cut by the layout)
+    scattered = theta.t().contiguous().t()
+    assert not scattered.is_contiguous()
+    expected = [t.clone() for t in reused.system(theta)]
+    for x, y in zip(reused.system(scattered), expected, strict=True):
+        assert torch.equal(x, y)

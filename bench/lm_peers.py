@@ -453,6 +453,9 @@ def main() -> None:
                         help="rounds of ga-nas's epoch and the floors measured in turns (0: skip)")
     parser.add_argument("--stages", action="store_true",
                         help="only time ga-nas's epoch by step and its fixed kernels alone (no cProfile), and exit")
+    parser.add_argument("--turns-only", action="store_true",
+                        help="only ga-nas's epoch and the two floors in turns (--floor-rounds rounds of --epochs "
+                             "epochs), as one JSON line, and exit: to compare two checkouts run in alternation")
     parser.add_argument("--epoch-only", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--profile", action="store_true",
                         help="only profile ga-nas's epochs (cProfile): the share of each step, and exit")
@@ -465,6 +468,14 @@ def main() -> None:
         return
     if args.stages:
         stage_times(args.epochs)
+        return
+    if args.turns_only:
+        torch.set_num_threads(1)
+        theta0 = initial_parameters_batch(ParameterLayout.of(ARCH), "nguyen_widrow", 0, 1)[0].numpy()
+        turns = floor_interleaved(brush_data(), theta0, args.epochs, max(1, args.floor_rounds))
+        import ga_nas  # the package measured (PYTHONPATH picks a checkout other than the installed one)
+
+        print(json.dumps({"ga_nas": os.path.dirname(os.path.abspath(ga_nas.__file__)), **turns}))
         return
     torch.set_num_threads(1)
 

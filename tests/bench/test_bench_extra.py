@@ -74,3 +74,42 @@ def test_lm_peers_stages_times_the_steps_of_the_epochs_it_ran_and_the_fixed_kern
     assert 0 < steps["of which the trial forward passes"] < steps["the damped steps (LMBatch.epoch)"]
     assert len(doc["kernels_s"]) == 6 and all(t > 0 for t in doc["kernels_s"].values())
     assert 0 < doc["fixed_kernels_s"] and 0 < doc["floor_s"]
+
+
+def test_lm_peers_turns_only_names_the_package_it_measured_and_its_ratio():
+    import json
+
+    import pytest
+
+    pytest.importorskip("torch_levenberg_marquardt", reason="the bench extra (pip install -e '.[bench]')")
+    proc = subprocess.run([sys.executable, str(REPO_ROOT / "bench" / "lm_peers.py"), "--turns-only", "--epochs", "3",
+                           "--floor-rounds", "2"], capture_output=True, text=True, timeout=300, cwd=REPO_ROOT)
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert doc["rounds"] == 2 and len(doc["ours"]) == len(doc["gemm"]) == len(doc["syrk"]) == 2
+    assert doc["ours_s"] == min(doc["ours"]) > 0
+    faster = min(doc["torch_gemm_s"], doc["numpy_syrk_s"])
+    assert doc["ours_over_faster_floor"] == doc["ours_s"] / faster
+    assert doc["ga_nas"].endswith("ga_nas")
+
+
+def test_lm_bits_compares_fingerprints_and_fails_on_a_difference(tmp_path):
+    import json
+
+    import pytest
+
+    pytest.importorskip("torch_levenberg_marquardt", reason="the bench extra (pip install -e '.[bench]')")
+    script = str(REPO_ROOT / "bench" / "lm_bits.py")
+    first = tmp_path / "a.json"
+    proc = subprocess.run([sys.executable, script, str(first)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(first.read_text())
+    assert len(doc) == 23 and all(len(v) == 16 for v in doc.values())
+    again = subprocess.run([sys.executable, script, str(tmp_path / "b.json"), "--against", str(first)],
+                           capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0 and "23 of 23 cases equal" in again.stdout  # training is deterministic
+    doc["adam"] = "0" * 16
+    first.write_text(json.dumps(doc))
+    changed = subprocess.run([sys.executable, script, str(tmp_path / "c.json"), "--against", str(first)],
+                             capture_output=True, text=True, timeout=300)
+    assert changed.returncode == 1 and "differ: adam" in changed.stdout

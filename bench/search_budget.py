@@ -26,6 +26,7 @@ import math
 import tempfile
 import time
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -122,7 +123,7 @@ class Problem:
         tmp.replace(path)
 
 
-def load_problem(config_path: Path) -> Problem:
+def load_problem(config_path: Path, overrides: Sequence[str] = ()) -> Problem:
     import torch
 
     from ga_nas.fitness.evaluate import EvaluationContext
@@ -130,7 +131,7 @@ def load_problem(config_path: Path) -> Problem:
     from ga_nas.runner.data import load_run_data
 
     torch.set_num_threads(1)
-    config = load_config(config_path, RunConfig)
+    config = load_config(config_path, RunConfig, overrides)
     data = load_run_data(config.data, seed=config.seed, config_dir=config_path.parent)
     layout = GenomeLayout.from_config(config.encoding, config.data.inputs, config.data.outputs)
     context = EvaluationContext(

@@ -68,6 +68,7 @@ import numpy as np  # noqa: E402
 from ga_nas.config import load_config  # noqa: E402
 from ga_nas.config.run import RunConfig  # noqa: E402
 from ga_nas.encoding import GenomeLayout  # noqa: E402
+from ga_nas.errors import ConfigError  # noqa: E402
 from ga_nas.evolution import GeneticAlgorithm  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -245,6 +246,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--first-seed", type=int, default=1)
     parser.add_argument("--methods", nargs="+", default=None, help=f"of {', '.join(METHODS)}; default: the first six")
     parser.add_argument("--config", type=Path, default=ROOT / "configs" / "quickstart.yaml")
+    parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                        help="override a value of --config, as ga-nas run --set (repeatable), e.g. ga.population=10")
     parser.add_argument("--json", type=Path, default=ROOT / "bench" / "out" / "search_peers.json")
     parser.add_argument("--plot", type=Path, default=None, help="write the figure here (PNG)")
     parser.add_argument("--from-json", nargs="+", default=None,
@@ -284,7 +287,11 @@ def epoch_budget(args: argparse.Namespace, methods: list[str]) -> tuple[int | No
 
 
 def run_all(args: argparse.Namespace) -> tuple[list[dict[str, Any]], list[str]]:
-    problem = load_problem(args.config)
+    try:
+        problem = load_problem(args.config, args.overrides)
+    except ConfigError as exc:  # a bad --config or --set: its one-line message, exit 2
+        print(f"search_peers: error: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None
     if args.train_cache is not None and args.train_cache.is_file():
         print(f"{problem.load_cache(args.train_cache)} trainings from {args.train_cache}", flush=True)
     methods = list(args.methods or METHODS[:6])
@@ -309,7 +316,7 @@ def run_all(args: argparse.Namespace) -> tuple[list[dict[str, Any]], list[str]]:
             args.json.write_text(json.dumps({
                 "budget": trainings, "budget_epochs": epochs, "epoch_fraction": str(args.epoch_fraction),
                 "fidelity": {"min_epochs": fidelity.min_epochs, "eta": fidelity.eta, "bracket": fidelity.bracket},
-                "methods": [m + suffix for m in methods], "config": str(args.config),
+                "methods": [m + suffix for m in methods], "config": str(args.config), "set": args.overrides,
                 "max_params": problem.max_params, "wall_s": time.perf_counter() - started, "results": results,
             }))
     return results, [m + suffix for m in methods]

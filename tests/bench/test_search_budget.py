@@ -144,3 +144,18 @@ def test_the_equal_compute_pairs_and_the_quartile_curves():
     x, (q1, med, q3) = search_report.curve_quartiles(results[:4], np.array([0.0, 50.0, 100.0, 300.0]))
     assert x.tolist() == [0.0, 50.0, 100.0]  # cut at the epochs the seeds spent
     assert med.tolist() == pytest.approx([0.0, 0.5, 0.925]) and q1[2] <= med[2] <= q3[2]
+
+
+def test_set_overrides_a_value_of_the_problem_and_a_bad_key_is_refused_with_its_name(tmp_path, capsys):
+    doc = copy.deepcopy(SMALL_RUN)
+    doc["training"] = {"kind": "lm", "epochs": EPOCHS, "restarts": 2}
+    path = tmp_path / "tiny.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    changed = search_peers.load_problem(path, ["ga.population=8"])
+    assert changed.config.ga.population == 8 != search_peers.load_problem(path).config.ga.population
+    args = search_peers.parse_args(["--config", str(path), "--set", "ga.nope=1", "--methods", "ga_sh"])
+    with pytest.raises(SystemExit) as stop:
+        search_peers.run_all(args)
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "ga.nope" in err and "population" in err  # the key and what is allowed

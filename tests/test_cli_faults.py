@@ -256,3 +256,31 @@ def test_identical_networks_save_identical_bytes_in_different_processes(tmp_path
     tensors = load(blobs.pop())
     assert sorted(tensors) == sorted(f"layers.{i}.{k}" for i in range(3) for k in ("weight", "bias"))
     assert (tensors["layers.2.bias"] == [[0, 3, 6], [9, 12, 15]]).all()
+
+
+@pytest.mark.parametrize(
+    "argv, names",
+    [
+        (["run"], ["Missing argument 'config'", "ga-nas run -h"]),
+        (["run", "x.yaml", "--out", "y"], ["No such option: --out", "--set", "ga-nas run -h"]),
+        (["run", "x.yaml", "--workers", "two"], ["'--workers'", "integer"]),
+        (["run", "x.yaml", "--workers", "0"], ["'--workers'", "greater than or equal to 1"]),
+        (["estimate"], ["Missing argument", "ga-nas estimate -h"]),
+        (["no-such-command"], ["No such command 'no-such-command'", "ga-nas -h"]),
+    ],
+)
+def test_a_usage_error_is_one_error_line_naming_the_option_exit_2(cli, tmp_path, monkeypatch, argv, names):
+    """An unknown command or option, a missing argument, a value of the wrong type or range:
+    bad input like any other, so one `ga-nas: error:` line (not click's usage box), exit 2."""
+    monkeypatch.chdir(tmp_path)
+    code, out, err = cli(*argv)
+    line = _one_error_line(code, err)
+    assert all(name in line for name in names), line
+    assert out == "" and list(tmp_path.iterdir()) == []  # nothing printed to stdout, nothing written
+
+
+def test_help_and_no_arguments_still_show_the_help(cli):
+    code, out, err = cli("run", "-h")
+    assert code == 0 and "Usage: ga-nas run" in out and err == ""
+    code, out, _ = cli()
+    assert code == 2 and "Usage: ga-nas" in out  # no command: the help, exit 2 (click's no_args_is_help)

@@ -5,9 +5,10 @@ holds no logic of its own: it parses options, calls one public function, prints 
 Heavy imports (torch, pandas) happen inside the command functions so that ``--help`` and
 light commands start quickly.
 
-Errors derived from :class:`ga_nas.errors.GaNasError`, and every ``OSError`` (a read-only or
-full disk, a path that is a file), are printed as one line on stderr and end the process with
-status 2; anything else is a bug and keeps its traceback. Exit statuses: docs/operations.md.
+Errors derived from :class:`ga_nas.errors.GaNasError`, every ``OSError`` (a read-only or full
+disk, a path that is a file) and click's usage errors (an unknown command or option, a missing
+argument, an option value of the wrong type or range) are printed as one line on stderr and end
+the process with status 2; anything else is a bug and keeps its traceback. Exit statuses: docs/operations.md.
 Warnings derived from :class:`ga_nas.errors.GaNasWarning` are printed as one line each,
 ``ga-nas: warning: ...``, on stderr.
 """
@@ -102,7 +103,11 @@ def _main(argv: Sequence[str] | None) -> None:
         # an interrupt raised inside a finalizer (torch's imports run many) would be dropped
         with redeliver_swallowed_interrupts(_Interrupted, KeyboardInterrupt):
             _register_commands()
-            app(args=list(argv) if argv is not None else None, prog_name="ga-nas")
+            # click's own handling is off (standalone_mode=False) so that a usage error ends as
+            # every other bad input does: one line, exit 2 (below)
+            status = app(args=list(argv) if argv is not None else None, prog_name="ga-nas", standalone_mode=False)
+        if isinstance(status, int) and not isinstance(status, bool) and status:  # typer.Exit(code)
+            sys.exit(status)
     except _Interrupted as exc:
         note_taken()
         print(_interrupted_line(exc), file=sys.stderr)
@@ -116,7 +121,20 @@ def _main(argv: Sequence[str] | None) -> None:
     except KeyboardInterrupt:
         print("ga-nas: interrupted", file=sys.stderr)
         sys.exit(130)
-    except Exception:
+    except Exception as exc:
+        if _is_click(exc, "NoArgsIsHelpError"):  # `ga-nas` alone: the help is printed already
+            sys.exit(exc.exit_code)  # type: ignore[attr-defined]
+        if _is_click(exc, "UsageError"):  # an unknown command or option, a missing or bad value
+            ctx = getattr(exc, "ctx", None)
+            where = ctx.command_path if ctx is not None else "ga-nas"
+            print(f"ga-nas: error: {_one_line(exc.format_message())} (see {where} -h)", file=sys.stderr)  # type: ignore[attr-defined]
+            sys.exit(2)
+        if _is_click(exc, "ClickException"):
+            print(f"ga-nas: error: {_one_line(exc.format_message())}", file=sys.stderr)  # type: ignore[attr-defined]
+            sys.exit(exc.exit_code)  # type: ignore[attr-defined]
+        if _is_click(exc, "Abort"):  # click's form of a KeyboardInterrupt or an EOF inside a command
+            print("ga-nas: interrupted", file=sys.stderr)
+            sys.exit(130)
         if not _interrupted:
             raise
         # Ctrl-C landed inside code that turned it into its own error (pydantic-core building a
@@ -128,6 +146,17 @@ def _main(argv: Sequence[str] | None) -> None:
         for signum, handler in previous.items():
             if handler is not None:  # None: installed from C, cannot be put back
                 signal.signal(signum, handler)
+
+
+def _is_click(exc: BaseException, name: str) -> bool:
+    """Whether ``exc`` is of click's exception class ``name``: click's own, or the copy of click
+    that typer carries since 0.2x (told apart by name, as typer's own error printer does)."""
+    return any(cls.__name__ == name for cls in type(exc).__mro__)
+
+
+def _one_line(text: str) -> str:
+    """``text`` with its line breaks and runs of spaces made single spaces."""
+    return " ".join(text.split())
 
 
 #: Options whose flag is not ``--`` and the option's name with ``-`` for ``_``.

@@ -263,15 +263,16 @@ def test_identical_networks_save_identical_bytes_in_different_processes(tmp_path
     [
         (["run"], ["Missing argument 'config'", "ga-nas run -h"]),
         (["run", "x.yaml", "--out", "y"], ["No such option: --out", "--set", "ga-nas run -h"]),
-        (["run", "x.yaml", "--workers", "two"], ["'--workers'", "integer"]),
-        (["run", "x.yaml", "--workers", "0"], ["'--workers'", "greater than or equal to 1"]),
+        (["run", "x.yaml", "--workers", "two"], ["'--workers'", "integer", "(got 'two')"]),
+        (["run", "x.yaml", "--workers=0"], ["'--workers'", "greater than or equal to 1", "(got '0')"]),
         (["estimate"], ["Missing argument", "ga-nas estimate -h"]),
         (["no-such-command"], ["No such command 'no-such-command'", "ga-nas -h"]),
     ],
 )
 def test_a_usage_error_is_one_error_line_naming_the_option_exit_2(cli, tmp_path, monkeypatch, argv, names):
     """An unknown command or option, a missing argument, a value of the wrong type or range:
-    bad input like any other, so one `ga-nas: error:` line (not click's usage box), exit 2."""
+    bad input like any other, so one `ga-nas: error:` line (not click's usage box) naming the
+    option, what is allowed and the value given, exit 2."""
     monkeypatch.chdir(tmp_path)
     code, out, err = cli(*argv)
     line = _one_error_line(code, err)

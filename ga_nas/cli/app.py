@@ -127,7 +127,8 @@ def _main(argv: Sequence[str] | None) -> None:
         if _is_click(exc, "UsageError"):  # an unknown command or option, a missing or bad value
             ctx = getattr(exc, "ctx", None)
             where = ctx.command_path if ctx is not None else "ga-nas"
-            print(f"ga-nas: error: {_one_line(exc.format_message())} (see {where} -h)", file=sys.stderr)  # type: ignore[attr-defined]
+            message = _with_given_value(exc, list(argv) if argv is not None else sys.argv[1:])
+            print(f"ga-nas: error: {message} (see {where} -h)", file=sys.stderr)
             sys.exit(2)
         if _is_click(exc, "ClickException"):
             print(f"ga-nas: error: {_one_line(exc.format_message())}", file=sys.stderr)  # type: ignore[attr-defined]
@@ -152,6 +153,23 @@ def _is_click(exc: BaseException, name: str) -> bool:
     """Whether ``exc`` is of click's exception class ``name``: click's own, or the copy of click
     that typer carries since 0.2x (told apart by name, as typer's own error printer does)."""
     return any(cls.__name__ == name for cls in type(exc).__mro__)
+
+
+def _with_given_value(exc: Exception, argv: list[str]) -> str:
+    """A usage error's message on one line; a bad option value's with the value given (click's
+    message says what is allowed, not what it got): the option's last value on the command line."""
+    message = _one_line(exc.format_message())  # type: ignore[attr-defined]
+    flags = [f for f in getattr(getattr(exc, "param", None), "opts", None) or () if f.startswith("-")]
+    if not _is_click(exc, "BadParameter") or not flags:
+        return message
+    given = None
+    for i, token in enumerate(argv):
+        for flag in flags:
+            if token == flag and i + 1 < len(argv):
+                given = argv[i + 1]
+            elif flag.startswith("--") and token.startswith(flag + "="):
+                given = token[len(flag) + 1 :]
+    return message if given is None else f"{message} (got {given!r})"
 
 
 def _one_line(text: str) -> str:

@@ -285,3 +285,22 @@ def test_help_and_no_arguments_still_show_the_help(cli):
     assert code == 0 and "Usage: ga-nas run" in out and err == ""
     code, out, _ = cli()
     assert code == 2 and "Usage: ga-nas" in out  # no command: the help, exit 2 (click's no_args_is_help)
+
+
+def test_no_command_returns_a_value():
+    """ga_nas.cli.app runs click with its standalone mode off (so that usage errors are one line):
+    there a command's return value comes back as click's result, and an int would be taken for
+    the exit status. So no command function returns one."""
+    import ast
+    from pathlib import Path
+
+    import ga_nas.cli
+
+    found, commands = [], 0
+    for path in sorted(Path(ga_nas.cli.__file__).parent.glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.FunctionDef) and any("command" in ast.unparse(d) for d in node.decorator_list):
+                commands += 1
+                found += [f"{path.name}:{r.lineno} {node.name}" for r in ast.walk(node) if isinstance(r, ast.Return)
+                          and r.value is not None and not (isinstance(r.value, ast.Constant) and r.value.value is None)]
+    assert commands >= 10 and not found, found

@@ -267,6 +267,8 @@ def test_identical_networks_save_identical_bytes_in_different_processes(tmp_path
         (["run", "x.yaml", "--workers=0"], ["'--workers'", "greater than or equal to 1", "(got '0')"]),
         (["estimate"], ["Missing argument", "ga-nas estimate -h"]),
         (["no-such-command"], ["No such command 'no-such-command'", "ga-nas -h"]),
+        (["run", "x.yaml", "--set"], ["Option '--set' requires an argument", "ga-nas run -h"]),
+        (["dataset", "make", "--out"], ["Option '--out' requires an argument", "ga-nas dataset make -h"]),
     ],
 )
 def test_a_usage_error_is_one_error_line_naming_the_option_exit_2(cli, tmp_path, monkeypatch, argv, names):

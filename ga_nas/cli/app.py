@@ -125,9 +125,10 @@ def _main(argv: Sequence[str] | None) -> None:
         if _is_click(exc, "NoArgsIsHelpError"):  # `ga-nas` alone: the help is printed already
             sys.exit(exc.exit_code)  # type: ignore[attr-defined]
         if _is_click(exc, "UsageError"):  # an unknown command or option, a missing or bad value
+            given = list(argv) if argv is not None else sys.argv[1:]
             ctx = getattr(exc, "ctx", None)
-            where = ctx.command_path if ctx is not None else "ga-nas"
-            message = _with_given_value(exc, list(argv) if argv is not None else sys.argv[1:])
+            where = ctx.command_path if ctx is not None else _command_path(given)
+            message = _with_given_value(exc, given)
             print(f"ga-nas: error: {message} (see {where} -h)", file=sys.stderr)
             sys.exit(2)
         if _is_click(exc, "ClickException"):
@@ -170,6 +171,19 @@ def _with_given_value(exc: Exception, argv: list[str]) -> str:
             elif flag.startswith("--") and token.startswith(flag + "="):
                 given = token[len(flag) + 1 :]
     return message if given is None else f"{message} (got {given!r})"
+
+
+def _command_path(argv: list[str]) -> str:
+    """``ga-nas`` and the (sub)command names that ``argv`` starts with: for an error that click
+    raises without its context (a missing option value)."""
+    command, path = typer.main.get_command(app), ["ga-nas"]
+    for token in argv:
+        sub = getattr(command, "commands", {}).get(token)
+        if sub is None:
+            break
+        command = sub
+        path.append(token)
+    return " ".join(path)
 
 
 def _one_line(text: str) -> str:

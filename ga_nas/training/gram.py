@@ -88,12 +88,6 @@ class LowerGram:
             lo, hi = self.bounds[j], self.bounds[j + 1]
             out[:, :lo, lo:hi] = out[:, lo:hi, :lo].transpose(1, 2)
 
-    def a_view(self) -> torch.Tensor:
-        """``A^T A`` ``(R, n_split, n_split)``, a new tensor (its lower triangle mirrored)."""
-        out = self.parts[0].new_empty((self.parts[0].shape[0], self.n_split, self.n_split))
-        self.a_block(out)
-        return out
-
     def b_cross(self) -> torch.Tensor:
         """``B^T A``, shape ``(R, n_cols - n_split, n_split)``."""
         n = self.n_split
@@ -119,12 +113,8 @@ class SyrkGram:
         return view
 
     def a_block(self, out: torch.Tensor) -> None:
-        out.copy_(self.a_view())
-
-    def a_view(self) -> torch.Tensor:
-        """``A^T A`` ``(R, n_split, n_split)``: a view of the accumulated gram."""
         lo, hi = self.offset, self.offset + self.n_split
-        return self.acc[:, lo:hi, lo:hi]
+        out.copy_(self.acc[:, lo:hi, lo:hi])
 
     def b_cross(self) -> torch.Tensor:
         lo, hi = self.offset, self.offset + self.n_split

@@ -354,8 +354,8 @@ class BatchedMLP:
         return delta * d_prev.unsqueeze(1) if d_prev is not None else delta
 
     def _assemble(self, theta: torch.Tensor, acc: dict) -> torch.Tensor:
-        """``J^T J`` from the accumulated blocks, each written once into its place (the products
-        by the output weights straight into the matrix): every entry is written but the
+        """``J^T J`` from the accumulated blocks, written into their places (the cross blocks'
+        products by the output weights straight into the matrix): every entry is written but the
         off-diagonal blocks of the output layer, which alone are zeroed."""
         r = theta.shape[0]
         k, w, pe, ph, ps, p = self.n_out, self.out_width, self.p_early, self.p_hidden, self.p_last, self.n_params
@@ -374,11 +374,11 @@ class BatchedMLP:
             h, i_w = last.n_out, last.n_in + 1
             w_out = self._weights_t(theta, self.layout.output)  # (R, H, K)
             gram = bmm(w_out, w_out.transpose(1, 2))  # (R, H, H): (W_o^T W_o)[i, j]
-            zz, oz = acc["zz"].a_view(), acc["oz"][..., :ps]  # Z^T Z (R, ps, ps), a~_o^T Z (R, w, ps)
-            torch.mul(zz.view(r, i_w, h, i_w, h), gram.view(r, 1, h, 1, h),
-                      out=jtj[:, pe:ph, pe:ph].view(r, i_w, h, i_w, h))
+            ss = jtj[:, pe:ph, pe:ph]
+            acc["zz"].a_block(ss)  # Z^T Z, then times (W_o^T W_o)[i, j] in place
+            ss.view(r, i_w, h, i_w, h).mul_(gram.view(r, 1, h, 1, h))
             os_ = jtj[:, ph:, pe:ph]  # (R, w k, ps): (a~_o^T Z)[m, (m', i)] W_o[k, i]
-            torch.mul(oz.reshape(r, w, 1, i_w, h), w_out.transpose(1, 2).reshape(r, 1, k, 1, h),
+            torch.mul(acc["oz"][..., :ps].reshape(r, w, 1, i_w, h), w_out.transpose(1, 2).reshape(r, 1, k, 1, h),
                       out=os_.view(r, w, k, i_w, h))
             jtj[:, pe:ph, ph:].copy_(os_.transpose(1, 2))
             for slot in self.layout.hidden[:-1]:

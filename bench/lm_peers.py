@@ -82,6 +82,11 @@ def brush_data(n_train: int = 2000, n_val: int = 500, seed: int = 0) -> Training
     return TrainingData.from_arrays(ARCH.inputs, ARCH.outputs, part(n_train), part(n_val))
 
 
+def reference_weights() -> np.ndarray:
+    """The initial weights every contender starts from: Nguyen-Widrow, seed 0, of ARCH."""
+    return initial_parameters_batch(ParameterLayout.of(ARCH), "nguyen_widrow", 0, 1)[0].numpy()
+
+
 def median_time(fn, repeats: int) -> float:
     times = []
     for _ in range(repeats):
@@ -279,7 +284,7 @@ def _epoch_only(epochs: int, repeats: int) -> None:
 
     torch.set_num_threads(1)
     data = brush_data()
-    theta0 = initial_parameters_batch(ParameterLayout.of(ARCH), "nguyen_widrow", 0, 1)[0].numpy()
+    theta0 = reference_weights()
     ours = run_ga_nas(data, theta0, epochs, repeats)
     print(json.dumps({"per_epoch_s": ours["per_epoch_s"], "final_mse": ours["final_mse"], "kernels": kernel_record()}))
 
@@ -316,7 +321,7 @@ def profile_epoch(epochs: int) -> None:
 
     torch.set_num_threads(1)
     data = brush_data()
-    theta0 = initial_parameters_batch(ParameterLayout.of(ARCH), "nguyen_widrow", 0, 1)[0].numpy()
+    theta0 = reference_weights()
     run_ga_nas(data, theta0, epochs, 1)
     profiler = cProfile.Profile()
     profiler.enable()
@@ -369,7 +374,7 @@ def stage_times(epochs: int, runs: int = 6) -> None:
                     ("the bookkeeping (RestartBook.record)", restarts.RestartBook, "record")]
     saved = [(owner, name, wrap(owner, name, label)) for label, owner, name in saved_labels]
     data = brush_data()
-    theta0 = initial_parameters_batch(ParameterLayout.of(ARCH), "nguyen_widrow", 0, 1)[0].numpy()
+    theta0 = reference_weights()
     best = None
     try:
         for _ in range(runs):
@@ -471,7 +476,7 @@ def main() -> None:
         return
     if args.turns_only:
         torch.set_num_threads(1)
-        theta0 = initial_parameters_batch(ParameterLayout.of(ARCH), "nguyen_widrow", 0, 1)[0].numpy()
+        theta0 = reference_weights()
         turns = floor_interleaved(brush_data(), theta0, args.epochs, max(1, args.floor_rounds))
         import ga_nas  # the package measured (PYTHONPATH picks a checkout other than the installed one)
 
@@ -481,7 +486,7 @@ def main() -> None:
 
     data = brush_data()
     layout = ParameterLayout.of(ARCH)
-    theta0 = initial_parameters_batch(layout, "nguyen_widrow", 0, 1)[0].numpy()
+    theta0 = reference_weights()
     problem = LMTrainer().prepare(ARCH, data)  # the scaled signals every contender trains on
     x = problem.train.x.numpy().copy()
     y = problem.train.y.numpy().copy()
